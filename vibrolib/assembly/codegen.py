@@ -1,0 +1,165 @@
+"""Stage 5: code generation.
+
+Residual ``F(t, y, y', p)``, the IDA Jacobian ``dF/dy + cj dF/dy'`` (values on a
+fixed sparsity pattern), its two parts separately (for consistent
+initialisation and impulses), and the guard functions become plain Python
+functions compiled once per mode.  One common-subexpression elimination runs
+over the residual and the Jacobian together; each function then computes only
+the shared subexpressions it needs.  Parameters enter through the vector ``p``,
+so a new parameter value never repeats symbolic work.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
+from sympy.printing.pycode import PythonCodePrinter
+
+_MATH_NS = {name: getattr(math, name) for name in dir(math) if not name.startswith("_")}
+_MATH_NS.update(abs=abs, max=max, min=min)
+
+
+def _copysign_sign(x):
+    return 0.0 if x == 0 else math.copysign(1.0, x)
+
+
+class _ScalarPrinter(PythonCodePrinter):
+    def __init__(self, refs):
+        super().__init__({"fully_qualified_modules": False, "inline": True})
+        self.refs = refs
+
+    def _print_Symbol(self, expr):
+        ref = self.refs.get(expr)
+        return ref if ref is not None else super()._print_Symbol(expr)
+
+    _print_Dummy = _print_Symbol
+
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+    def _print_sign(self, expr):
+        return f"_sign({self._print(expr.args[0])})"
+
+
+class _ArrayPrinter(NumPyPrinter):
+    def __init__(self, refs):
+        super().__init__({"fully_qualified_modules": True, "inline": True})
+        self.refs = refs
+
+    def _print_Symbol(self, expr):
+        ref = self.refs.get(expr)
+        return ref if ref is not None else super()._print_Symbol(expr)
+
+    _print_Dummy = _print_Symbol
+
+    def _print_Float(self, expr):
+        return repr(float(expr))
+
+
+def compile_source(src: str, name: str, extra=None):
+    ns = dict(_MATH_NS)
+    ns["_sign"] = _copysign_sign
+    ns["numpy"] = np
+    if extra:
+        ns.update(extra)
+    code = compile(src, f"<vibrolib generated {name}>", "exec")
+    exec(code, ns)  # noqa: S102 - source generated from the model's own equations
+    fn = ns[name]
+    fn.source = src
+    return fn
+
+
+def _needed(replacements, exprs):
+    """Indices of the CSE replacements that ``exprs`` depend on, in order."""
+    index = {sym: i for i, (sym, _) in enumerate(replacements)}
+    need = set()
+    stack = [s for e in exprs for s in e.free_symbols if s in index]
+    while stack:
+        s = stack.pop()
+        i = index[s]
+        if i in need:
+            continue
+        need.add(i)
+        stack.extend(x for x in replacements[i][1].free_symbols if x in index)
+    return sorted(need)
+
+
+class Program:
+    """Generates the numeric functions of one compiled mode."""
+
+    def __init__(self, refs: dict):
+        self.refs = refs
+        self.printer = _ScalarPrinter(refs)
+
+    def _body(self, replacements, used):
+        lines = []
+        for i in _needed(replacements, used):
+            sym, expr = replacements[i]
+            lines.append(f"    {sym} = {self.printer.doprint(expr)}")
+        return lines
+
+    def _tuple(self, exprs):
+        items = ", ".join(self.printer.doprint(e) for e in exprs)
+        return f"({items},)" if exprs else "()"
+
+    def residual_and_jacobian(self, residuals, jac_y, jac_yp):
+        """Residual, Jacobian values and Jacobian parts with one shared CSE.
+
+        ``jac_y``/``jac_yp`` are lists of expressions aligned with the pattern.
+        """
+        cj = sp.Symbol("cj")
+        combined = [a + cj * b for a, b in zip(jac_y, jac_yp)]
+        all_exprs = list(residuals) + list(jac_y) + list(jac_yp)
+        replacements, reduced = sp.cse(all_exprs, symbols=sp.numbered_symbols("_c"),
+                                       order="none")
+        n_r, n_j = len(residuals), len(jac_y)
+        red_res = reduced[:n_r]
+        red_jy = reduced[n_r:n_r + n_j]
+        red_jyp = reduced[n_r + n_j:]
+        red_comb = [a + cj * b if b != 0 else a for a, b in zip(red_jy, red_jyp)]
+        del combined
+        head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()"]
+        res_src = "\n".join(["def residual(t, y, yp, p, out):"] + head
+                            + self._body(replacements, red_res)
+                            + [f"    out[:] = {self._tuple(red_res)}" if red_res else "    pass"])
+        jac_src = "\n".join(["def jacobian(t, y, yp, p, cj, out):"] + head
+                            + self._body(replacements, red_comb)
+                            + [f"    out[:] = {self._tuple(red_comb)}" if red_comb else
+                               "    pass"])
+        parts_src = "\n".join(["def jacobian_parts(t, y, yp, p, out_y, out_yp):"] + head
+                              + self._body(replacements, red_jy + red_jyp)
+                              + ([f"    out_y[:] = {self._tuple(red_jy)}",
+                                  f"    out_yp[:] = {self._tuple(red_jyp)}"] if red_jy
+                                 else ["    pass"]))
+        return (compile_source(res_src, "residual"), compile_source(jac_src, "jacobian"),
+                compile_source(parts_src, "jacobian_parts"))
+
+    def vector_function(self, name, exprs):
+        """``name(t, y, yp, p, out)`` filling ``out`` with ``exprs`` (with CSE)."""
+        head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()"]
+        if not exprs:
+            return compile_source(f"def {name}(t, y, yp, p, out):\n    pass", name)
+        replacements, reduced = sp.cse(list(exprs), symbols=sp.numbered_symbols("_c"),
+                                       order="none")
+        src = "\n".join([f"def {name}(t, y, yp, p, out):"] + head
+                        + self._body(replacements, reduced)
+                        + [f"    out[:] = {self._tuple(reduced)}"])
+        return compile_source(src, name)
+
+
+def array_function(refs: dict, exprs, name="evaluate"):
+    """Vectorised ``f(t, y, yp, p) -> array (len(exprs), ...)``.
+
+    ``y`` and ``yp`` may be 1-D (one instant) or 2-D (variables by instants).
+    """
+    printer = _ArrayPrinter(refs)
+    items = ", ".join(f"_b({printer.doprint(e)})" for e in exprs)
+    src = (f"def {name}(t, y, yp, p):\n"
+           "    _shape = numpy.shape(t)\n"
+           "    def _b(v):\n"
+           "        return numpy.broadcast_to(numpy.asarray(v, dtype=float), _shape)\n"
+           f"    return numpy.array([{items}], dtype=float).reshape((-1,) + _shape)\n")
+    return compile_source(src, name)

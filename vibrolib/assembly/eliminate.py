@@ -1,0 +1,219 @@
+"""Stage 2: alias and linear elimination.
+
+Equations that are linear in one unknown with a safe coefficient and contain no
+derivative are solved for that unknown, which is substituted everywhere, its
+derivatives by the time derivative of its expression.  This covers the aliases
+of the connection sets (``x = y``, ``x = -y``, ``x = constant``), the positions
+fixed by ``Fixed`` or given by drives as functions of time, and the explicit
+force laws of springs; it also reduces constraints that are linear in
+positions (a lever between two masses, a drive on a mass) without index
+reduction.  The eliminated variables are kept with their expressions, to be
+computed on demand from the solution.
+
+The unknown chosen in an equation is the one with the lowest state priority
+(forces and relative positions before positions of masses), so that masses keep
+their positions and velocities as states.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from ..components.base import DerSym, ParamSym, VarSym, der, time_derivative
+from ..errors import OverDeterminedError
+from .flatten import Equation
+
+
+def _is_unknown_sym(s) -> bool:
+    return isinstance(s, (VarSym, DerSym))
+
+
+def linear_form(expr, unknowns):
+    """``({x: coefficient}, rest)`` if ``expr`` is linear in the unknowns, else ``None``.
+
+    Coefficients and rest are free of unknowns.  Products such as
+    ``k*(s_b - s_a)`` are expanded first.
+    """
+    for attempt in (expr, None):
+        if attempt is None:
+            attempt = sp.expand(expr, power_base=False, power_exp=False, log=False,
+                                multinomial=False, basic=False)
+        out = _linear_terms(attempt, unknowns)
+        if out is not None:
+            return out
+    return None
+
+
+def _linear_terms(expr, unknowns):
+    terms = expr.args if expr.is_Add else (expr,)
+    coeffs: dict = {}
+    rest = []
+    for term in terms:
+        unk = [s for s in term.free_symbols if s in unknowns]
+        if not unk:
+            rest.append(term)
+            continue
+        if len(unk) > 1:
+            return None
+        x = unk[0]
+        if term is x:
+            c = sp.S.One
+        elif term.is_Mul and x in term.args:
+            c = sp.Mul(*[a for a in term.args if a is not x])
+            if x in c.free_symbols:
+                return None
+        else:
+            return None
+        coeffs[x] = coeffs.get(x, sp.S.Zero) + c
+    return coeffs, sp.Add(*rest)
+
+
+def safe_coefficient(c) -> bool:
+    """A coefficient we may divide by: a nonzero number, or a monomial of parameters
+    declared strictly positive (a mass)."""
+    if c.is_number:
+        return c != 0 and c.is_finite is not False
+    for f in sp.Mul.make_args(c):
+        base = f.base if f.is_Pow and f.exp.is_number else f
+        if base.is_number:
+            if base == 0:
+                return False
+            continue
+        if not isinstance(base, ParamSym):
+            return False
+        decl = getattr(base, "decl", None)
+        if decl is None or decl.min is None or decl.min < 0 or (decl.min == 0
+                                                                and not decl.min_open):
+            return False
+    return True
+
+
+@dataclass
+class Elimination:
+    """Result of :func:`eliminate`: remaining equations and the solved unknowns."""
+
+    equations: list
+    unknowns: list
+    solved: dict = field(default_factory=dict)   # VarSym -> expression (may use later ones)
+    order: list = field(default_factory=list)
+
+    def resolve_all(self) -> dict:
+        """Expressions of every eliminated variable in terms of the remaining unknowns."""
+        resolved: dict = {}
+        for x in reversed(self.order):
+            expr = self.solved[x]
+            resolved[x] = substitute(expr, resolved)
+        return resolved
+
+
+def substitute(expr, resolved: dict):
+    """Replace eliminated variables (and their derivatives) in ``expr``."""
+    repl = {}
+    for s in expr.free_symbols:
+        if s in resolved:
+            repl[s] = resolved[s]
+        elif isinstance(s, DerSym) and s.base in resolved:
+            d = resolved[s.base]
+            for _ in range(s.order):
+                d = time_derivative(d)
+            repl[s] = d
+    return expr.xreplace(repl) if repl else expr
+
+
+def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimination:
+    """Eliminate what can be solved explicitly; see the module docstring."""
+    unknown_set = set(unknowns)
+    eqs: list = list(equations)
+    index: dict = {}
+    for i, eq in enumerate(eqs):
+        for s in eq.expr.free_symbols:
+            if _is_unknown_sym(s):
+                index.setdefault(s, set()).add(i)
+    version = [0] * len(eqs)
+    heap = []
+
+    def push(i):
+        eq = eqs[i]
+        syms = [s for s in eq.expr.free_symbols if _is_unknown_sym(s)]
+        if any(isinstance(s, DerSym) for s in syms):
+            return
+        heapq.heappush(heap, (len(syms), i, version[i]))
+
+    for i in range(len(eqs)):
+        push(i)
+    result = Elimination([], [])
+    while heap:
+        _, i, ver = heapq.heappop(heap)
+        if eqs[i] is None or ver != version[i]:
+            continue
+        expr = eqs[i].expr
+        syms = {s for s in expr.free_symbols if s in unknown_set}
+        if not syms:
+            continue
+        form = linear_form(expr, syms)
+        if form is None:
+            continue
+        coeffs, rest = form
+        candidates = [x for x, c in coeffs.items() if safe_coefficient(c)]
+        if not candidates:
+            continue
+        x = min(candidates, key=lambda v: (v.priority, len(index.get(v, ())),
+                                           v.dummy_index))
+        others = sp.Add(*[c * v for v, c in coeffs.items() if v is not x])
+        value = -(others + rest) / coeffs[x]
+        origins = eqs[i].origins
+        result.solved[x] = value
+        result.order.append(x)
+        unknown_set.discard(x)
+        repl = {x: value}
+        touched = set(index.pop(x, ()))
+        d_expr = value
+        for order in range(1, 4):
+            dsym = der(x, order)
+            d_expr = time_derivative(d_expr)
+            if dsym in index:
+                repl[dsym] = d_expr
+                touched |= index.pop(dsym)
+        eqs[i] = None
+        touched.discard(i)
+        for j in touched:
+            if eqs[j] is None:
+                continue
+            old = eqs[j]
+            new_expr = old.expr.xreplace(repl)
+            merged = old.origins + tuple(o for o in origins if o not in old.origins)
+            eqs[j] = Equation(new_expr, merged[:8])
+            for s in new_expr.free_symbols:
+                if _is_unknown_sym(s):
+                    index.setdefault(s, set()).add(j)
+            version[j] += 1
+            push(j)
+    where = f" (in {context})" if context else ""
+    for eq in eqs:
+        if eq is None:
+            continue
+        if not any(_is_unknown_sym(s) and (s in unknown_set or
+                                           (isinstance(s, DerSym) and s.base in unknown_set))
+                   for s in eq.expr.free_symbols):
+            residual = sp.simplify(eq.expr)
+            comps = []
+            for o in eq.origins:
+                c = o.component
+                label = c.describe() if hasattr(c, "describe") else str(c)
+                if label not in comps:
+                    comps.append(label)
+            if residual == 0:
+                what = "is redundant (it holds identically once the others are solved)"
+            else:
+                what = f"contradicts the others (it reduces to {residual} = 0)"
+            raise OverDeterminedError(
+                f"Over-determined network{where}: a constraint {what}.\n"
+                f"  Built from: {eq.describe()}\n  Components involved: {', '.join(comps)}. "
+                "Remove the redundant constraint (for example a second drive or Fixed on the "
+                "same flange), or join the parts through a compliant element such as a Spring.")
+        result.equations.append(eq)
+    result.unknowns = [u for u in unknowns if u in unknown_set]
+    return result

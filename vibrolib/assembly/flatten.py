@@ -1,0 +1,222 @@
+"""Stage 1: flatten a network into named variables, parameters and equations.
+
+The hierarchy is walked once; every symbol gets its hierarchical name
+(``bit.s``, ``medium.spring.f``), every connection set gives its equations
+(equal positions, forces summing to zero) and every unconnected flange ``f = 0``.
+Mode equations, guards and time events stay attached to their components.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..components.base import (Component, DerSym, InputSym, ParamSym, VarSym, VibSymbol,
+                               path_of, t)
+from ..components.composite import Composite
+from ..components.ports import Flange
+from ..errors import ParameterError, PortError
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where an equation comes from: a component (or a connection) and a label."""
+
+    component: object
+    label: str
+    expr: object = None
+
+    def describe(self) -> str:
+        where = self.component.describe() if isinstance(self.component, Component) \
+            else str(self.component)
+        if self.expr is None:
+            return f"{where}: {self.label}"
+        return f"{where}: {self.label} {local_text(self.expr, self.component)} = 0"
+
+
+def local_text(expr, component=None) -> str:
+    """Print ``expr`` with names local to ``component`` where they belong to it."""
+    if expr is None:
+        return ""
+    repl = {}
+    for s in expr.free_symbols:
+        if isinstance(s, VibSymbol):
+            owner = s.owner
+            name = s.local if (owner is component and component is not None) else path_of(s)
+            repl[s] = sp.Symbol(name)
+    return str(expr.xreplace(repl))
+
+
+@dataclass
+class Equation:
+    """An equation ``expr = 0`` with the origins it was built from."""
+
+    expr: sp.Expr
+    origins: tuple
+
+    def describe(self) -> str:
+        return "; ".join(o.describe() for o in self.origins)
+
+
+class FlatModel:
+    """The flattened network: symbols with names, static equations, hybrid parts."""
+
+    def __init__(self, root: Composite):
+        if not isinstance(root, Composite):
+            raise ParameterError(f"assemble() needs a System or Composite, got {root!r}")
+        if root.parent is not None:
+            raise ParameterError(f"{root.describe()} is part of {root.parent.describe()}; "
+                                 "assemble the top-level system")
+        self.root = root
+        self.leaves: list[Component] = list(root.leaves())
+        self.composites: list[Composite] = list(root.composites())
+        self.static: list[Equation] = []
+        self.variables: list[VarSym] = []
+        self.params: dict[ParamSym, float] = {}
+        self.inputs: list[InputSym] = []
+        self.names: dict[str, VibSymbol] = {}
+        self.hybrid: list[Component] = []
+        self.mode_tables: dict[Component, dict] = {}
+        self.time_events: list[tuple[Component, object]] = []
+
+        for comp in self.composites + self.leaves:
+            for key, sym in comp.parameters().items():
+                self.params[sym] = comp.value(key)
+                self.names[path_of(sym)] = sym
+        for comp in self.leaves:
+            for var in comp.variables():
+                self.variables.append(var)
+                self.names[path_of(var)] = var
+            for inp in comp.inputs():
+                self.inputs.append(inp)
+                self.names[path_of(inp)] = inp
+            for i, expr in enumerate(comp.all_equations()):
+                self.static.append(Equation(expr, (Origin(comp, f"equation {i + 1}:", expr),)))
+            modes = comp.modes()
+            if modes:
+                self._check_modes(comp, modes)
+                self.hybrid.append(comp)
+                self.mode_tables[comp] = modes
+            for ev in comp.time_events():
+                self.time_events.append((comp, ev))
+        for comp in self.composites:
+            for i, expr in enumerate(comp.all_equations()):
+                self.static.append(Equation(expr, (Origin(comp, f"equation {i + 1}:", expr),)))
+            for pname, fl in comp.ports().items():
+                if comp.path:  # exposed port names are aliases: medium.flange_a.s
+                    self.names.setdefault(f"{comp.path}.{pname}.s", fl.s)
+                    self.names.setdefault(f"{comp.path}.{pname}.f", fl.f)
+        self._connection_equations()
+        self._check_symbols()
+
+    # -- connections ------------------------------------------------------------
+    def _connection_equations(self):
+        parent: dict[int, int] = {}
+        flanges: dict[int, Flange] = {}
+
+        def find(i):
+            while parent[i] != i:
+                parent[i] = parent[parent[i]]
+                i = parent[i]
+            return i
+
+        for comp in self.leaves:
+            for fl in comp.ports().values():
+                parent[id(fl)] = id(fl)
+                flanges[id(fl)] = fl
+        for comp in self.composites:
+            where: dict[int, object] = {}
+            for conn in comp.connections:
+                kinds = {type(fl) for fl in conn.flanges}
+                if len(kinds) > 1:
+                    raise PortError(f"{conn} joins incompatible ports: "
+                                    + ", ".join(sorted(k.__name__ for k in kinds)))
+                for fl in conn.flanges:
+                    if id(fl) in where:
+                        raise PortError(
+                            f"flange {fl.path} is connected twice in {comp.describe()}: in "
+                            f"{where[id(fl)]} and in {conn}; list all flanges of one node in "
+                            "a single connect(a, b, c)")
+                    where[id(fl)] = conn
+                first = conn.flanges[0]
+                for fl in conn.flanges[1:]:
+                    parent[find(id(fl))] = find(id(first))
+        sets: dict[int, list[Flange]] = {}
+        for key in parent:
+            sets.setdefault(find(key), []).append(flanges[key])
+        for members in sets.values():
+            if len(members) == 1:
+                fl = members[0]
+                self.static.append(Equation(fl.f, (Origin(fl.owner, f"unconnected flange "
+                                                          f"{fl.name}: f = 0"),)))
+                continue
+            label = "connect(" + ", ".join(m.path for m in members) + ")"
+            origin = Origin(label, "")
+            ref = members[0]
+            for fl in members[1:]:
+                self.static.append(Equation(fl.s - ref.s, (Origin(label, "equal positions"),)))
+            self.static.append(Equation(sp.Add(*[fl.f for fl in members]),
+                                        (Origin(label, "forces sum to zero"),)))
+            del origin
+
+    # -- checks -------------------------------------------------------------------
+    def _check_modes(self, comp, modes):
+        if not isinstance(modes, dict) or not modes:
+            raise ParameterError(f"{comp.describe()}: modes() must return a non-empty dict")
+        for mname, mode in modes.items():
+            for g in mode.guards:
+                if g.target not in modes:
+                    raise ParameterError(
+                        f"{comp.describe()}: guard '{g.name}' of mode '{mname}' targets "
+                        f"unknown mode '{g.target}'; modes are " + ", ".join(modes))
+
+    def _check_symbols(self):
+        known = set(self.variables) | set(self.params) | set(self.inputs)
+        bound = set()
+        for comp in self.composites + self.leaves:
+            bound.update(comp._param_syms.values())
+        eqs = list(self.static)
+        for comp, modes in self.mode_tables.items():
+            for mname, mode in modes.items():
+                for e in mode.equations:
+                    eqs.append(Equation(sp.sympify(e), (Origin(comp, f"mode {mname}:"),)))
+        for eq in eqs:
+            for s in eq.expr.free_symbols:
+                base = s.base if isinstance(s, DerSym) else s
+                if base in known or base is t or base in bound:
+                    continue
+                owner = getattr(base, "owner", None)
+                raise ParameterError(
+                    f"{eq.describe()} uses {path_of(base) if owner else base}, which belongs "
+                    f"to {owner.describe() if owner else 'no component'} outside this network;"
+                    " add that component to the system")
+
+    # -- per mode -------------------------------------------------------------------
+    def mode_equations(self, assignment: dict) -> list[Equation]:
+        """Static equations plus the equations of each component's current mode."""
+        out = list(self.static)
+        for comp in self.hybrid:
+            mname = assignment[comp]
+            for i, e in enumerate(self.mode_tables[comp][mname].equations):
+                expr = sp.sympify(e)
+                if isinstance(e, sp.Equality):
+                    expr = e.lhs - e.rhs
+                out.append(Equation(expr, (Origin(comp, f"mode '{mname}' equation {i + 1}:",
+                                                  expr),)))
+        return out
+
+    def guards(self, assignment: dict):
+        """(component, guard) pairs active in a mode assignment."""
+        out = []
+        for comp in self.hybrid:
+            for g in self.mode_tables[comp][assignment[comp]].guards:
+                out.append((comp, g))
+        return out
+
+    def lookup(self, name: str) -> VibSymbol:
+        if name in self.names:
+            return self.names[name]
+        from ..errors import did_you_mean
+        raise ParameterError(f"no variable or parameter named '{name}'"
+                             f"{did_you_mean(name, self.names)}")

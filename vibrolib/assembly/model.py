@@ -1,0 +1,347 @@
+"""The assembled model: stages 1-5 in order, and one compiled DAE per mode.
+
+:func:`assemble` flattens the network once and compiles the DAE of the initial
+modes; the DAE of any other combination of component modes is compiled the
+first time the simulation enters it, and cached.  Parameters stay symbols: the
+numeric functions take them as the vector ``p``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+from ..components.base import (DerSym, InputSym, ParamSym, VarSym, der, fast_diff, path_of,
+                               t)
+from ..errors import ParameterError, StructuralError, did_you_mean
+from .codegen import Program, array_function
+from .eliminate import eliminate, linear_form, safe_coefficient, substitute
+from .flatten import FlatModel
+from .index import reduce_index
+from .structure import check_structure, maximum_matching
+
+
+@dataclass
+class GuardInfo:
+    component: object
+    guard: object
+    index: int
+
+    @property
+    def label(self) -> str:
+        return f"{self.component.path}.{self.guard.name}"
+
+
+class CompiledMode:
+    """The index-1 DAE of one combination of component modes, ready for IDA."""
+
+    def __init__(self, model: "Model", key: tuple):
+        t0 = _time.perf_counter()
+        self.model = model
+        self.key = key
+        flat = model.flat
+        self.assignment = dict(zip(flat.hybrid, key))
+        context = model.mode_label(key)
+        eqs = flat.mode_equations(self.assignment)
+        elim = eliminate(eqs, flat.variables, context)
+        check_structure(elim.equations, elim.unknowns, context)
+        dae = reduce_index(elim.equations, elim.unknowns, context)
+        self.resolved = elim.resolve_all()
+        self.n_eliminated = len(self.resolved)
+        self.n_differentiated = dae.differentiated
+        self._layout(dae)
+        self._generate(dae)
+        self.compile_time = _time.perf_counter() - t0
+
+    # -- layout -----------------------------------------------------------------
+    def _layout(self, dae):
+        y_syms = list(dae.y_syms)
+        eq_exprs = [eq.expr for eq in dae.equations]
+        self.origins = [eq for eq in dae.equations]
+        y_idx = {s: i for i, s in enumerate(y_syms)}
+        yp_role = {d: i for d, i in dae.yp_index.items() if d not in y_idx}
+        links = dict(dae.link_syms)
+        # structural pattern for ordering
+        rows, cols = [], []
+        adj = []
+        for e, expr in enumerate(eq_exprs):
+            row = set()
+            for s in expr.free_symbols:
+                if s in y_idx:
+                    row.add(y_idx[s])
+                elif s in yp_role:
+                    row.add(yp_role[s])
+                elif s in links:
+                    row.add(links[s])
+            adj.append(sorted(row))
+        match_eq, match_var = maximum_matching(adj, len(y_syms))
+        if -1 in match_eq:
+            bad = [self.origins[e].describe() for e, v in enumerate(match_eq) if v == -1]
+            raise StructuralError(f"{self.model.mode_label(self.key)}: the reduced DAE is "
+                                  "singular; equations without an unknown: " + "; ".join(bad))
+        n = len(y_syms)
+        if n:
+            for e, row in enumerate(adj):
+                for v in row:
+                    rows.append(match_eq[e])   # place equation e at the row of its variable
+                    cols.append(v)
+            pattern = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+            perm = reverse_cuthill_mckee((pattern + pattern.T).tocsr(), symmetric_mode=True)
+        else:
+            perm = np.arange(0)
+        perm = [int(i) for i in perm]
+        new_of_old = {old: new for new, old in enumerate(perm)}
+        self.y_syms = [y_syms[i] for i in perm]
+        eq_for_var = {match_eq[e]: e for e in range(len(eq_exprs))}
+        self.equations = [eq_exprs[eq_for_var[old]] for old in perm]
+        self.origins = [self.origins[eq_for_var[old]] for old in perm]
+        self.y_index = {s: i for i, s in enumerate(self.y_syms)}
+        self.yp_role = {d: new_of_old[i] for d, i in yp_role.items()}
+        self.links = {lk: new_of_old[i] for lk, i in links.items()}
+        self.differential = np.zeros(n, dtype=bool)
+        for i in dae.yp_index.values():
+            self.differential[new_of_old[i]] = True
+        self.n = n
+        self.names = [path_of(s) for s in self.y_syms]
+
+    # -- code -----------------------------------------------------------------------
+    def _refs(self):
+        refs = {t: "t"}
+        for s, i in self.y_index.items():
+            refs[s] = f"y[{i}]"
+        for d, i in self.yp_role.items():
+            refs[d] = f"yp[{i}]"
+        for lk, i in self.links.items():
+            refs[lk] = f"yp[{i}]"
+        for s, k in self.model.p_index.items():
+            refs[s] = f"p[{k}]"
+        return refs
+
+    def _generate(self, dae):
+        refs = self._refs()
+        self.refs = refs
+        entries = {}
+        for i, expr in enumerate(self.equations):
+            for s in expr.free_symbols:
+                if s in self.y_index:
+                    entries.setdefault((i, self.y_index[s]), [0, 0])[0] = fast_diff(expr, s)
+                elif s in self.yp_role or s in self.links:
+                    j = self.yp_role.get(s, self.links.get(s))
+                    entries.setdefault((i, j), [0, 0])[1] = fast_diff(expr, s)
+        keys = sorted(entries, key=lambda rc: (rc[1], rc[0]))   # CSC order
+        self.jac_rows = np.array([r for r, _ in keys], dtype=np.int64)
+        self.jac_cols = np.array([c for _, c in keys], dtype=np.int64)
+        jy = [sp.sympify(entries[k][0]) for k in keys]
+        jyp = [sp.sympify(entries[k][1]) for k in keys]
+        prog = Program(refs)
+        self.residual, self.jacobian, self.jacobian_parts = prog.residual_and_jacobian(
+            self.equations, jy, jyp)
+        self.nnz = len(keys)
+        if self.n:
+            lower = self.jac_rows - self.jac_cols
+            self.lband = int(max(0, lower.max()))
+            self.uband = int(max(0, (-lower).max()))
+        else:
+            self.lband = self.uband = 0
+        self._explicit_yp = self._explicit_derivatives()
+        # guards
+        self.guards = [GuardInfo(c, g, k) for k, (c, g) in
+                       enumerate(self.model.flat.guards(self.assignment))]
+        gexprs = [self.to_mode_expr(gi.guard.expr, f"guard {gi.label}") for gi in self.guards]
+        self.guard_exprs = gexprs
+        self.directions = [gi.guard.direction for gi in self.guards]
+        self.guard_fn = prog.vector_function("guards", gexprs)
+        grads = []
+        self.guard_grad_index = []
+        for k, g in enumerate(gexprs):
+            for s in g.free_symbols:
+                if s in self.y_index:
+                    self.guard_grad_index.append((k, self.y_index[s]))
+                    grads.append(fast_diff(g, s))
+        self.guard_grad_fn = prog.vector_function("guard_gradient", grads)
+        # impulse columns dF/du for every impulsive input
+        self.impulse_fns = {}
+        for u in self.model.impulse_inputs:
+            col = [fast_diff(e, u) for e in self.equations]
+            self.impulse_fns[u] = prog.vector_function("impulse_column", col)
+        self._evaluators = {}
+
+    def _explicit_derivatives(self):
+        """``y'`` entries given explicitly by a row ``der(x) = g(y)`` (for outputs)."""
+        out = {}
+        yp_syms = set(self.yp_role)
+        for expr in self.equations:
+            present = [s for s in expr.free_symbols if s in yp_syms]
+            if len(present) != 1:
+                continue
+            form = linear_form(expr, {present[0]})
+            if form is None:
+                continue
+            coeffs, rest = form
+            c = coeffs[present[0]]
+            if safe_coefficient(c) and not any(s in yp_syms for s in rest.free_symbols):
+                out[present[0]] = -rest / c
+        return out
+
+    # -- expressions of this mode -----------------------------------------------------
+    def to_mode_expr(self, expr, what="expression"):
+        """Rewrite an expression of flat symbols in this mode's ``y``, ``y'`` and ``p``."""
+        expr = substitute(sp.sympify(expr), self.resolved)
+        for _ in range(4):
+            repl = {}
+            for s in expr.free_symbols:
+                if s in self.y_index or s is t or s in self.model.p_index:
+                    continue
+                if s in self._explicit_yp:
+                    repl[s] = self._explicit_yp[s]
+                elif s in self.yp_role:
+                    continue
+                elif isinstance(s, DerSym):
+                    lower = s.base if s.order == 1 else der(s.base, s.order - 1)
+                    if lower in self.y_index:
+                        # derivative of an algebraic unknown: IDA's y' estimate
+                        placeholder = sp.Dummy(f"ypest_{path_of(lower)}")
+                        self.refs[placeholder] = f"yp[{self.y_index[lower]}]"
+                        repl[s] = placeholder
+                    elif lower in self.yp_role or lower in self._explicit_yp:
+                        repl[s] = sp.Dummy("unavailable")
+                        raise ParameterError(
+                            f"{what} uses {path_of(s)}, a second derivative that "
+                            f"{self.model.mode_label(self.key)} does not compute")
+                    else:
+                        raise ParameterError(f"{what} uses {path_of(s)}, which "
+                                             f"{self.model.mode_label(self.key)} does not know")
+                elif isinstance(s, VarSym):
+                    raise ParameterError(f"{what} uses {path_of(s)}, which is not part of "
+                                         "the model")
+            if not repl:
+                break
+            expr = expr.xreplace(repl)
+        return expr
+
+    def evaluator(self, symbols):
+        """Vectorised evaluation of flat symbols: ``f(t, y, yp, p) -> array``."""
+        key = tuple(symbols)
+        fn = self._evaluators.get(key)
+        if fn is None:
+            exprs = [self.to_mode_expr(s, path_of(s) if hasattr(s, "local") else str(s))
+                     for s in symbols]
+            fn = array_function(self.refs, exprs)
+            self._evaluators[key] = fn
+        return fn
+
+    def expression_evaluator(self, exprs):
+        exprs = [self.to_mode_expr(e) for e in exprs]
+        return array_function(self.refs, exprs)
+
+    def describe_equation(self, i: int) -> str:
+        return self.origins[i].describe()
+
+
+class Model:
+    """An assembled network: flattened once, compiled per mode on demand."""
+
+    def __init__(self, system, precheck: bool = True):
+        t0 = _time.perf_counter()
+        self.system = system
+        self.flat = FlatModel(system)
+        flat = self.flat
+        self.params = list(flat.params)
+        self.inputs = list(flat.inputs)
+        self.p_index = {s: i for i, s in enumerate(self.params + self.inputs)}
+        self.defaults = np.array([flat.params[s] for s in self.params]
+                                 + [float(s.initial) for s in self.inputs], dtype=float)
+        self.impulse_inputs = []
+        for comp, ev in flat.time_events:
+            for u in ev.impulse:
+                if u not in self.impulse_inputs:
+                    self.impulse_inputs.append(u)
+        self.hybrid = flat.hybrid
+        self._modes: dict[tuple, CompiledMode] = {}
+        self.default_key = tuple(next(iter(flat.mode_tables[c])) for c in self.hybrid)
+        if precheck and self.hybrid:
+            self._precheck()
+        self.mode(self.default_key)
+        self.assembly_time = _time.perf_counter() - t0
+
+    def mode_label(self, key) -> str:
+        if not self.hybrid:
+            return ""
+        return "mode " + ", ".join(f"{c.path}={m}" for c, m in zip(self.hybrid, key))
+
+    def mode(self, key: tuple) -> CompiledMode:
+        cm = self._modes.get(key)
+        if cm is None:
+            cm = CompiledMode(self, key)
+            self._modes[key] = cm
+        return cm
+
+    def key_of(self, assignment: dict) -> tuple:
+        return tuple(assignment[c] for c in self.hybrid)
+
+    def _precheck(self):
+        """Structural check of every mode of every hybrid component (others at default).
+
+        Catches networks that become singular only in a mode the run may reach,
+        such as a drive pulling straight on a friction element that sticks.
+        """
+        for i, comp in enumerate(self.hybrid):
+            for mname in self.flat.mode_tables[comp]:
+                key = list(self.default_key)
+                key[i] = mname
+                key = tuple(key)
+                assignment = dict(zip(self.hybrid, key))
+                eqs = self.flat.mode_equations(assignment)
+                context = self.mode_label(key)
+                try:
+                    elim = eliminate(eqs, self.flat.variables, context)
+                    check_structure(elim.equations, elim.unknowns, context)
+                except StructuralError as exc:
+                    hint = getattr(comp, "singular_hint", None)
+                    msg = str(exc)
+                    if hint:
+                        msg = f"{comp.describe()} in mode '{mname}': {hint(mname)}\n{msg}"
+                    raise type(exc)(msg) from None
+
+    # -- parameters -----------------------------------------------------------------
+    def parameter_vector(self, overrides=None) -> np.ndarray:
+        """Defaults with ``{name: value}`` overrides applied (validated)."""
+        p = self.defaults.copy()
+        for name, value in (overrides or {}).items():
+            sym = self.flat.names.get(name)
+            if not isinstance(sym, ParamSym):
+                valid = [n for n, s in self.flat.names.items() if isinstance(s, ParamSym)]
+                raise ParameterError(f"unknown parameter '{name}'{did_you_mean(name, valid)}; "
+                                     "valid parameters: " + ", ".join(sorted(valid)))
+            decl = sym.decl
+            p[self.p_index[sym]] = decl.check(value, f"{sym.owner.describe()}: parameter "
+                                                     f"{sym.local}")
+        self._validate_components(p)
+        return p
+
+    def _validate_components(self, p):
+        def sym_value(sym):
+            return float(p[self.p_index[sym]])
+        for comp in self.flat.composites + self.flat.leaves:
+            comp.validate(comp.value_getter(sym_value))
+
+    def parameter_names(self):
+        return {path_of(s): s for s in self.params}
+
+    def parameter_value(self, p, name):
+        return float(p[self.p_index[self.flat.lookup(name)]])
+
+    def __repr__(self):
+        return (f"<Model {self.system.name}: {len(self.flat.variables)} variables, "
+                f"{len(self.params)} parameters, {len(self.hybrid)} hybrid components>")
+
+
+def assemble(system, precheck: bool = True) -> Model:
+    """Flatten, check and compile ``system``; see :class:`Model`."""
+    return Model(system, precheck=precheck)

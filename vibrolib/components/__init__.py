@@ -1,0 +1,30 @@
+"""Components: each declares its parameters, ports, variables, equations and modes.
+
+The sign convention is defined once, in :mod:`vibrolib.components.ports`.
+"""
+
+from .base import (FALLING, RISING, Component, Guard, Input, Mode, Option, Parameter, Port,
+                   TimeEvent, Variable, der, t)
+from .composite import Composite, System
+from .dashpot import Dashpot
+from .fixed import Fixed
+from .lever import Lever
+from .mass import Mass
+from .ports import (Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
+                    PartialRigid, PartialTwoFlanges, connect)
+from .sensors import ForceSensor, PositionSensor, PowerSensor, VelocitySensor
+from .sources import (ConstantVelocityDrive, Force, ImpulseTrain, PrescribedForce,
+                      PrescribedPosition, PulseTrain, Sine, SweptSine)
+from .spring import Spring
+from .spring_damper import SpringDamper
+
+__all__ = [
+    "Component", "Composite", "System", "Parameter", "Option", "Port", "Variable", "Input",
+    "Mode", "Guard", "TimeEvent", "RISING", "FALLING", "der", "t", "connect", "Flange",
+    "PartialOneFlange", "PartialTwoFlanges", "PartialCompliant",
+    "PartialCompliantWithVelocity", "PartialRigid",
+    "Fixed", "Mass", "Spring", "Dashpot", "SpringDamper", "Lever",
+    "ConstantVelocityDrive", "PrescribedPosition", "PrescribedForce", "Force", "Sine",
+    "SweptSine", "PulseTrain", "ImpulseTrain",
+    "PositionSensor", "VelocitySensor", "ForceSensor", "PowerSensor",
+]

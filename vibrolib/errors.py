@@ -1,0 +1,70 @@
+"""Exception types of vibrolib.
+
+Every error a user can cause is a :class:`VibrolibError`; its message names the
+component, port, parameter or equation at fault and says what would be valid.
+Failures of a running simulation are :class:`SimulationError`; they carry the
+partial :class:`~vibrolib.solvers.result.Result` computed up to the failure in
+their ``result`` attribute, so that nothing computed is lost.
+"""
+
+from __future__ import annotations
+
+import difflib
+
+
+class VibrolibError(Exception):
+    """Base class of every error raised by vibrolib on purpose."""
+
+
+class ParameterError(VibrolibError, ValueError):
+    """A parameter or option has an unknown name or an invalid value."""
+
+
+class PortError(VibrolibError, ValueError):
+    """A port is connected wrongly (to itself, twice, or to an incompatible port)."""
+
+
+class StructuralError(VibrolibError):
+    """The network's equations are not a regular DAE (base class)."""
+
+
+class UnderDeterminedError(StructuralError):
+    """More unknowns than independent equations."""
+
+
+class OverDeterminedError(StructuralError):
+    """More equations than unknowns: redundant or conflicting constraints."""
+
+
+class SingularError(StructuralError):
+    """As many equations as unknowns, but no equation-to-variable assignment exists."""
+
+
+class InitializationError(VibrolibError):
+    """Consistent initial values cannot be found (over-specified or singular)."""
+
+
+class SimulationError(VibrolibError):
+    """A simulation failed or was interrupted; ``result`` holds what was computed."""
+
+    def __init__(self, message: str, result=None):
+        super().__init__(message)
+        self.result = result
+
+
+class ChatteringError(SimulationError):
+    """Too many mode switches in too short a time (chattering or Zeno behaviour)."""
+
+
+class BudgetExceededError(SimulationError):
+    """A wall-clock or step budget ran out."""
+
+
+class SimulationInterrupted(SimulationError):
+    """The run was interrupted (Ctrl-C)."""
+
+
+def did_you_mean(name: str, valid) -> str:
+    """Return ``" (did you mean 'x'?)"`` for the closest valid name, or ``""``."""
+    close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""

@@ -1,0 +1,530 @@
+"""The hybrid simulation loop.
+
+It knows only the assembled model's modes, guards, time events and compiled
+functions::
+
+    initialise (user values, initial modes, mode fixed point)
+    repeat:
+        IDA steps until a root of a guard, a time event (tstop) or t_end
+        apply the transitions of the guards that fired and the time events
+        (inputs, impulses), then the resets; re-initialise consistently
+        (differential variables held, algebraic variables and y' re-solved in
+        the new mode); iterate mode selection to a fixed point; restart IDA
+
+A guard found within its tolerance of zero on the side where it would fire is
+shifted so that IDA sees it just on the other side: it then fires as soon as
+it really moves on, and never fires again for the instant it was born at
+(SUNDIALS masks roots that are exactly zero at a restart, which would lose
+such a crossing).  Every event goes to the event log whatever the output grid.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections import Counter, deque
+
+import numpy as np
+import sympy as sp
+
+from ..components.base import path_of
+from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
+                      ParameterError, SimulationError, SimulationInterrupted)
+from .ida import IDA_FLAGS, IDA_ROOT_RETURN, IDASolver
+from .initialization import impulse_jump, initial_values, reinitialize
+from .result import EventRecord, Result, Segment, state_dict
+
+
+class _Schedule:
+    """Instants ``start + k * period`` of one time event."""
+
+    def __init__(self, comp, event, p, model, t_start):
+        self.comp, self.event = comp, event
+        values = {s: float(p[k]) for s, k in model.p_index.items()}
+        self.start = float(sp.sympify(event.start).xreplace(values))
+        self.period = None if event.period is None else \
+            float(sp.sympify(event.period).xreplace(values))
+        if self.period is not None and not self.period > 0:
+            raise ParameterError(f"{comp.describe()}: time event '{event.name}' has period "
+                                 f"{self.period:g} s; it must be > 0")
+        self.k = 0
+        if self.period is not None and self.start < t_start:
+            self.k = int(math.ceil((t_start - self.start) / self.period - 1e-12))
+        self.count = event.count
+
+    def next_time(self):
+        if self.count is not None and self.k >= self.count:
+            return math.inf
+        if self.period is None:
+            return self.start if self.k == 0 else math.inf
+        return self.start + self.k * self.period
+
+    def advance(self):
+        self.k += 1
+
+
+class _Run:
+    def __init__(self, model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
+                 linear_solver, chatter, max_steps, max_wall_time, progress):
+        if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > t_start):
+            raise ParameterError(f"t_end = {t_end!r} must be a finite time after t_start = "
+                                 f"{t_start:g} s")
+        for name, tol in (("rtol", rtol), ("atol", atol)):
+            if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+                raise ParameterError(f"{name} = {tol!r} must be a positive number")
+        if rtol < 1e-14 or rtol > 1e-1:
+            raise ParameterError(f"rtol = {rtol:g} is outside the useful range [1e-14, 0.1]")
+        self.model = model
+        self.t_end, self.t_start = float(t_end), float(t_start)
+        self.p = model.parameter_vector(params)
+        self.init = dict(init or {})
+        self.rtol, self.atol = float(rtol), float(atol)
+        self.t_eval = None if t_eval is None else np.asarray(t_eval, dtype=float)
+        if self.t_eval is not None:
+            if self.t_eval.ndim != 1 or np.any(np.diff(self.t_eval) < 0):
+                raise ParameterError("t_eval must be a 1-D increasing array of times")
+            if self.t_eval.size and (self.t_eval[0] < t_start or self.t_eval[-1] > t_end):
+                raise ParameterError(f"t_eval must lie within [{t_start:g}, {t_end:g}] s")
+        self.max_step = float(max_step)
+        self.linear_solver = linear_solver
+        self.chatter_max, window = chatter
+        self.chatter_window = window if window is not None else \
+            max(1e-12, 1e-7 * (self.t_end - self.t_start))
+        self.max_steps = max_steps
+        self.max_wall_time = max_wall_time
+        self.progress = progress
+        self.solvers: dict = {}
+        self.result = Result(model, self.p, self.t_start, self.t_end)
+        self.recent = deque()
+        self.schedules = [_Schedule(c, ev, self.p, model, self.t_start)
+                          for c, ev in model.flat.time_events]
+        self.input_k = {s: model.p_index[s] for s in model.inputs}
+
+    # -- helpers ------------------------------------------------------------------
+    def solver(self, mode):
+        s = self.solvers.get(mode.key)
+        if s is None:
+            atol = np.full(mode.n, self.atol)
+            s = IDASolver(mode, self.p, self.rtol, atol, self.linear_solver, self.max_step)
+            self.solvers[mode.key] = s
+        return s
+
+    def mode_names(self, mode) -> str:
+        return ", ".join(f"{c.path}={m}" for c, m in zip(self.model.hybrid, mode.key)) \
+            or "no hybrid components"
+
+    def bands(self, mode, t, y, yp):
+        """Tolerance of each guard: what its value may be off by."""
+        ng = len(mode.guards)
+        band = np.zeros(ng)
+        if not ng:
+            return band
+        grads = np.zeros(len(mode.guard_grad_index))
+        mode.guard_grad_fn(t, y, yp, self.p, grads)
+        for (k, j), gval in zip(mode.guard_grad_index, grads):
+            band[k] += abs(gval) * (self.rtol * abs(y[j]) + self.atol)
+        return 10.0 * band
+
+    def guard_values(self, mode, t, y, yp):
+        g = np.zeros(len(mode.guards))
+        if mode.guards:
+            mode.guard_fn(t, y, yp, self.p, g)
+        return g
+
+    def transfer(self, old, new, t, y, yp):
+        """Values of the new mode's unknowns from the state of the old mode."""
+        if old is new:
+            return np.array(y, dtype=float), np.array(yp, dtype=float)
+        fn = old.evaluator(new.y_syms)
+        y_new = np.asarray(fn(t, np.asarray(y), np.asarray(yp), self.p), dtype=float).ravel()
+        yp_new = np.zeros(new.n)
+        dsyms = []
+        idx = []
+        for d, i in new.yp_role.items():
+            dsyms.append(d)
+            idx.append(i)
+        for d, i in new.y_index.items():
+            if d in new.yp_role:
+                continue
+        if dsyms:
+            try:
+                vals = old.evaluator(dsyms)(t, np.asarray(y), np.asarray(yp), self.p)
+                yp_new[idx] = np.asarray(vals, dtype=float).ravel()
+            except ParameterError:
+                pass
+        return y_new, yp_new
+
+    def check_chatter(self, t, label):
+        self.recent.append((t, label))
+        while self.recent and self.recent[0][0] < t - self.chatter_window:
+            self.recent.popleft()
+        if len(self.recent) > self.chatter_max:
+            counts = Counter(lbl for _, lbl in self.recent)
+            worst, n = counts.most_common(1)[0]
+            raise ChatteringError(
+                f"chattering at t = {t:.12g} s: {len(self.recent)} mode switches within "
+                f"{self.chatter_window:.3g} s, most by {worst} ({n} times). The model "
+                "switches faster than it can move (Zeno behaviour or a guard that holds on "
+                "both sides); check that guard, or raise chatter=(max_events, window)")
+
+    # -- events ---------------------------------------------------------------------
+    def settle(self, mode, t, y, yp, fired, impulses, resets, kind_info):
+        """Apply transitions, resets and impulses at ``t``; re-initialise; fixed point."""
+        model = self.model
+        log = []
+        assignment = dict(mode.assignment)
+        pending = list(fired)   # (GuardInfo) of the current mode
+        y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
+        reset_values = {}
+        for sym, expr in resets.items():
+            reset_values[sym] = float(cur.expression_evaluator([expr])(t, y_cur, yp_cur,
+                                                                      self.p)[0])
+        iteration = 0
+        first = True
+        while True:
+            changed = []
+            for gi in pending:
+                comp = gi.component
+                if assignment[comp] != cur.assignment[comp]:
+                    continue   # another guard of this component already switched it
+                assignment[comp] = gi.guard.target
+                changed.append(gi)
+                for sym, expr in gi.guard.reset.items():
+                    reset_values[sym] = float(cur.expression_evaluator([expr])(
+                        t, y_cur, yp_cur, self.p)[0])
+            if first:
+                for comp, target in kind_info.get("targets", {}).items():
+                    assignment[comp] = target
+            new = model.mode(model.key_of(assignment))
+            before = state_dict(cur, y_cur)
+            y_new, yp_new = self.transfer(cur, new, t, y_cur, yp_cur)
+            for sym, value in reset_values.items():
+                if sym not in new.y_index or not new.differential[new.y_index[sym]]:
+                    raise SimulationError(f"reset of {path_of(sym)} at t = {t:g} s: it is not "
+                                          f"a state in {model.mode_label(new.key)}",
+                                          self.result)
+                y_new[new.y_index[sym]] = value
+            reset_values = {}
+            if first and impulses:
+                y_new = y_new + impulse_jump(new, t, y_new, yp_new, self.p, impulses)
+            y_new, yp_new = reinitialize(new, t, y_new, yp_new, self.p, self.rtol, self.atol)
+            after = state_dict(new, y_new)
+            for gi in changed:
+                log.append(EventRecord(t, gi.component.path, gi.guard.name,
+                                       cur.assignment[gi.component],
+                                       new.assignment[gi.component], before, after))
+                self.check_chatter(t, gi.label)
+            if first and kind_info.get("time"):
+                for comp, ev in kind_info["time"]:
+                    mb = cur.assignment.get(comp, "")
+                    ma = new.assignment.get(comp, "")
+                    log.append(EventRecord(t, comp.path, ev.name, mb, ma, before, after,
+                                           kind="time"))
+            first = False
+            cur, y_cur, yp_cur = new, y_new, yp_new
+            g = self.guard_values(cur, t, y_cur, yp_cur)
+            band = self.bands(cur, t, y_cur, yp_cur)
+            side = np.array(cur.directions) * g
+            pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
+            if not pending:
+                offsets = np.zeros(len(cur.guards))
+                near = (side >= 0) & (side <= band)
+                dirs = np.array(cur.directions, dtype=float)
+                offsets[near] = g[near] + dirs[near] * np.maximum(band[near], 1e-300)
+                return cur, y_cur, yp_cur, offsets, log
+            iteration += 1
+            if iteration > 10 * max(1, len(model.hybrid)):
+                labels = ", ".join(gi.label for gi in pending)
+                raise ChatteringError(
+                    f"mode selection at t = {t:.12g} s does not settle: the guards {labels} "
+                    "keep switching each other. The modes' guards contradict each other for "
+                    "this state; check the components' thresholds", self.result)
+
+    # -- main loop --------------------------------------------------------------------
+    def run(self):
+        wall0 = _time.perf_counter()
+        model, res = self.model, self.result
+        compiled0 = len(model._modes)
+        compile0 = sum(m.compile_time for m in model._modes.values())
+        try:
+            mode, y, yp = self.initialize()
+            self.loop(mode, y, yp, wall0)
+        except KeyboardInterrupt:
+            res.success, res.status = False, "interrupted"
+            res.message = "interrupted by the user (Ctrl-C)"
+            res.error = SimulationInterrupted(res.message, res)
+        except SimulationError as exc:
+            res.success, res.status = False, "failed"
+            res.message = str(exc)
+            exc.result = res
+            res.error = exc
+        finally:
+            st = res.stats
+            for s in self.solvers.values():
+                st.residual_evals += s.nres
+                st.jacobian_evals += s.njac
+            st.events = len(res.events)
+            st.modes_compiled = len(model._modes) - compiled0
+            st.compile_time_s = sum(m.compile_time for m in model._modes.values()) - compile0
+            st.runtime_s = _time.perf_counter() - wall0
+        return res
+
+    def initialize(self):
+        model = self.model
+        fixes = {}
+        for name, value in self.init.items():
+            try:
+                sym = model.flat.lookup(name)
+            except ParameterError as exc:
+                raise InitializationError(f"initial value for '{name}': {exc}") from None
+            try:
+                fixes[sym] = float(value)
+            except (TypeError, ValueError):
+                raise InitializationError(f"initial value for '{name}' = {value!r} is not a "
+                                          "number") from None
+            if not math.isfinite(fixes[sym]):
+                raise InitializationError(f"initial value for '{name}' = {value!r} is not "
+                                          "finite")
+        start = {v: float(getattr(v, "start", 0.0)) for v in model.flat.variables}
+        key = model.default_key
+        mode = model.mode(key)
+        t0 = self.t_start
+        y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
+        # initial modes chosen by the components from this state
+        if model.hybrid:
+            for _ in range(3):
+                def value(expr, mode=mode, y=y, yp=yp):
+                    return float(mode.expression_evaluator([expr])(t0, y, yp, self.p)[0])
+                chosen = {c: c.initial_mode(value) for c in model.hybrid}
+                for c, m in chosen.items():
+                    if m not in model.flat.mode_tables[c]:
+                        raise ParameterError(f"{c.describe()}: initial_mode() returned "
+                                             f"unknown mode '{m}'")
+                new_key = model.key_of(chosen)
+                if new_key == mode.key:
+                    break
+                mode = model.mode(new_key)
+                guess = {**start, **{s: float(v) for s, v in zip(mode.y_syms, self.transfer(
+                    model.mode(key), mode, t0, y, yp)[0])}}
+                y, yp = initial_values(mode, t0, self.p, fixes, guess, self.rtol, self.atol)
+                key = new_key
+            mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {}, {})
+            self.result.events.extend(log)
+        else:
+            offsets = np.zeros(0)
+        self.offsets0 = offsets
+        return mode, y, yp
+
+    def loop(self, mode, y, yp, wall0):
+        res = self.result
+        t = self.t_start
+        seg = Segment(mode, self.p)
+        res.segments.append(seg)
+        seg.add(t, y, yp)
+        eval_k = 0
+        if self.t_eval is not None:
+            while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t:
+                eval_k += 1
+        solver = self.solver(mode)
+        solver.offsets[:] = self.offsets0
+        solver.start(t, y, yp)
+        last_progress = _time.perf_counter()
+        h_last = 0.0
+        # time events exactly at the start time
+        pending_start = self._due(t)
+        if pending_start:
+            mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, pending_start)
+        while True:
+            t_next = min([s.next_time() for s in self.schedules] + [math.inf])
+            t_stop = min(t_next, self.t_end)
+            try:
+                r = solver.step(t_stop)
+            except KeyboardInterrupt:
+                raise
+            except (ArithmeticError, ValueError) as exc:
+                raise SimulationError(self._diagnose(mode, t, y, yp, f"a numeric error in "
+                                                     f"the model's functions ({exc})"), res)
+            res.stats.steps += 1
+            if r.status < 0:
+                raise SimulationError(self._diagnose(
+                    mode, float(r.t), r.y, r.yp,
+                    IDA_FLAGS.get(r.status, r.message), h_last), res)
+            t_new = float(r.t)
+            h_last = t_new - t
+            if self.t_eval is None:
+                if r.status != IDA_ROOT_RETURN or t_new > t:
+                    seg.add(t_new, r.y, r.yp)
+            else:
+                while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
+                    te = self.t_eval[eval_k]
+                    if te == t_new:
+                        seg.add(te, r.y, r.yp)
+                    else:
+                        ri = solver.interpolate(te)
+                        seg.add(te, ri.y, ri.yp)
+                    eval_k += 1
+                if r.status == IDA_ROOT_RETURN or t_new == t_stop:
+                    if not seg.t or seg.t[-1] != t_new:
+                        seg.add(t_new, r.y, r.yp)
+            y, yp, t = np.array(r.y), np.array(r.yp), t_new
+            if not np.all(np.isfinite(y)):
+                raise SimulationError(self._diagnose(mode, t, y, yp, "the solution is not "
+                                                     "finite"), res)
+            if self.progress is not None and _time.perf_counter() - last_progress > 0.2:
+                self.progress(t, self.t_end)
+                last_progress = _time.perf_counter()
+            if self.max_steps is not None and res.stats.steps >= self.max_steps:
+                raise BudgetExceededError(f"step budget of {self.max_steps} steps used up at "
+                                          f"t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
+            if self.max_wall_time is not None and \
+                    _time.perf_counter() - wall0 > self.max_wall_time:
+                raise BudgetExceededError(f"wall-clock budget of {self.max_wall_time:g} s used "
+                                          f"up at t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
+            if r.status == IDA_ROOT_RETURN:
+                roots = self._roots(solver, r)
+                fired = [gi for gi, flag in zip(mode.guards, roots) if flag != 0]
+                if t >= self.t_end:
+                    break
+                due = self._due(t)
+                mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
+                continue
+            if t >= self.t_end:
+                break
+            if t >= t_stop:
+                due = self._due(t)
+                if due:
+                    mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, due)
+        if self.progress is not None:
+            self.progress(self.t_end, self.t_end)
+
+    def _roots(self, solver, r):
+        fn = solver.eventsfn
+        info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
+        if fn is not None:
+            for lst in (fn._i, fn._t, fn._y, fn._yp):
+                lst.clear()
+        if info is None:
+            return np.zeros(len(solver.mode.guards))
+        return np.asarray(info)
+
+    def _due(self, t):
+        tol = 1e-13 * max(1.0, abs(t))
+        return [s for s in self.schedules if s.next_time() <= t + tol]
+
+    def _time_event(self, mode, t, y, yp, seg, due):
+        return self._event(mode, t, y, yp, seg, [], due)
+
+    def _event(self, mode, t, y, yp, seg, fired, due):
+        impulses = {}
+        targets = {}
+        time_info = []
+        for s in due:
+            ev = s.event
+            for u, value in ev.set_inputs.items():
+                self.p[self.input_k[u]] = float(value)
+            values = {sym: float(self.p[k]) for sym, k in self.model.p_index.items()}
+            for u, mag in ev.impulse.items():
+                impulses[u] = impulses.get(u, 0.0) + float(sp.sympify(mag).xreplace(values))
+            if ev.target is not None:
+                targets[s.comp] = ev.target
+            time_info.append((s.comp, ev))
+            s.advance()
+        try:
+            mode, y, yp, offsets, log = self.settle(mode, t, y, yp, fired, impulses, {},
+                                                    {"targets": targets, "time": time_info})
+        except InitializationError as exc:
+            raise SimulationError(f"at t = {t:.12g} s: {exc}", self.result)
+        self.result.events.extend(log)
+        self.result.stats.restarts += 1
+        seg = Segment(mode, self.p)
+        self.result.segments.append(seg)
+        seg.add(t, y, yp)
+        solver = self.solver(mode)
+        solver.offsets[:] = offsets
+        solver.start(t, y, yp)
+        return mode, y, yp, solver, seg
+
+    def _diagnose(self, mode, t, y, yp, what, h=None) -> str:
+        lines = [f"IDA failed at t = {t:.12g} s: {what}."]
+        lines.append(f"  Modes: {self.mode_names(mode)}.")
+        if h:
+            lines.append(f"  Last step size: {h:.3g} s.")
+        try:
+            res = np.zeros(mode.n)
+            mode.residual(t, np.asarray(y, float), np.asarray(yp, float), self.p, res)
+            bad = np.flatnonzero(~np.isfinite(res))
+            if bad.size:
+                lines.append("  Non-finite residual in: " + "; ".join(
+                    mode.describe_equation(i) for i in bad[:5]))
+            elif res.size:
+                i = int(np.argmax(np.abs(res)))
+                lines.append(f"  Largest residual {res[i]:.3g} in {mode.describe_equation(i)}.")
+        except (ArithmeticError, ValueError) as exc:
+            lines.append(f"  The residual cannot be evaluated there ({exc}); equations: "
+                         + self._failing_equation(mode, t, y, yp))
+        if not np.all(np.isfinite(y)):
+            bad = [mode.names[i] for i in np.flatnonzero(~np.isfinite(np.asarray(y)))[:5]]
+            lines.append("  Non-finite values of: " + ", ".join(bad) + ".")
+        lines.append("  Try a smaller rtol/atol or max_step, or check the parameters of the "
+                     "components named above.")
+        return "\n".join(lines)
+
+    def _failing_equation(self, mode, t, y, yp) -> str:
+        values = {sp.Symbol("t"): t}
+        for s, i in mode.y_index.items():
+            values[s] = float(y[i])
+        for d, i in mode.yp_role.items():
+            values[d] = float(yp[i])
+        for s, k in self.model.p_index.items():
+            values[s] = float(self.p[k])
+        from ..components.base import t as tsym
+        values[tsym] = t
+        out = []
+        for i, expr in enumerate(mode.equations):
+            try:
+                v = complex(expr.xreplace(values).evalf())
+                if not (math.isfinite(v.real) and v.imag == 0):
+                    out.append(mode.describe_equation(i))
+            except (TypeError, ValueError, ArithmeticError):
+                out.append(mode.describe_equation(i))
+        return "; ".join(out[:5]) or "none found"
+
+
+def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, atol=1e-10,
+             t_eval=None, max_step=0.0, linear_solver="auto", chatter=(100, None),
+             max_steps=None, max_wall_time=None, on_failure="raise", progress=None):
+    """Simulate an assembled model from ``t_start`` to ``t_end`` [s].
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`vibrolib.assemble`.
+    params : dict, optional
+        Parameter values by hierarchical name (``{"spring.k": 2e6}``).
+    init : dict, optional
+        Initial values by name (``{"bit.v": 1.0}``); the rest are solved, with the
+        states left free held at their start values (0 unless declared).
+    rtol, atol : float
+        IDA's relative and absolute tolerances.
+    t_eval : array, optional
+        Output times; by default every internal step.  Event instants are always
+        stored (twice: before and after).
+    linear_solver : {"auto", "dense", "band", "sparse"}
+    chatter : (int, float or None)
+        More than ``chatter[0]`` mode switches within ``chatter[1]`` seconds
+        (default ``1e-7 (t_end - t_start)``) stop the run.
+    max_steps, max_wall_time : budgets (steps, seconds).
+    on_failure : {"raise", "return"}
+        On failure or interruption raise :class:`~vibrolib.errors.SimulationError`
+        (its ``result`` holds the partial result) or return the partial result
+        with ``success = False``.
+    progress : callable ``progress(t, t_end)``, optional
+    """
+    if on_failure not in ("raise", "return"):
+        raise ParameterError(f"on_failure must be 'raise' or 'return', not {on_failure!r}")
+    run = _Run(model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
+               linear_solver, chatter, max_steps, max_wall_time, progress)
+    res = run.run()
+    if not res.success and on_failure == "raise":
+        raise res.error
+    return res

@@ -1,0 +1,117 @@
+"""Wrapper of SUNDIALS IDA (``sksundae.ida.IDA``) for one compiled DAE.
+
+It knows nothing of components: it takes the residual, Jacobian and guard
+functions of a compiled mode, a parameter vector and tolerances, chooses the
+linear solver from the Jacobian's structure, counts residual and Jacobian
+evaluations and steps, and advances one internal step at a time (so that
+outputs, events and stop times are all handled by the caller).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csc_matrix
+from sksundae.ida import IDA
+
+IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = 0, 1, 2
+
+IDA_FLAGS = {
+    -1: "too much work (IDA_TOO_MUCH_WORK)",
+    -2: "the requested accuracy could not be met (IDA_TOO_MUCH_ACC)",
+    -3: "repeated error-test failures, or the minimum step was reached (IDA_ERR_FAIL)",
+    -4: "repeated convergence failures of the corrector (IDA_CONV_FAIL)",
+    -5: "the linear solver's setup failed (IDA_LINIT_FAIL)",
+    -6: "the linear solver's setup failed unrecoverably (IDA_LSETUP_FAIL)",
+    -7: "the linear solver's solve failed unrecoverably (IDA_LSOLVE_FAIL)",
+    -8: "the residual function failed unrecoverably (IDA_RES_FAIL)",
+    -9: "the residual function failed repeatedly (IDA_REP_RES_ERR)",
+    -10: "the residual function failed recoverably at the first call (IDA_RTFUNC_FAIL)",
+    -11: "the step size became too small: a singularity or a discontinuity "
+         "(IDA_CONSTR_FAIL or too small a step)",
+    -12: "the rootfinding function failed (IDA_RTFUNC_FAIL)",
+}
+
+
+def choose_linear_solver(mode, requested: str = "auto") -> str:
+    """``dense`` for small systems, ``band`` for narrow bands, ``sparse`` otherwise."""
+    if requested != "auto":
+        if requested not in ("dense", "band", "sparse"):
+            raise ValueError(f"linear solver must be auto, dense, band or sparse, "
+                             f"not {requested!r}")
+        return requested
+    n = mode.n
+    if n <= 40:
+        return "dense"
+    width = mode.lband + mode.uband + 1
+    if width <= max(10, n // 20):
+        return "band"
+    return "sparse"
+
+
+class IDASolver:
+    """One IDA instance for one compiled mode; reinitialised at every restart."""
+
+    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0):
+        self.mode = mode
+        self.p = p
+        self.n = mode.n
+        self.offsets = np.zeros(len(mode.guards))
+        self.nres = 0
+        self.njac = 0
+        self.linsolver = choose_linear_solver(mode, linear_solver)
+        residual, jacobian, guard_fn = mode.residual, mode.jacobian, mode.guard_fn
+        offsets = self.offsets
+
+        def resfn(t, y, yp, res):
+            self.nres += 1
+            residual(t, y, yp, p, res)
+
+        rows, cols = mode.jac_rows, mode.jac_cols
+        if self.linsolver == "sparse":
+            def jacfn(t, y, yp, res, cj, JJ):
+                self.njac += 1
+                jacobian(t, y, yp, p, cj, JJ)
+        else:
+            buf = np.zeros(mode.nnz)
+
+            def jacfn(t, y, yp, res, cj, JJ):
+                self.njac += 1
+                jacobian(t, y, yp, p, cj, buf)
+                JJ[rows, cols] = buf
+
+        options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
+                       max_step=max_step, max_num_steps=100000)
+        alg = np.flatnonzero(~mode.differential)
+        if alg.size:
+            options["algebraic_idx"] = alg
+        if self.linsolver == "band":
+            options["lband"], options["uband"] = mode.lband, mode.uband
+        elif self.linsolver == "sparse":
+            options["sparsity"] = csc_matrix((np.ones(mode.nnz), (rows, cols)),
+                                             shape=(self.n, self.n))
+        if mode.guards:
+            def eventsfn(t, y, yp, events):
+                guard_fn(t, y, yp, p, events)
+                events -= offsets
+
+            eventsfn.direction = list(mode.directions)
+            eventsfn.terminal = [True] * len(mode.guards)
+            options["eventsfn"] = eventsfn
+            options["num_events"] = len(mode.guards)
+            self.eventsfn = eventsfn
+        else:
+            self.eventsfn = None
+        self.ida = IDA(resfn, **options)
+        self.t = None
+
+    def start(self, t0, y0, yp0):
+        self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
+        self.t = float(t0)
+
+    def step(self, tstop):
+        """One internal step towards ``tstop`` (never past it)."""
+        return self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
+
+    def interpolate(self, t):
+        """Solution at ``t`` inside the last step (no stepping)."""
+        return self.ida.step(float(t), method="normal")

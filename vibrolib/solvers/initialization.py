@@ -1,0 +1,265 @@
+"""Consistent initial values: Newton's method on ``F(t, y, y') = 0``.
+
+At the start of a run the user fixes some values; the other unknowns (all of
+``y`` and the derivatives of the differential variables) are solved, with the
+states the user left free held at their start values so that the system is
+square.  After an event the differential variables are held and only the
+algebraic variables and the derivatives are solved, for the new mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from ..errors import InitializationError
+from ..assembly.structure import augment_path, maximum_matching
+
+
+class JacobianParts:
+    """``dF/dy`` and ``dF/dy'`` of a compiled mode as sparse matrices."""
+
+    def __init__(self, mode):
+        self.mode = mode
+        self.jy = np.zeros(mode.nnz)
+        self.jyp = np.zeros(mode.nnz)
+
+    def __call__(self, t, y, yp, p):
+        m = self.mode
+        m.jacobian_parts(t, y, yp, p, self.jy, self.jyp)
+        shape = (m.n, m.n)
+        Jy = sps.csc_matrix((self.jy, (m.jac_rows, m.jac_cols)), shape=shape)
+        Jyp = sps.csc_matrix((self.jyp, (m.jac_rows, m.jac_cols)), shape=shape)
+        return Jy, Jyp
+
+
+def _solve(A, b):
+    if A.shape[0] <= 300:
+        dense = A.toarray() if sps.issparse(A) else A
+        if np.linalg.cond(dense) > 1e14:
+            raise np.linalg.LinAlgError("singular")
+        return np.linalg.solve(dense, b)
+    lu = spla.splu(sps.csc_matrix(A))
+    return lu.solve(b)
+
+
+def newton(fun, jac, x0, scale, what: str, max_iter: int = 25, tol: float = 1e-10):
+    """Damped Newton iteration; ``scale`` weights the convergence test."""
+    x = np.array(x0, dtype=float)
+    f = fun(x)
+    if not np.all(np.isfinite(f)):
+        raise InitializationError(f"{what}: the residual is not finite at the start values")
+    for _ in range(max_iter):
+        try:
+            dx = _solve(jac(x), -f)
+        except (np.linalg.LinAlgError, RuntimeError) as exc:
+            raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
+                                      "values leave some unknowns undetermined or conflict")
+        lam = 1.0
+        fnorm = np.linalg.norm(f)
+        for _ in range(12):
+            xn = x + lam * dx
+            fn = fun(xn)
+            if np.all(np.isfinite(fn)) and np.linalg.norm(fn) <= (1 - 1e-4 * lam) * fnorm \
+                    or fnorm == 0:
+                break
+            lam *= 0.5
+        x, f = xn, fn
+        if np.max(np.abs(lam * dx) / scale) < tol or np.linalg.norm(f) == 0:
+            return x
+    if np.max(np.abs(f)) < 1e-9 * max(1.0, np.max(np.abs(x))):
+        return x
+    raise InitializationError(f"{what}: Newton's method did not converge "
+                              f"(largest residual {np.max(np.abs(f)):.3g})")
+
+
+def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
+    """Hold the differential ``y`` (or ``hold``), solve the algebraic ``y`` and ``y'``."""
+    n = mode.n
+    if n == 0:
+        return np.zeros(0), np.zeros(0)
+    hold = mode.differential if hold is None else hold
+    alg = np.flatnonzero(~hold)
+    dif = np.flatnonzero(mode.differential)
+    parts = JacobianParts(mode)
+    y = np.array(y, dtype=float)
+    yp = np.array(yp, dtype=float)
+    yp[~mode.differential] = 0.0
+    res = np.zeros(n)
+    na = alg.size
+
+    def unpack(x):
+        yy, ypp = y.copy(), yp.copy()
+        yy[alg] = x[:na]
+        ypp[dif] = x[na:]
+        return yy, ypp
+
+    def fun(x):
+        yy, ypp = unpack(x)
+        mode.residual(t, yy, ypp, p, res)
+        return res.copy()
+
+    def jac(x):
+        yy, ypp = unpack(x)
+        Jy, Jyp = parts(t, yy, ypp, p)
+        return sps.hstack([Jy[:, alg], Jyp[:, dif]]).tocsc()
+
+    x0 = np.concatenate([y[alg], yp[dif]])
+    scale = rtol * np.abs(x0) + atol
+    x = newton(fun, jac, x0, scale, f"re-initialisation at t = {t:.17g} s in "
+                                     f"{mode.model.mode_label(mode.key) or 'the model'}")
+    return unpack(x)
+
+
+def impulse_jump(mode, t, y, yp, p, impulses):
+    """Jump of the differential variables under impulses ``{input symbol: I}``.
+
+    Integrating ``F = 0`` across the instant: ``dF/dy'[:, diff] dy + dF/dy[:, alg]
+    Lambda = -dF/du * I``, where ``Lambda`` are the impulses carried by the
+    algebraic variables (constraint forces).  Positions do not jump.
+    """
+    n = mode.n
+    rhs = np.zeros(n)
+    col = np.zeros(n)
+    for u, magnitude in impulses.items():
+        mode.impulse_fns[u](t, y, yp, p, col)
+        rhs -= col * magnitude
+    Jy, Jyp = JacobianParts(mode)(t, y, yp, p)
+    dif = np.flatnonzero(mode.differential)
+    alg = np.flatnonzero(~mode.differential)
+    A = sps.hstack([Jyp[:, dif], Jy[:, alg]]).tocsc()
+    try:
+        x = _solve(A, rhs)
+    except (np.linalg.LinAlgError, RuntimeError):
+        raise InitializationError(f"impulse at t = {t:g} s: the momentum balance is singular")
+    dy = np.zeros(n)
+    dy[dif] = x[:dif.size]
+    return dy
+
+
+def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
+    """Solve ``F = 0`` with the user's ``fixes`` ({symbol: value}) at ``t0``.
+
+    Unknowns are all of ``y`` and ``y'`` of the differential variables.  States
+    the user left free are held at ``start`` (their start values), chosen by
+    matching so that the system is square; a fix that cannot be satisfied
+    together with the equations is an over-specification.
+    """
+    n = mode.n
+    dif = np.flatnonzero(mode.differential)
+    nd = dif.size
+    names = {s: i for i, s in enumerate(mode.y_syms)}
+    # unknown columns: y (0..n-1), yp of differential (n..n+nd-1)
+    col_of_yp = {int(i): n + k for k, i in enumerate(dif)}
+    rows = []
+    for i, expr in enumerate(mode.equations):
+        cols = set()
+        for s in expr.free_symbols:
+            if s in names:
+                cols.add(names[s])
+            elif s in mode.yp_role:
+                cols.add(col_of_yp[mode.yp_role[s]])
+            elif s in mode.links:
+                cols.add(col_of_yp[mode.links[s]])
+        rows.append(sorted(cols))
+    fix_exprs = []
+    fix_labels = []
+    for sym, value in fixes.items():
+        expr = mode.to_mode_expr(sym, f"initial value of {sym}")
+        fix_exprs.append((expr, float(value)))
+        fix_labels.append(f"{sym} = {value:g}")
+        cols = set()
+        for s in expr.free_symbols:
+            if s in names:
+                cols.add(names[s])
+            elif s in mode.yp_role:
+                cols.add(col_of_yp[mode.yp_role[s]])
+        rows.append(sorted(cols))
+    n_cols = n + nd
+    match_eq, match_var = maximum_matching(rows, n_cols)
+    unmatched = [r for r, v in enumerate(match_eq) if v == -1]
+    if unmatched:
+        bad = [fix_labels[r - n] for r in unmatched if r >= n]
+        raise InitializationError(
+            "over-specified initial values: " + (", ".join(bad) if bad else
+                                                 "the fixed values")
+            + " cannot all hold together with the model's equations; fix fewer values "
+            "(free: any state not determined by the others)")
+    seen = [0] * n_cols
+    stamp = 0
+    defaults = []
+    matched = sum(1 for v in match_eq if v != -1)
+    for i in dif:                       # hold free states at their start values
+        if matched >= n_cols:
+            break
+        stamp += 1
+        rows.append([int(i)])
+        match_eq.append(-1)
+        if augment_path(len(rows) - 1, rows, match_eq, match_var, seen, stamp):
+            defaults.append(int(i))
+            matched += 1
+        else:
+            rows.pop()
+            match_eq.pop()
+    if len(rows) != n_cols or -1 in match_var:
+        free = [mode.names[c] if c < n else f"der({mode.names[dif[c - n]]})"
+                for c, e in enumerate(match_var) if e == -1]
+        raise InitializationError("under-specified initial values: nothing determines "
+                                  + ", ".join(free))
+    from ..assembly.codegen import array_function
+    from ..components.base import fast_diff
+    y_refs = dict(mode.refs)
+    fix_fn = array_function(y_refs, [e for e, _ in fix_exprs] or [0])
+    grads = []
+    for e, _ in fix_exprs:
+        row = {}
+        for s in e.free_symbols:
+            if s in names:
+                row[names[s]] = fast_diff(e, s)
+            elif s in mode.yp_role:
+                row[col_of_yp[mode.yp_role[s]]] = fast_diff(e, s)
+        grads.append(row)
+    grad_fns = [(list(r), array_function(y_refs, list(r.values()) or [0])) for r in grads]
+    fix_values = np.array([v for _, v in fix_exprs])
+    parts = JacobianParts(mode)
+    res = np.zeros(n)
+    y0 = np.array([start.get(s, 0.0) for s in mode.y_syms], dtype=float)
+
+    def unpack(x):
+        yy = x[:n]
+        ypp = np.zeros(n)
+        ypp[dif] = x[n:]
+        return yy, ypp
+
+    def fun(x):
+        yy, ypp = unpack(x)
+        mode.residual(t0, yy, ypp, p, res)
+        out = [res.copy()]
+        if fix_exprs:
+            out.append(fix_fn(t0, yy, ypp, p)[:len(fix_exprs)] - fix_values)
+        out.append(x[defaults] - y0[defaults])
+        return np.concatenate(out)
+
+    def jac(x):
+        yy, ypp = unpack(x)
+        Jy, Jyp = parts(t0, yy, ypp, p)
+        top = sps.hstack([Jy, Jyp[:, dif]])
+        extra = []
+        for cols, fn in grad_fns:
+            row = np.zeros(n_cols)
+            if cols:
+                row[cols] = fn(t0, yy, ypp, p)
+            extra.append(row)
+        for i in defaults:
+            row = np.zeros(n_cols)
+            row[i] = 1.0
+            extra.append(row)
+        mats = [top] + ([sps.csr_matrix(np.array(extra))] if extra else [])
+        return sps.vstack(mats).tocsc()
+
+    x0 = np.concatenate([y0, np.zeros(nd)])
+    scale = rtol * np.abs(x0) + atol + 1e-300
+    x = newton(fun, jac, x0, np.maximum(scale, atol), "initialisation at t = "
+                                                      f"{t0:g} s")
+    return unpack(x)

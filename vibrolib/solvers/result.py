@@ -1,0 +1,179 @@
+"""The result of a simulation: trajectories by name, statistics and the event log."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..components.base import VibSymbol, path_of
+from ..errors import ParameterError, did_you_mean
+
+
+@dataclass
+class EventRecord:
+    """One event: a mode switch, a time event or an impulse.
+
+    ``state_before`` and ``state_after`` map the names of the states (the
+    differential variables of the modes before and after) to their values.
+    """
+
+    t: float
+    component: str
+    guard: str
+    mode_before: str
+    mode_after: str
+    state_before: dict
+    state_after: dict
+    kind: str = "guard"
+
+
+class Segment:
+    """Output between two events, in the variable layout of one compiled mode."""
+
+    def __init__(self, mode, p):
+        self.mode = mode
+        self.p = p.copy()
+        self.t: list = []
+        self.y: list = []
+        self.yp: list = []
+
+    def add(self, t, y, yp):
+        self.t.append(float(t))
+        self.y.append(np.array(y, dtype=float))
+        self.yp.append(np.array(yp, dtype=float))
+
+    def arrays(self):
+        n = self.mode.n
+        t = np.asarray(self.t, dtype=float)
+        if not self.t:
+            return t, np.zeros((n, 0)), np.zeros((n, 0))
+        return t, np.array(self.y).T.reshape(n, -1), np.array(self.yp).T.reshape(n, -1)
+
+
+@dataclass
+class Stats:
+    steps: int = 0
+    residual_evals: int = 0
+    jacobian_evals: int = 0
+    events: int = 0
+    restarts: int = 0
+    modes_compiled: int = 0
+    compile_time_s: float = 0.0
+    runtime_s: float = 0.0
+
+    def as_dict(self):
+        return dict(self.__dict__)
+
+
+class Result:
+    """Simulation output.
+
+    ``result["bit.s"]`` is the trajectory of any variable of the network over
+    ``result.t`` (eliminated variables are computed on demand); at an event the
+    instant appears twice, with the values just before and just after.
+    ``result.events`` is the event log, ``result.stats`` the solver statistics,
+    ``result.success`` tells whether the run reached its end; a failed run keeps
+    everything computed up to the failure and says why in ``result.message``.
+    """
+
+    def __init__(self, model, p, t_start, t_end):
+        self.model = model
+        self.p = p
+        self.t_start, self.t_end = t_start, t_end
+        self.segments: list[Segment] = []
+        self.events: list[EventRecord] = []
+        self.stats = Stats()
+        self.success = True
+        self.status = "ok"
+        self.message = "the run reached t_end"
+        self.error = None
+        self._cache: dict = {}
+
+    # -- time axis ----------------------------------------------------------------
+    @property
+    def t(self) -> np.ndarray:
+        if "__t" not in self._cache:
+            parts = [np.asarray(s.t, dtype=float) for s in self.segments]
+            self._cache["__t"] = np.concatenate(parts) if parts else np.zeros(0)
+        return self._cache["__t"]
+
+    def _symbol(self, name):
+        if isinstance(name, VibSymbol):
+            return name
+        try:
+            return self.model.flat.lookup(name)
+        except ParameterError:
+            raise KeyError(f"no variable named '{name}'"
+                           f"{did_you_mean(name, self.model.flat.names)}") from None
+
+    def __getitem__(self, name) -> np.ndarray:
+        sym = self._symbol(name)
+        key = sym
+        if key not in self._cache:
+            parts = []
+            for seg in self.segments:
+                t, Y, YP = seg.arrays()
+                if t.size == 0:
+                    continue
+                if sym in seg.mode.model.p_index:
+                    parts.append(np.full(t.shape, seg.p[seg.mode.model.p_index[sym]]))
+                    continue
+                fn = seg.mode.evaluator([sym])
+                parts.append(fn(t, Y, YP, seg.p)[0])
+            self._cache[key] = np.concatenate(parts) if parts else np.zeros(0)
+        return self._cache[key]
+
+    def evaluate(self, expr) -> np.ndarray:
+        """Any sympy expression of the network's symbols (e.g. a power) over ``t``."""
+        parts = []
+        for seg in self.segments:
+            t, Y, YP = seg.arrays()
+            if t.size:
+                parts.append(seg.mode.expression_evaluator([expr])(t, Y, YP, seg.p)[0])
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def names(self) -> list[str]:
+        """Names of all variables that can be read."""
+        return sorted(n for n, s in self.model.flat.names.items()
+                      if type(s).__name__ == "VarSym")
+
+    def final(self, name) -> float:
+        """Value at the end of the run (the left limit: events at t_end not applied)."""
+        values = self[name]
+        if values.size == 0:
+            raise ValueError("the result holds no output")
+        return float(values[-1])
+
+    def modes_at_end(self) -> dict:
+        if not self.segments:
+            return {}
+        mode = self.segments[-1].mode
+        return {c.path: m for c, m in zip(mode.model.hybrid, mode.key)}
+
+    def to_dataframe(self, names=None):
+        """A pandas DataFrame with ``t`` and the named variables (pandas required)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("to_dataframe() needs pandas: pip install pandas") from None
+        names = list(names) if names is not None else self.names()
+        return pd.DataFrame({"t": self.t, **{n: self[n] for n in names}})
+
+    def to_csv(self, path, names=None):
+        """Write ``t`` and the named variables (default: all) as CSV."""
+        names = list(names) if names is not None else self.names()
+        cols = [self.t] + [self[n] for n in names]
+        data = np.column_stack(cols) if cols[0].size else np.zeros((0, len(cols)))
+        np.savetxt(path, data, delimiter=",", header=",".join(["t"] + names), comments="",
+                   fmt="%.17g")
+
+    def __repr__(self):
+        return (f"<Result {self.status}: t in [{self.t_start:g}, "
+                f"{self.t[-1] if self.t.size else self.t_start:g}] of {self.t_end:g} s, "
+                f"{self.t.size} points, {len(self.events)} events>")
+
+
+def state_dict(mode, y) -> dict:
+    """Names and values of the differential variables of ``mode``."""
+    return {path_of(s): float(y[i]) for i, s in enumerate(mode.y_syms) if mode.differential[i]}
