@@ -318,6 +318,8 @@ class _Run:
     def loop(self, mode, y, yp, wall0):
         res = self.result
         t = self.t_start
+        if mode.n == 0:
+            return self.loop_without_unknowns(mode)
         seg = Segment(mode, self.p)
         res.segments.append(seg)
         seg.add(t, y, yp)
@@ -396,6 +398,22 @@ class _Run:
                     mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, due)
         if self.progress is not None:
             self.progress(self.t_end, self.t_end)
+
+    def loop_without_unknowns(self, mode):
+        """Everything is prescribed (e.g. a drive on a mass): evaluate on the output grid."""
+        if mode.guards or self.schedules:
+            raise SimulationError(f"{self.model.mode_label(mode.key) or 'the model'} has no "
+                                  "unknowns left (every position is prescribed), but has guards "
+                                  "or time events; give the network a degree of freedom",
+                                  self.result)
+        times = self.t_eval if self.t_eval is not None else \
+            np.linspace(self.t_start, self.t_end, 201)
+        seg = self.result.segments[-1] if self.result.segments else None
+        if seg is None:
+            seg = Segment(mode, self.p)
+            self.result.segments.append(seg)
+        for tt in times:
+            seg.add(tt, np.zeros(0), np.zeros(0))
 
     def _roots(self, solver, r):
         fn = solver.eventsfn

@@ -35,6 +35,8 @@ class JacobianParts:
 
 
 def _solve(A, b):
+    if A.shape[0] == 0:
+        return np.zeros(0)
     if A.shape[0] <= 300:
         dense = A.toarray() if sps.issparse(A) else A
         if np.linalg.cond(dense) > 1e14:
@@ -47,6 +49,8 @@ def _solve(A, b):
 def newton(fun, jac, x0, scale, what: str, max_iter: int = 25, tol: float = 1e-10):
     """Damped Newton iteration; ``scale`` weights the convergence test."""
     x = np.array(x0, dtype=float)
+    if x.size == 0:
+        return x
     f = fun(x)
     if not np.all(np.isfinite(f)):
         raise InitializationError(f"{what}: the residual is not finite at the start values")

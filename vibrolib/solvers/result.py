@@ -48,7 +48,8 @@ class Segment:
         t = np.asarray(self.t, dtype=float)
         if not self.t:
             return t, np.zeros((n, 0)), np.zeros((n, 0))
-        return t, np.array(self.y).T.reshape(n, -1), np.array(self.yp).T.reshape(n, -1)
+        return (t, np.array(self.y, dtype=float).T.reshape(n, t.size),
+                np.array(self.yp, dtype=float).T.reshape(n, t.size))
 
 
 @dataclass
