@@ -10,9 +10,10 @@ positions (a lever between two masses, a drive on a mass) without index
 reduction.  The eliminated variables are kept with their expressions, to be
 computed on demand from the solution.
 
-The unknown chosen in an equation is the one with the lowest state priority
-(forces and relative positions before positions of masses), so that masses keep
-their positions and velocities as states.
+The unknown chosen in an equation is, in this order of preference, one whose
+derivative appears nowhere (a force rather than a position), one with a numeric
+coefficient, one of low state priority: masses keep their positions and
+velocities as states, and no division by a parameter that may be zero.
 """
 
 from __future__ import annotations
@@ -160,8 +161,14 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
         candidates = [x for x, c in coeffs.items() if safe_coefficient(c)]
         if not candidates:
             continue
-        x = min(candidates, key=lambda v: (v.priority, len(index.get(v, ())),
-                                           v.dummy_index))
+        def preference(v):
+            # algebraic unknowns before differentiated ones (keep states), numeric
+            # coefficients before parameters, low state priority, few occurrences
+            differentiated = any(index.get(der(v, k)) for k in (1, 2))
+            return (differentiated, not coeffs[v].is_number, v.priority,
+                    len(index.get(v, ())), v.dummy_index)
+
+        x = min(candidates, key=preference)
         others = sp.Add(*[c * v for v, c in coeffs.items() if v is not x])
         value = -(others + rest) / coeffs[x]
         origins = eqs[i].origins
@@ -209,11 +216,13 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
                 what = "is redundant (it holds identically once the others are solved)"
             else:
                 what = f"contradicts the others (it reduces to {residual} = 0)"
-            raise OverDeterminedError(
+            exc = OverDeterminedError(
                 f"Over-determined network{where}: a constraint {what}.\n"
                 f"  Built from: {eq.describe()}\n  Components involved: {', '.join(comps)}. "
                 "Remove the redundant constraint (for example a second drive or Fixed on the "
                 "same flange), or join the parts through a compliant element such as a Spring.")
+            exc.contradiction = residual != 0
+            raise exc
         result.equations.append(eq)
     result.unknowns = [u for u in unknowns if u in unknown_set]
     return result

@@ -41,14 +41,18 @@ class GuardInfo:
 class CompiledMode:
     """The index-1 DAE of one combination of component modes, ready for IDA."""
 
-    def __init__(self, model: "Model", key: tuple):
+    def __init__(self, model: "Model", key: tuple, zeros: frozenset = frozenset()):
         t0 = _time.perf_counter()
         self.model = model
         self.key = key
+        self.zeros = zeros
         flat = model.flat
         self.assignment = dict(zip(flat.hybrid, key))
         context = model.mode_label(key)
         eqs = flat.mode_equations(self.assignment)
+        if zeros:
+            fold = {z: sp.S.Zero for z in zeros}
+            eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins) for eq in eqs]
         elim = eliminate(eqs, flat.variables, context)
         check_structure(elim.equations, elim.unknowns, context)
         dae = reduce_index(elim.equations, elim.unknowns, context)
@@ -153,7 +157,9 @@ class CompiledMode:
         # guards
         self.guards = [GuardInfo(c, g, k) for k, (c, g) in
                        enumerate(self.model.flat.guards(self.assignment))]
-        gexprs = [self.to_mode_expr(gi.guard.expr, f"guard {gi.label}") for gi in self.guards]
+        fold = {z: sp.S.Zero for z in self.zeros}
+        gexprs = [self.to_mode_expr(gi.guard.expr.xreplace(fold), f"guard {gi.label}")
+                  for gi in self.guards]
         self.guard_exprs = gexprs
         self.directions = [gi.guard.direction for gi in self.guards]
         self.guard_fn = prog.vector_function("guards", gexprs)
@@ -192,7 +198,10 @@ class CompiledMode:
     # -- expressions of this mode -----------------------------------------------------
     def to_mode_expr(self, expr, what="expression"):
         """Rewrite an expression of flat symbols in this mode's ``y``, ``y'`` and ``p``."""
-        expr = substitute(sp.sympify(expr), self.resolved)
+        expr = sp.sympify(expr)
+        if self.zeros:
+            expr = expr.xreplace({z: sp.S.Zero for z in self.zeros})
+        expr = substitute(expr, self.resolved)
         for _ in range(4):
             repl = {}
             for s in expr.free_symbols:
@@ -265,9 +274,11 @@ class Model:
         self.hybrid = flat.hybrid
         self._modes: dict[tuple, CompiledMode] = {}
         self.default_key = tuple(next(iter(flat.mode_tables[c])) for c in self.hybrid)
+        self.coefficient_params = self._coefficient_params()
+        self.default_zeros = self.zero_set(self.defaults)
         if precheck and self.hybrid:
             self._precheck()
-        self.mode(self.default_key)
+        self.mode(self.default_key, self.default_zeros)
         self.assembly_time = _time.perf_counter() - t0
 
     def mode_label(self, key) -> str:
@@ -275,12 +286,52 @@ class Model:
             return ""
         return "mode " + ", ".join(f"{c.path}={m}" for c, m in zip(self.hybrid, key))
 
-    def mode(self, key: tuple) -> CompiledMode:
-        cm = self._modes.get(key)
+    def mode(self, key: tuple, zeros: frozenset | None = None) -> CompiledMode:
+        """The compiled DAE of a mode combination (compiled on first use, cached)."""
+        zeros = self.default_zeros if zeros is None else zeros
+        cm = self._modes.get((key, zeros))
         if cm is None:
-            cm = CompiledMode(self, key)
-            self._modes[key] = cm
+            cm = CompiledMode(self, key, zeros)
+            self._modes[(key, zeros)] = cm
         return cm
+
+    def _coefficient_params(self) -> set:
+        """Parameters that multiply an unknown somewhere (structural when zero).
+
+        A dashpot with ``c = 0`` is no dashpot: the variable it differentiates may
+        stop being a state.  Such parameters, when exactly zero in a run, are
+        folded into the equations before the structural stages (the mode is then
+        compiled for that pattern of zeros); every other parameter change reuses
+        the compiled code.
+        """
+        out = set()
+        params = set(self.params)
+        exprs = [eq.expr for eq in self.flat.static]
+        for modes in self.flat.mode_tables.values():
+            for mode in modes.values():
+                exprs.extend(sp.sympify(e) for e in mode.equations)
+        unknown = (VarSym, DerSym)
+
+        def walk(e):
+            if e.is_Atom:
+                return
+            if e.is_Mul:
+                inner = [a for a in e.args if any(isinstance(s, unknown)
+                                                   for s in a.free_symbols)]
+                if inner:
+                    for a in e.args:
+                        if a not in inner:
+                            out.update(s for s in a.free_symbols if s in params)
+            for a in e.args:
+                walk(a)
+
+        for e in exprs:
+            walk(e)
+        return out
+
+    def zero_set(self, p) -> frozenset:
+        """The coefficient parameters that are exactly zero in ``p``."""
+        return frozenset(s for s in self.coefficient_params if p[self.p_index[s]] == 0.0)
 
     def key_of(self, assignment: dict) -> tuple:
         return tuple(assignment[c] for c in self.hybrid)
@@ -290,6 +341,8 @@ class Model:
 
         Catches networks that become singular only in a mode the run may reach,
         such as a drive pulling straight on a friction element that sticks.
+        Combinations whose equations contradict each other numerically (an open
+        contact in series with a slipping plug) cannot occur and are skipped.
         """
         for i, comp in enumerate(self.hybrid):
             for mname in self.flat.mode_tables[comp]:
@@ -297,12 +350,16 @@ class Model:
                 key[i] = mname
                 key = tuple(key)
                 assignment = dict(zip(self.hybrid, key))
-                eqs = self.flat.mode_equations(assignment)
+                fold = {z: sp.S.Zero for z in self.default_zeros}
+                eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins)
+                       for eq in self.flat.mode_equations(assignment)]
                 context = self.mode_label(key)
                 try:
                     elim = eliminate(eqs, self.flat.variables, context)
                     check_structure(elim.equations, elim.unknowns, context)
                 except StructuralError as exc:
+                    if getattr(exc, "contradiction", False):
+                        continue   # an unreachable combination (e.g. open contact, slipping plug)
                     hint = getattr(comp, "singular_hint", None)
                     msg = str(exc)
                     if hint:

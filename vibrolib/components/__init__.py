@@ -6,10 +6,13 @@ The sign convention is defined once, in :mod:`vibrolib.components.ports`.
 from .base import (FALLING, RISING, Component, Guard, Input, Mode, Option, Parameter, Port,
                    TimeEvent, Variable, der, t)
 from .composite import Composite, System
+from .contact import KelvinVoigtContact
 from .dashpot import Dashpot
 from .fixed import Fixed
+from .friction import DryFriction
 from .lever import Lever
 from .mass import Mass
+from .plug import Plug, PrandtlPlug
 from .ports import (Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
                     PartialRigid, PartialTwoFlanges, connect)
 from .sensors import ForceSensor, PositionSensor, PowerSensor, VelocitySensor
@@ -26,5 +29,6 @@ __all__ = [
     "Fixed", "Mass", "Spring", "Dashpot", "SpringDamper", "Lever",
     "ConstantVelocityDrive", "PrescribedPosition", "PrescribedForce", "Force", "Sine",
     "SweptSine", "PulseTrain", "ImpulseTrain",
+    "Plug", "PrandtlPlug", "KelvinVoigtContact", "DryFriction",
     "PositionSensor", "VelocitySensor", "ForceSensor", "PowerSensor",
 ]

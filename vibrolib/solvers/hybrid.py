@@ -77,6 +77,7 @@ class _Run:
         self.model = model
         self.t_end, self.t_start = float(t_end), float(t_start)
         self.p = model.parameter_vector(params)
+        self.zeros = model.zero_set(self.p)
         self.init = dict(init or {})
         self.rtol, self.atol = float(rtol), float(atol)
         self.t_eval = None if t_eval is None else np.asarray(t_eval, dtype=float)
@@ -195,7 +196,7 @@ class _Run:
             if first:
                 for comp, target in kind_info.get("targets", {}).items():
                     assignment[comp] = target
-            new = model.mode(model.key_of(assignment))
+            new = model.mode(model.key_of(assignment), self.zeros)
             before = state_dict(cur, y_cur)
             y_new, yp_new = self.transfer(cur, new, t, y_cur, yp_cur)
             for sym, value in reset_values.items():
@@ -287,7 +288,7 @@ class _Run:
                                           "finite")
         start = {v: float(getattr(v, "start", 0.0)) for v in model.flat.variables}
         key = model.default_key
-        mode = model.mode(key)
+        mode = model.mode(key, self.zeros)
         t0 = self.t_start
         y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
         # initial modes chosen by the components from this state
@@ -303,9 +304,10 @@ class _Run:
                 new_key = model.key_of(chosen)
                 if new_key == mode.key:
                     break
-                mode = model.mode(new_key)
+                old = mode
+                mode = model.mode(new_key, self.zeros)
                 guess = {**start, **{s: float(v) for s, v in zip(mode.y_syms, self.transfer(
-                    model.mode(key), mode, t0, y, yp)[0])}}
+                    old, mode, t0, y, yp)[0])}}
                 y, yp = initial_values(mode, t0, self.p, fixes, guess, self.rtol, self.atol)
                 key = new_key
             mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {}, {})
