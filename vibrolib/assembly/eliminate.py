@@ -226,3 +226,56 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
         result.equations.append(eq)
     result.unknowns = [u for u in unknowns if u in unknown_set]
     return result
+
+
+def eliminate_algebraic(equations, y_syms, differential, derivative_syms):
+    """Stage 4b: after index reduction, solve equations for algebraic unknowns.
+
+    ``differential[i]`` marks the ``y`` entries whose derivative enters the DAE;
+    the other ``y`` entries may be eliminated from an equation in which they
+    appear linearly with a safe coefficient (the equation may contain
+    derivatives).  Returns ``(equations, kept y_syms, kept differential,
+    solved)`` where ``solved`` maps eliminated unknowns to their expressions
+    (in elimination order; later ones may appear in earlier ones).
+    """
+    algebraic = {s for s, d in zip(y_syms, differential) if not d}
+    eqs = list(equations)
+    index: dict = {}
+    for i, eq in enumerate(eqs):
+        for s in eq.expr.free_symbols:
+            if s in algebraic:
+                index.setdefault(s, set()).add(i)
+    solved: dict = {}
+    order = sorted(range(len(eqs)), key=lambda i: len(eqs[i].expr.free_symbols))
+    for i in order:
+        eq = eqs[i]
+        if eq is None:
+            continue
+        present = {s for s in eq.expr.free_symbols if s in algebraic and s not in solved}
+        if not present:
+            continue
+        unknowns = present | {s for s in eq.expr.free_symbols
+                              if s in derivative_syms or (s in set(y_syms))}
+        form = linear_form(eq.expr, unknowns)
+        if form is None:
+            continue
+        coeffs, rest = form
+        cands = [x for x in present if x in coeffs and safe_coefficient(coeffs[x])]
+        if not cands:
+            continue
+        x = min(cands, key=lambda v: (not coeffs[v].is_number, len(index.get(v, ())),
+                                      getattr(v, "dummy_index", 0)))
+        value = -(sp.Add(*[c * v for v, c in coeffs.items() if v is not x]) + rest) / coeffs[x]
+        solved[x] = value
+        eqs[i] = None
+        for j in index.pop(x, ()):
+            if eqs[j] is None:
+                continue
+            new = eqs[j].expr.xreplace({x: value})
+            eqs[j] = Equation(new, eqs[j].origins)
+            for s in new.free_symbols:
+                if s in algebraic:
+                    index.setdefault(s, set()).add(j)
+    kept = [(s, d) for s, d in zip(y_syms, differential) if s not in solved]
+    return ([e for e in eqs if e is not None], [s for s, _ in kept], [d for _, d in kept],
+            solved)

@@ -21,7 +21,8 @@ from ..components.base import (DerSym, InputSym, ParamSym, VarSym, der, fast_dif
                                t)
 from ..errors import ParameterError, StructuralError, did_you_mean
 from .codegen import Program, array_function
-from .eliminate import eliminate, linear_form, safe_coefficient, substitute
+from .eliminate import (eliminate, eliminate_algebraic, linear_form, safe_coefficient,
+                        substitute)
 from .flatten import FlatModel
 from .index import reduce_index
 from .structure import check_structure, maximum_matching
@@ -65,12 +66,24 @@ class CompiledMode:
 
     # -- layout -----------------------------------------------------------------
     def _layout(self, dae):
-        y_syms = list(dae.y_syms)
-        eq_exprs = [eq.expr for eq in dae.equations]
-        self.origins = [eq for eq in dae.equations]
+        derivative_syms = set(dae.yp_index) | set(dae.link_syms)
+        equations, y_syms, differential, solved = eliminate_algebraic(
+            dae.equations, dae.y_syms, dae.differential, derivative_syms)
+        self.n_eliminated += len(solved)
+        # eliminated algebraic unknowns join the resolved map (outputs, guards)
+        # (plain replacement: a derivative of an eliminated algebraic unknown that
+        # is still present is an unknown of its own, a dummy derivative)
+        later = {}
+        for x in reversed(list(solved)):
+            later[x] = solved[x].xreplace(later)
+        self.resolved = {k: v.xreplace(later) for k, v in self.resolved.items()}
+        self.resolved.update(later)
+        eq_exprs = [eq.expr for eq in equations]
+        self.origins = [eq for eq in equations]
         y_idx = {s: i for i, s in enumerate(y_syms)}
-        yp_role = {d: i for d, i in dae.yp_index.items() if d not in y_idx}
-        links = dict(dae.link_syms)
+        old_sym = dae.y_syms
+        yp_role = {d: y_idx[old_sym[i]] for d, i in dae.yp_index.items() if d not in y_idx}
+        links = {lk: y_idx[old_sym[i]] for lk, i in dae.link_syms.items()}
         # structural pattern for ordering
         rows, cols = [], []
         adj = []
@@ -109,8 +122,9 @@ class CompiledMode:
         self.yp_role = {d: new_of_old[i] for d, i in yp_role.items()}
         self.links = {lk: new_of_old[i] for lk, i in links.items()}
         self.differential = np.zeros(n, dtype=bool)
-        for i in dae.yp_index.values():
-            self.differential[new_of_old[i]] = True
+        for i, d in enumerate(differential):
+            if d:
+                self.differential[new_of_old[i]] = True
         self.n = n
         self.names = [path_of(s) for s in self.y_syms]
 
@@ -147,6 +161,8 @@ class CompiledMode:
         self.residual, self.jacobian, self.jacobian_parts = prog.residual_and_jacobian(
             self.equations, jy, jyp)
         self.nnz = len(keys)
+        self.dFdt = prog.vector_function("dFdt", [sp.diff(e, t) if e.has(t) else sp.S.Zero
+                                                   for e in self.equations])
         if self.n:
             lower = self.jac_rows - self.jac_cols
             self.lband = int(max(0, lower.max()))
@@ -196,7 +212,7 @@ class CompiledMode:
         return out
 
     # -- expressions of this mode -----------------------------------------------------
-    def to_mode_expr(self, expr, what="expression"):
+    def to_mode_expr(self, expr, what="expression", missing=None):
         """Rewrite an expression of flat symbols in this mode's ``y``, ``y'`` and ``p``."""
         expr = sp.sympify(expr)
         if self.zeros:
@@ -218,8 +234,9 @@ class CompiledMode:
                         placeholder = sp.Dummy(f"ypest_{path_of(lower)}")
                         self.refs[placeholder] = f"yp[{self.y_index[lower]}]"
                         repl[s] = placeholder
+                    elif missing is not None:
+                        repl[s] = sp.Float(missing)
                     elif lower in self.yp_role or lower in self._explicit_yp:
-                        repl[s] = sp.Dummy("unavailable")
                         raise ParameterError(
                             f"{what} uses {path_of(s)}, a second derivative that "
                             f"{self.model.mode_label(self.key)} does not compute")
@@ -234,12 +251,17 @@ class CompiledMode:
             expr = expr.xreplace(repl)
         return expr
 
-    def evaluator(self, symbols):
-        """Vectorised evaluation of flat symbols: ``f(t, y, yp, p) -> array``."""
-        key = tuple(symbols)
+    def evaluator(self, symbols, missing=None):
+        """Vectorised evaluation of flat symbols: ``f(t, y, yp, p) -> array``.
+
+        With ``missing`` a number, derivatives this mode does not compute evaluate
+        to it (used for guesses of algebraic unknowns that are re-solved anyway).
+        """
+        key = (tuple(symbols), missing)
         fn = self._evaluators.get(key)
         if fn is None:
-            exprs = [self.to_mode_expr(s, path_of(s) if hasattr(s, "local") else str(s))
+            exprs = [self.to_mode_expr(s, path_of(s) if hasattr(s, "local") else str(s),
+                                       missing)
                      for s in symbols]
             fn = array_function(self.refs, exprs)
             self._evaluators[key] = fn

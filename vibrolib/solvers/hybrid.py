@@ -100,6 +100,7 @@ class _Run:
         self.schedules = [_Schedule(c, ev, self.p, model, self.t_start)
                           for c, ev in model.flat.time_events]
         self.input_k = {s: model.p_index[s] for s in model.inputs}
+        self.magnitude: dict = {}
 
     # -- helpers ------------------------------------------------------------------
     def solver(self, mode):
@@ -115,7 +116,12 @@ class _Run:
             or "no hybrid components"
 
     def bands(self, mode, t, y, yp):
-        """Tolerance of each guard: what its value may be off by."""
+        """Tolerance of each guard: what its value may be off by.
+
+        The variables' errors are taken as IDA's, ``rtol * |y| + atol``, with
+        ``|y|`` the largest magnitude seen so far in the run (a velocity found
+        at a root is off by the tolerance of the velocity's scale, not of zero).
+        """
         ng = len(mode.guards)
         band = np.zeros(ng)
         if not ng:
@@ -123,8 +129,45 @@ class _Run:
         grads = np.zeros(len(mode.guard_grad_index))
         mode.guard_grad_fn(t, y, yp, self.p, grads)
         for (k, j), gval in zip(mode.guard_grad_index, grads):
-            band[k] += abs(gval) * (self.rtol * abs(y[j]) + self.atol)
+            scale = max(abs(y[j]), self.magnitude.get(mode.y_syms[j], 0.0))
+            band[k] += abs(gval) * (self.rtol * scale + self.atol)
         return 10.0 * band
+
+    def project(self, mode, t, y, yp, fired):
+        """Put the state exactly on the switching surfaces of the guards that fired.
+
+        Root location leaves a guard off zero by about the tolerance (a sticking
+        velocity of 1e-10 m/s instead of 0).  The differential variables are moved
+        by the least change, weighted by their tolerances, that makes each fired
+        guard zero; algebraic variables are re-solved afterwards anyway.
+        """
+        dif = mode.differential
+        weights = np.array([self.rtol * max(abs(y[j]), self.magnitude.get(s, 0.0)) + self.atol
+                            for j, s in enumerate(mode.y_syms)])
+        for _ in range(2):
+            g = self.guard_values(mode, t, y, yp)
+            grads = np.zeros(len(mode.guard_grad_index))
+            mode.guard_grad_fn(t, y, yp, self.p, grads)
+            for gi in fired:
+                row = np.zeros(mode.n)
+                for (k, j), gval in zip(mode.guard_grad_index, grads):
+                    if k == gi.index and dif[j]:
+                        row[j] += gval
+                w2 = (weights * row) ** 2
+                denom = float(np.sum(w2))
+                if denom > 0 and np.all(np.abs(g[gi.index] * weights ** 2 * row / denom)
+                                        <= 100 * weights):
+                    y = y - g[gi.index] * weights ** 2 * row / denom
+        return y
+
+    def remember_magnitudes(self, seg):
+        """Largest |value| of every unknown of a finished segment."""
+        if not seg.y:
+            return
+        peak = np.max(np.abs(np.array(seg.y)), axis=0)
+        for sym, value in zip(seg.mode.y_syms, peak):
+            if value > self.magnitude.get(sym, 0.0):
+                self.magnitude[sym] = float(value)
 
     def guard_values(self, mode, t, y, yp):
         g = np.zeros(len(mode.guards))
@@ -133,26 +176,26 @@ class _Run:
         return g
 
     def transfer(self, old, new, t, y, yp):
-        """Values of the new mode's unknowns from the state of the old mode."""
+        """Values of the new mode's unknowns from the state of the old mode.
+
+        Differential variables must be known in the old mode (they are held);
+        algebraic ones and all derivatives are only guesses for re-initialisation.
+        """
         if old is new:
             return np.array(y, dtype=float), np.array(yp, dtype=float)
-        fn = old.evaluator(new.y_syms)
-        y_new = np.asarray(fn(t, np.asarray(y), np.asarray(yp), self.p), dtype=float).ravel()
+        y, yp = np.asarray(y, dtype=float), np.asarray(yp, dtype=float)
+        dif = [s for i, s in enumerate(new.y_syms) if new.differential[i]]
+        alg = [s for i, s in enumerate(new.y_syms) if not new.differential[i]]
+        y_new = np.zeros(new.n)
+        if dif:
+            y_new[new.differential] = old.evaluator(dif)(t, y, yp, self.p).ravel()
+        if alg:
+            y_new[~new.differential] = old.evaluator(alg, missing=0.0)(t, y, yp, self.p).ravel()
         yp_new = np.zeros(new.n)
-        dsyms = []
-        idx = []
-        for d, i in new.yp_role.items():
-            dsyms.append(d)
-            idx.append(i)
-        for d, i in new.y_index.items():
-            if d in new.yp_role:
-                continue
-        if dsyms:
-            try:
-                vals = old.evaluator(dsyms)(t, np.asarray(y), np.asarray(yp), self.p)
-                yp_new[idx] = np.asarray(vals, dtype=float).ravel()
-            except ParameterError:
-                pass
+        if new.yp_role:
+            dsyms = list(new.yp_role)
+            idx = [new.yp_role[d] for d in dsyms]
+            yp_new[idx] = old.evaluator(dsyms, missing=0.0)(t, y, yp, self.p).ravel()
         return y_new, yp_new
 
     def check_chatter(self, t, label):
@@ -176,6 +219,8 @@ class _Run:
         assignment = dict(mode.assignment)
         pending = list(fired)   # (GuardInfo) of the current mode
         y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
+        if fired:
+            y_cur = self.project(cur, t, y_cur, yp_cur, fired)
         reset_values = {}
         for sym, expr in resets.items():
             reset_values[sym] = float(cur.expression_evaluator([expr])(t, y_cur, yp_cur,
@@ -435,6 +480,7 @@ class _Run:
         return self._event(mode, t, y, yp, seg, [], due)
 
     def _event(self, mode, t, y, yp, seg, fired, due):
+        self.remember_magnitudes(seg)
         impulses = {}
         targets = {}
         time_info = []

@@ -78,6 +78,32 @@ def newton(fun, jac, x0, scale, what: str, max_iter: int = 25, tol: float = 1e-1
                               f"(largest residual {np.max(np.abs(f)):.3g})")
 
 
+def algebraic_rates(mode, t, y, yp, p):
+    """``y'`` of the algebraic variables, from the time derivative of ``F = 0``.
+
+    ``F_t + F_y y' + F_y' y'' = 0`` is linear in the algebraic ``y'`` and the
+    differential ``y''``, with the same (regular) matrix as re-initialisation.
+    IDA's error test includes algebraic variables, so a wrong ``y'`` there would
+    force tiny first steps after every restart.
+    """
+    dif = np.flatnonzero(mode.differential)
+    alg = np.flatnonzero(~mode.differential)
+    if alg.size == 0:
+        return yp
+    Jy, Jyp = JacobianParts(mode)(t, y, yp, p)
+    ft = np.zeros(mode.n)
+    mode.dFdt(t, y, yp, p, ft)
+    rhs = -(ft + Jy[:, dif] @ yp[dif])
+    A = sps.hstack([Jy[:, alg], Jyp[:, dif]]).tocsc()
+    try:
+        x = _solve(A, rhs)
+    except (np.linalg.LinAlgError, RuntimeError):
+        return yp
+    out = np.array(yp, dtype=float)
+    out[alg] = x[:alg.size]
+    return out
+
+
 def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
     """Hold the differential ``y`` (or ``hold``), solve the algebraic ``y`` and ``y'``."""
     n = mode.n
@@ -113,7 +139,8 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
     scale = rtol * np.abs(x0) + atol
     x = newton(fun, jac, x0, scale, f"re-initialisation at t = {t:.17g} s in "
                                      f"{mode.model.mode_label(mode.key) or 'the model'}")
-    return unpack(x)
+    y_new, yp_new = unpack(x)
+    return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
 
 
 def impulse_jump(mode, t, y, yp, p, impulses):
@@ -266,4 +293,5 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
     scale = rtol * np.abs(x0) + atol + 1e-300
     x = newton(fun, jac, x0, np.maximum(scale, atol), "initialisation at t = "
                                                       f"{t0:g} s")
-    return unpack(x)
+    y_new, yp_new = unpack(x)
+    return y_new, algebraic_rates(mode, t0, y_new, yp_new, p)
