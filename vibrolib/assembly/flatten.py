@@ -215,8 +215,15 @@ class FlatModel:
         return out
 
     def lookup(self, name: str) -> VibSymbol:
+        """Symbol by hierarchical name; ``der(name)`` gives its time derivative."""
         if name in self.names:
             return self.names[name]
+        name = name.strip()
+        if name.startswith("der(") and name.endswith(")"):
+            inner = self.lookup(name[4:-1])
+            if isinstance(inner, (VarSym, DerSym)):
+                from ..components.base import der
+                return der(inner)
         from ..errors import did_you_mean
         raise ParameterError(f"no variable or parameter named '{name}'"
                              f"{did_you_mean(name, self.names)}")

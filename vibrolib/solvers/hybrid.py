@@ -20,6 +20,7 @@ such a crossing).  Every event goes to the event log whatever the output grid.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time as _time
 from collections import Counter, deque
@@ -29,7 +30,7 @@ import sympy as sp
 
 from ..components.base import path_of
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
-                      ParameterError, SimulationError, SimulationInterrupted)
+                      ParameterError, SimulationError, SimulationInterrupted, StructuralError)
 from .ida import IDA_FLAGS, IDA_ROOT_RETURN, IDASolver
 from .initialization import impulse_jump, initial_values, reinitialize
 from .result import EventRecord, Result, Segment, state_dict
@@ -332,10 +333,8 @@ class _Run:
                 raise InitializationError(f"initial value for '{name}' = {value!r} is not "
                                           "finite")
         start = {v: float(getattr(v, "start", 0.0)) for v in model.flat.variables}
-        key = model.default_key
-        mode = model.mode(key, self.zeros)
         t0 = self.t_start
-        y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
+        key, mode, y, yp = self.first_consistent(fixes, start)
         # initial modes chosen by the components from this state
         if model.hybrid:
             for _ in range(3):
@@ -361,6 +360,29 @@ class _Run:
             offsets = np.zeros(0)
         self.offsets0 = offsets
         return mode, y, yp
+
+    def first_consistent(self, fixes, start):
+        """Initial values in the default modes or, if they cannot satisfy the user's
+        values (a static thrust pressing an initially open contact), in the
+        combination of modes closest to the default that can."""
+        model = self.model
+        t0 = self.t_start
+        candidates = [model.default_key]
+        tables = [list(model.flat.mode_tables[c]) for c in model.hybrid]
+        if math.prod(len(tb) for tb in tables) <= 256:
+            others = [k for k in itertools.product(*tables) if k != model.default_key]
+            others.sort(key=lambda k: sum(a != b for a, b in zip(k, model.default_key)))
+            candidates += others
+        first_error = None
+        for key in candidates:
+            try:
+                mode = model.mode(key, self.zeros)
+                y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
+                return key, mode, y, yp
+            except (InitializationError, StructuralError) as exc:
+                if first_error is None:
+                    first_error = exc
+        raise first_error
 
     def loop(self, mode, y, yp, wall0):
         res = self.result
@@ -556,9 +578,13 @@ class _Run:
         return "; ".join(out[:5]) or "none found"
 
 
+SOLVERS = ("ida",)
+
+
 def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, atol=1e-10,
              t_eval=None, max_step=0.0, linear_solver="auto", chatter=(100, None),
-             max_steps=None, max_wall_time=None, on_failure="raise", progress=None):
+             max_steps=None, max_wall_time=None, on_failure="raise", progress=None,
+             solver="ida"):
     """Simulate an assembled model from ``t_start`` to ``t_end`` [s].
 
     Parameters
@@ -585,7 +611,12 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
         (its ``result`` holds the partial result) or return the partial result
         with ``success = False``.
     progress : callable ``progress(t, t_end)``, optional
+    solver : {"ida"}
+        The integrator (SUNDIALS IDA; the name leaves room for others).
     """
+    if solver not in SOLVERS:
+        raise ParameterError(f"unknown solver {solver!r}; valid solvers: "
+                             + ", ".join(SOLVERS))
     if on_failure not in ("raise", "return"):
         raise ParameterError(f"on_failure must be 'raise' or 'return', not {on_failure!r}")
     run = _Run(model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
