@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from ..components.base import DerSym, ParamSym, VarSym, der, time_derivative
-from ..errors import OverDeterminedError
+from ..errors import OverDeterminedError, SingularError
 from .flatten import Equation
 
 
@@ -72,9 +72,11 @@ def _linear_terms(expr, unknowns):
     return coeffs, sp.Add(*rest)
 
 
-def safe_coefficient(c) -> bool:
+def safe_coefficient(c, nonzero=frozenset()) -> bool:
     """A coefficient we may divide by: a nonzero number, or a monomial of parameters
-    declared strictly positive (a mass)."""
+    that are declared strictly positive (a mass) or known nonzero (``nonzero``:
+    inside a compiled mode every coefficient parameter that is not folded as a
+    structural zero is nonzero)."""
     if c.is_number:
         return c != 0 and c.is_finite is not False
     for f in sp.Mul.make_args(c):
@@ -85,6 +87,8 @@ def safe_coefficient(c) -> bool:
             continue
         if not isinstance(base, ParamSym):
             return False
+        if base in nonzero:
+            continue
         decl = getattr(base, "decl", None)
         if decl is None or decl.min is None or decl.min < 0 or (decl.min == 0
                                                                 and not decl.min_open):
@@ -124,7 +128,8 @@ def substitute(expr, resolved: dict):
     return expr.xreplace(repl) if repl else expr
 
 
-def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimination:
+def eliminate(equations: list[Equation], unknowns, context: str = "",
+              nonzero=frozenset()) -> Elimination:
     """Eliminate what can be solved explicitly; see the module docstring."""
     unknown_set = set(unknowns)
     eqs: list = list(equations)
@@ -158,7 +163,7 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
         if form is None:
             continue
         coeffs, rest = form
-        candidates = [x for x, c in coeffs.items() if safe_coefficient(c)]
+        candidates = [x for x, c in coeffs.items() if safe_coefficient(c, nonzero)]
         if not candidates:
             continue
         def preference(v):
@@ -212,6 +217,18 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
                 label = c.describe() if hasattr(c, "describe") else str(c)
                 if label not in comps:
                     comps.append(label)
+            free = [o for o in eq.origins if o.label.startswith("unconnected flange")]
+            if free:
+                names = ", ".join(sorted({f"{o.component.path}.{o.label.split()[2].rstrip(':')}"
+                                          for o in free}))
+                raise SingularError(
+                    f"Structurally singular network{where}: the force through "
+                    f"{', '.join(comps)} is fixed twice (zero at the free flange(s) {names}, "
+                    "and by the rest of the network) while the position of the free end is "
+                    "left undetermined.\n"
+                    f"  Built from: {eq.describe()}\n  Connect the free flange(s) {names} to a "
+                    "Mass, a Fixed support or a source; a massless element needs something at "
+                    "both ends.")
             if residual == 0:
                 what = "is redundant (it holds identically once the others are solved)"
             else:
@@ -228,7 +245,8 @@ def eliminate(equations: list[Equation], unknowns, context: str = "") -> Elimina
     return result
 
 
-def eliminate_algebraic(equations, y_syms, differential, derivative_syms):
+def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
+                        nonzero=frozenset()):
     """Stage 4b: after index reduction, solve equations for algebraic unknowns.
 
     ``differential[i]`` marks the ``y`` entries whose derivative enters the DAE;
@@ -260,7 +278,7 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms):
         if form is None:
             continue
         coeffs, rest = form
-        cands = [x for x in present if x in coeffs and safe_coefficient(coeffs[x])]
+        cands = [x for x in present if x in coeffs and safe_coefficient(coeffs[x], nonzero)]
         if not cands:
             continue
         x = min(cands, key=lambda v: (not coeffs[v].is_number, len(index.get(v, ())),

@@ -54,7 +54,8 @@ class CompiledMode:
         if zeros:
             fold = {z: sp.S.Zero for z in zeros}
             eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins) for eq in eqs]
-        elim = eliminate(eqs, flat.variables, context)
+        self.nonzero = frozenset(model.coefficient_params) - zeros
+        elim = eliminate(eqs, flat.variables, context, self.nonzero)
         check_structure(elim.equations, elim.unknowns, context)
         dae = reduce_index(elim.equations, elim.unknowns, context)
         self.resolved = elim.resolve_all()
@@ -68,7 +69,7 @@ class CompiledMode:
     def _layout(self, dae):
         derivative_syms = set(dae.yp_index) | set(dae.link_syms)
         equations, y_syms, differential, solved = eliminate_algebraic(
-            dae.equations, dae.y_syms, dae.differential, derivative_syms)
+            dae.equations, dae.y_syms, dae.differential, derivative_syms, self.nonzero)
         self.n_eliminated += len(solved)
         # eliminated algebraic unknowns join the resolved map (outputs, guards)
         # (plain replacement: a derivative of an eliminated algebraic unknown that
@@ -207,7 +208,8 @@ class CompiledMode:
                 continue
             coeffs, rest = form
             c = coeffs[present[0]]
-            if safe_coefficient(c) and not any(s in yp_syms for s in rest.free_symbols):
+            if safe_coefficient(c, self.nonzero) and not any(s in yp_syms
+                                                              for s in rest.free_symbols):
                 out[present[0]] = -rest / c
         return out
 
@@ -377,7 +379,8 @@ class Model:
                        for eq in self.flat.mode_equations(assignment)]
                 context = self.mode_label(key)
                 try:
-                    elim = eliminate(eqs, self.flat.variables, context)
+                    elim = eliminate(eqs, self.flat.variables, context,
+                                     frozenset(self.coefficient_params) - self.default_zeros)
                     check_structure(elim.equations, elim.unknowns, context)
                 except StructuralError as exc:
                     if getattr(exc, "contradiction", False):

@@ -401,6 +401,8 @@ class _Run:
         solver.start(t, y, yp)
         last_progress = _time.perf_counter()
         h_last = 0.0
+        stall = deque(maxlen=2000)
+        span = self.t_end - self.t_start
         # time events exactly at the start time
         pending_start = self._due(t)
         if pending_start:
@@ -438,9 +440,25 @@ class _Run:
                     if not seg.t or seg.t[-1] != t_new:
                         seg.add(t_new, r.y, r.yp)
             y, yp, t = np.array(r.y), np.array(r.yp), t_new
-            if not np.all(np.isfinite(y)):
-                raise SimulationError(self._diagnose(mode, t, y, yp, "the solution is not "
-                                                     "finite"), res)
+            if not np.all(np.isfinite(y)) or (y.size and np.max(np.abs(y)) > 1e150):
+                raise SimulationError(self._diagnose(mode, t, y, yp, "the solution diverges "
+                                                     "(it is not finite or beyond 1e150)"), res)
+            stall.append(t)
+            if len(stall) == stall.maxlen and stall[-1] - stall[0] < 1e-9 * span:
+                raise SimulationError(self._diagnose(
+                    mode, t, y, yp, f"the step size has collapsed ({stall.maxlen} steps advanced "
+                    f"only {stall[-1] - stall[0]:.3g} s): the solution blows up, or a "
+                    "discontinuity is not resolved by an event", h_last), res)
+            if mode.guards:
+                # a NaN guard never changes sign: root finding would silently stop
+                g = self.guard_values(mode, t, y, yp)
+                if not np.all(np.isfinite(g)):
+                    bad = [gi.label for gi, v in zip(mode.guards, g) if not math.isfinite(v)]
+                    raise SimulationError(self._diagnose(
+                        mode, t, y, yp, "the guard(s) " + ", ".join(bad) + " of component(s) "
+                        + ", ".join(sorted({gi.component.describe() for gi in mode.guards
+                                            if gi.label in bad}))
+                        + " are not finite; no switch could be detected"), res)
             if self.progress is not None and _time.perf_counter() - last_progress > 0.2:
                 self.progress(t, self.t_end)
                 last_progress = _time.perf_counter()
@@ -538,15 +556,36 @@ class _Run:
         if h:
             lines.append(f"  Last step size: {h:.3g} s.")
         try:
+            y = np.asarray(y, float)
+            yp = np.asarray(yp, float)
             res = np.zeros(mode.n)
-            mode.residual(t, np.asarray(y, float), np.asarray(yp, float), self.p, res)
+            mode.residual(t, y, yp, self.p, res)
             bad = np.flatnonzero(~np.isfinite(res))
             if bad.size:
                 lines.append("  Non-finite residual in: " + "; ".join(
-                    mode.describe_equation(i) for i in bad[:5]))
+                    mode.describe_equation(i) for i in bad[:5]) + ".")
             elif res.size:
-                i = int(np.argmax(np.abs(res)))
-                lines.append(f"  Largest residual {res[i]:.3g} in {mode.describe_equation(i)}.")
+                # one more step along y' shows which equation the step violates most
+                step = h if h else 1e-6 * max(1.0, abs(t))
+                trial = np.zeros(mode.n)
+                mode.residual(t + step, y + step * yp, yp, self.p, trial)
+                scale = np.abs(res) + np.abs(trial) + 1e-300
+                i = int(np.argmax(np.abs(trial)))
+                if not np.all(np.isfinite(trial)):
+                    i = int(np.flatnonzero(~np.isfinite(trial))[0])
+                    lines.append(f"  A step of {step:.3g} s makes the residual non-finite in "
+                                 f"{mode.describe_equation(i)}.")
+                else:
+                    lines.append(f"  Largest residual {trial[i]:.3g} (after a trial step of "
+                                 f"{step:.3g} s) in {mode.describe_equation(i)}.")
+                del scale
+            jac = np.zeros(mode.nnz)
+            mode.jacobian(t, y, yp, self.p, 1.0 / (h if h else 1e-6), jac)
+            badj = np.flatnonzero(~np.isfinite(jac))
+            if badj.size:
+                rows = sorted({int(mode.jac_rows[k]) for k in badj})
+                lines.append("  Non-finite Jacobian entries in: " + "; ".join(
+                    mode.describe_equation(i) for i in rows[:5]) + ".")
         except (ArithmeticError, ValueError) as exc:
             lines.append(f"  The residual cannot be evaluated there ({exc}); equations: "
                          + self._failing_equation(mode, t, y, yp))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sps
+import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from ..errors import InitializationError
@@ -34,20 +35,36 @@ class JacobianParts:
         return Jy, Jyp
 
 
-def _solve(A, b):
-    if A.shape[0] == 0:
-        return np.zeros(0)
-    if A.shape[0] <= 300:
-        dense = A.toarray() if sps.issparse(A) else A
+def _factor(A):
+    """LU factors of ``A``; returns a solve function.  Raises LinAlgError if singular."""
+    n = A.shape[0]
+    if n == 0:
+        return lambda b: np.zeros(0)
+    if n <= 300:
+        dense = A.toarray() if sps.issparse(A) else np.asarray(A)
+        if not np.all(np.isfinite(dense)):
+            raise np.linalg.LinAlgError("the matrix has non-finite entries")
         if np.linalg.cond(dense) > 1e14:
-            raise np.linalg.LinAlgError("singular")
-        return np.linalg.solve(dense, b)
+            raise np.linalg.LinAlgError("singular matrix")
+        lu = sla.lu_factor(dense)
+        return lambda b: sla.lu_solve(lu, b)
     lu = spla.splu(sps.csc_matrix(A))
-    return lu.solve(b)
+    return lu.solve
 
 
-def newton(fun, jac, x0, scale, what: str, max_iter: int = 25, tol: float = 1e-10):
-    """Damped Newton iteration; ``scale`` weights the convergence test."""
+def _solve(A, b):
+    return _factor(A)(b)
+
+
+def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
+    """Damped Newton iteration with an affine-invariant step control.
+
+    A step is accepted when the simplified Newton correction at the new point is
+    smaller than the step (Deuflhard's natural monotonicity test), which does
+    not depend on how the equations are scaled (a force of 1e6 N beside a
+    position of 1 m).  Converged when the update is below 1e-3 of IDA's error
+    weights ``rtol * |x| + atol``.
+    """
     x = np.array(x0, dtype=float)
     if x.size == 0:
         return x
@@ -56,26 +73,36 @@ def newton(fun, jac, x0, scale, what: str, max_iter: int = 25, tol: float = 1e-1
         raise InitializationError(f"{what}: the residual is not finite at the start values")
     for _ in range(max_iter):
         try:
-            dx = _solve(jac(x), -f)
+            solve = _factor(jac(x))
+            dx = solve(-f)
         except (np.linalg.LinAlgError, RuntimeError) as exc:
             raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
                                       "values leave some unknowns undetermined or conflict")
+        weights = rtol * np.abs(x) + atol
+        if np.max(np.abs(dx) / weights) < 1e-3:
+            return x + dx
+        norm_dx = np.linalg.norm(dx / weights)
         lam = 1.0
-        fnorm = np.linalg.norm(f)
-        for _ in range(12):
+        for _ in range(30):
             xn = x + lam * dx
             fn = fun(xn)
-            if np.all(np.isfinite(fn)) and np.linalg.norm(fn) <= (1 - 1e-4 * lam) * fnorm \
-                    or fnorm == 0:
-                break
+            if np.all(np.isfinite(fn)):
+                bar = np.linalg.norm(solve(-fn) / weights)
+                if bar <= (1 - lam / 4) * norm_dx or norm_dx == 0:
+                    break
             lam *= 0.5
+        else:
+            # no decrease: at round-off level the correction is within tolerance
+            if np.max(np.abs(dx) / weights) < 1.0:
+                return x
+            raise InitializationError(f"{what}: Newton's method made no progress (largest "
+                                      f"residual {np.max(np.abs(f)):.3g})")
         x, f = xn, fn
-        if np.max(np.abs(lam * dx) / scale) < tol or np.linalg.norm(f) == 0:
+        weights = rtol * np.abs(x) + atol
+        if np.max(np.abs(lam * dx) / weights) < 1e-3 or not np.any(f):
             return x
-    if np.max(np.abs(f)) < 1e-9 * max(1.0, np.max(np.abs(x))):
-        return x
-    raise InitializationError(f"{what}: Newton's method did not converge "
-                              f"(largest residual {np.max(np.abs(f)):.3g})")
+    raise InitializationError(f"{what}: Newton's method did not converge in {max_iter} "
+                              f"iterations (largest residual {np.max(np.abs(f)):.3g})")
 
 
 def algebraic_rates(mode, t, y, yp, p):
@@ -136,8 +163,7 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
         return sps.hstack([Jy[:, alg], Jyp[:, dif]]).tocsc()
 
     x0 = np.concatenate([y[alg], yp[dif]])
-    scale = rtol * np.abs(x0) + atol
-    x = newton(fun, jac, x0, scale, f"re-initialisation at t = {t:.17g} s in "
+    x = newton(fun, jac, x0, rtol, atol, f"re-initialisation at t = {t:.17g} s in "
                                      f"{mode.model.mode_label(mode.key) or 'the model'}")
     y_new, yp_new = unpack(x)
     return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
@@ -256,6 +282,9 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
     parts = JacobianParts(mode)
     res = np.zeros(n)
     y0 = np.array([start.get(s, 0.0) for s in mode.y_syms], dtype=float)
+    for sym, value in fixes.items():   # start Newton from the user's values
+        if sym in names:
+            y0[names[sym]] = float(value)
 
     def unpack(x):
         yy = x[:n]
@@ -290,8 +319,6 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
         return sps.vstack(mats).tocsc()
 
     x0 = np.concatenate([y0, np.zeros(nd)])
-    scale = rtol * np.abs(x0) + atol + 1e-300
-    x = newton(fun, jac, x0, np.maximum(scale, atol), "initialisation at t = "
-                                                      f"{t0:g} s")
+    x = newton(fun, jac, x0, rtol, atol, f"initialisation at t = {t0:g} s")
     y_new, yp_new = unpack(x)
     return y_new, algebraic_rates(mode, t0, y_new, yp_new, p)

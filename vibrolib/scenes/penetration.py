@@ -1,0 +1,219 @@
+"""Scene A: a bit driven into a visco-elasto-plastic medium (the paper's Fig. 2, Eqs. 1-3).
+
+Network (+x points into the rock)::
+
+    excitation F(t) --+
+    static thrust W --+--> bit (m1) --+-- medium: spring k3 -- plug D --+-- rock
+                                      +-- dashpot c3 ------------------+
+
+which is, with the bit at ``x3`` and the plug at ``x4``::
+
+    m1 x3'' + c3 x3' = -N + F(t) + W,     c3 = 2 zeta sqrt(k3 m1)
+    N = k3 (x3 - x4) while the plug sticks (x4' = 0), N = D while it slips
+    (x4' = x3'), N = 0 once the bit leaves the medium (x3 < x4).
+
+``W = 0`` (the default) is the paper's Eq. (1).  The medium is a
+:class:`~vibrolib.PrandtlPlug` (a spring that only pushes, in series with a
+plug that only slips into the rock).  The excitation is one component, chosen
+by ``excitation``:
+
+=========  =================================  ===============================
+impulse    :class:`~vibrolib.ImpulseTrain`     ``I`` at t = n/f, n = 1, 2, ...
+pulse      :class:`~vibrolib.PulseTrain`       ``F0`` for n/f <= t < n/f + tau
+sweep      :class:`~vibrolib.SweptSine`        ``F0 sin(2 pi (f0 t + rate t^2/2))``
+sine       :class:`~vibrolib.Sine`             ``F0 sin(2 pi f t)``
+=========  =================================  ===============================
+
+Assumption: the paper does not give the bit mass; ``m1 = 10 kg`` is ours.  With
+the default ``k3 = 5 MN/m`` the bit resonates on the medium at
+``sqrt(k3/m1) / 2 pi = 112.5 Hz``.  A sine or a sweep pulls the bit off the
+medium half of every cycle unless a thrust ``W`` larger than the force
+amplitude holds it there (as in the paper's experiment: 500 N on 1-3 kN), so
+their defaults carry one.
+
+Example::
+
+    from vibrolib.scenes import penetration
+    model = penetration(excitation="pulse", F0=3e5, f=20)
+    params = {"k3": 2e6}
+    result = vl.simulate(model, 1.0, params=params,
+                         init=model.system.initial_values(params))
+    result["medium.plug.s"]          # x4, the plug position [m]
+"""
+
+from __future__ import annotations
+
+import math
+
+import sympy as sp
+
+import vibrolib as vl
+
+from .common import parameter_values
+
+
+class Penetration(vl.System):
+    """Bit, medium, dashpot, thrust and rock; subclasses add the excitation.
+
+    Parameters
+    ----------
+    m1 : float
+        Bit mass [kg] (assumed: 10 kg).
+    k3 : float
+        Stiffness of the medium [N/m] (paper: 1-5 MN/m).
+    D : float
+        Threshold force of the plug [N] (paper: 50-300 kN).
+    zeta : float
+        Damping ratio of the bit on the medium [-]; ``c3 = 2 zeta sqrt(k3 m1)``
+        (paper: 0.5-1.5).
+    W : float
+        Static thrust [N], pushing into the rock.
+
+    Variables worth plotting: ``bit.s`` (x3), ``bit.v`` (x3'),
+    ``medium.plug.s`` (x4), ``medium.spring.F`` (N, the medium force).
+    """
+
+    m1 = vl.Parameter(10.0, "kg", "bit mass (assumed; the paper gives none)",
+                      min=0.0, min_open=True)
+    k3 = vl.Parameter(5e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
+    D = vl.Parameter(1e5, "N", "threshold force of the plug", min=0.0, min_open=True)
+    zeta = vl.Parameter(0.5, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0)
+    W = vl.Parameter(0.0, "N", "static thrust into the rock", min=0.0)
+
+    excitation = ""
+    """Name of the excitation (set by each subclass)."""
+
+    def initial_values(self, params=None) -> dict:
+        """Initial values for :func:`vibrolib.simulate`: at rest, the plug at 0 and
+        the bit in static equilibrium under the thrust, ``x3 = W / k3``.
+
+        ``params`` are the run's parameter overrides (the same dict given to
+        ``simulate``).  (Fixing ``der(bit.v) = 0`` instead would find x3 by
+        itself, but is singular for ``W = 0``, where the bit just touches.)
+        """
+        value = parameter_values(self, params)
+        return {"bit.s": min(value("W"), value("D")) / value("k3"), "bit.v": 0.0,
+                "medium.plug.s": 0.0}
+
+    def source(self):
+        """The excitation component (one flange, pushing the bit)."""
+        raise NotImplementedError("use one of the excitation subclasses")
+
+    def build(self):
+        bit = vl.Mass("bit", m=self.m1)
+        medium = vl.PrandtlPlug("medium", k=self.k3, D=self.D)
+        dashpot = vl.Dashpot("dashpot", c=2 * self.zeta * sp.sqrt(self.k3 * self.m1))
+        thrust = vl.Force("thrust", F=self.W)
+        source = self.source()
+        rock = vl.Fixed("rock")
+        connections = [
+            vl.connect(source.flange, thrust.flange, bit.flange_a),     # loads on the bit
+            vl.connect(bit.flange_b, medium.flange_a, dashpot.flange_a),
+            vl.connect(medium.flange_b, dashpot.flange_b, rock.flange),
+        ]
+        return [bit, medium, dashpot, thrust, source, rock], connections, {}
+
+    # -- what the metrics need ------------------------------------------------
+    def mean_force(self, value) -> float:
+        """P [N]: the time average of the excitation force, for P/D."""
+        return 0.0
+
+    def default_t_end(self, value) -> float:
+        """A run long enough to show the scene [s]: ten periods."""
+        return 10.0 / value("f")
+
+
+class ImpulsePenetration(Penetration):
+    """Impulses ``I`` at ``t = n / f``, n = 1, 2, ... (the paper's Eq. 1)."""
+
+    excitation = "impulse"
+    I = vl.Parameter(600.0, "N s", "impulse per blow (300 kN over 2 ms)",  # noqa: E741
+                     min=0.0)
+    f = vl.Parameter(10.0, "Hz", "blow frequency", min=0.0, min_open=True)
+
+    def source(self):
+        return vl.ImpulseTrain("blows", I=self.I, T=1 / self.f)
+
+    def mean_force(self, value):
+        return value("I") * value("f")
+
+
+class PulsePenetration(Penetration):
+    """Rectangular pulses ``F0`` lasting ``tau``, starting at ``t = n / f``."""
+
+    excitation = "pulse"
+    F0 = vl.Parameter(3e5, "N", "pulse force", min=0.0)
+    tau = vl.Parameter(0.002, "s", "pulse duration", min=0.0, min_open=True)
+    f = vl.Parameter(10.0, "Hz", "pulse frequency", min=0.0, min_open=True)
+
+    def source(self):
+        return vl.PulseTrain("pulses", F0=self.F0, tau=self.tau, T=1 / self.f)
+
+    def mean_force(self, value):
+        return value("F0") * value("tau") * value("f")
+
+
+class SweepPenetration(Penetration):
+    """Swept sine ``F0 sin(2 pi (f0 t + rate t^2 / 2))`` on a static thrust ``W``."""
+
+    excitation = "sweep"
+    W = vl.Parameter(4e4, "N", "static thrust into the rock (keeps the bit on the medium)",
+                     min=0.0)
+    F0 = vl.Parameter(2e4, "N", "force amplitude", min=0.0)
+    f0 = vl.Parameter(20.0, "Hz", "frequency at t = 0", min=0.0)
+    rate = vl.Parameter(1.0, "Hz/s", "sweep rate (paper: 0.25, 0.5, 1)",
+                        min=0.0, min_open=True)
+
+    def source(self):
+        return vl.SweptSine("sweep", F0=self.F0, f0=self.f0, rate=self.rate)
+
+    def default_t_end(self, value):
+        """Up to twice the natural frequency sqrt(k3/m1) / 2 pi (at least 1 s)."""
+        f_n = math.sqrt(value("k3") / value("m1")) / (2 * math.pi)
+        return max(1.0, (2 * f_n - value("f0")) / value("rate"))
+
+
+class SinePenetration(Penetration):
+    """Harmonic force ``F0 sin(2 pi f t)`` on a static thrust ``W``."""
+
+    excitation = "sine"
+    W = vl.Parameter(4e4, "N", "static thrust into the rock (keeps the bit on the medium)",
+                     min=0.0)
+    F0 = vl.Parameter(2e4, "N", "force amplitude", min=0.0)
+    f = vl.Parameter(15.0, "Hz", "frequency", min=0.0, min_open=True)
+
+    def source(self):
+        return vl.Sine("sine", F0=self.F0, f=self.f)
+
+
+EXCITATIONS = {cls.excitation: cls for cls in
+               (ImpulsePenetration, PulsePenetration, SweepPenetration, SinePenetration)}
+
+
+def penetration(excitation: str = "impulse", **params) -> vl.Model:
+    """Scene A, assembled: a bit on a Prandtl medium under an excitation.
+
+    Parameters
+    ----------
+    excitation : {"impulse", "pulse", "sweep", "sine"}
+        The force on the bit.
+    **params
+        Defaults for any of the scene's parameters (they stay run-time inputs:
+        ``vl.simulate(model, ..., params={"k3": 2e6})`` needs no re-assembly).
+        Common: ``m1`` [kg] = 10, ``k3`` [N/m] = 5e6, ``D`` [N] = 1e5,
+        ``zeta`` [-] = 0.5, ``W`` [N] = 0 (4e4 for sweep and sine).
+        impulse: ``I`` [N s] = 600, ``f`` [Hz] = 10.
+        pulse: ``F0`` [N] = 3e5, ``tau`` [s] = 0.002, ``f`` [Hz] = 10.
+        sweep: ``F0`` [N] = 2e4, ``f0`` [Hz] = 20, ``rate`` [Hz/s] = 1.
+        sine: ``F0`` [N] = 2e4, ``f`` [Hz] = 15.
+
+    Returns
+    -------
+    Model
+        ``model.system`` is the :class:`Penetration` network; simulate from
+        ``init=model.system.initial_values(params)`` (rest, static equilibrium).
+    """
+    if excitation not in EXCITATIONS:
+        raise vl.ParameterError(f"penetration: excitation = {excitation!r} is not valid; "
+                                "choose one of " + ", ".join(EXCITATIONS))
+    return vl.assemble(EXCITATIONS[excitation]("penetration", **params))
