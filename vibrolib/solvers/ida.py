@@ -9,6 +9,8 @@ outputs, events and stop times are all handled by the caller).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.sparse import csc_matrix
 from sksundae.ida import IDA
@@ -101,7 +103,11 @@ class IDASolver:
             self.eventsfn = eventsfn
         else:
             self.eventsfn = None
-        self.ida = IDA(resfn, **options)
+        with warnings.catch_warnings():
+            # scikit-sundae notes that our analytic Jacobian replaces its sparse
+            # finite differences: that is the intent
+            warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
+            self.ida = IDA(resfn, **options)
         self.t = None
 
     def start(self, t0, y0, yp0):
