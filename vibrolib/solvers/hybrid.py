@@ -439,8 +439,8 @@ class _Run:
                 if r.status == IDA_ROOT_RETURN or t_new == t_stop:
                     if not seg.t or seg.t[-1] != t_new:
                         seg.add(t_new, r.y, r.yp)
-            y, yp, t = np.array(r.y), np.array(r.yp), t_new
-            if not np.all(np.isfinite(y)) or (y.size and np.max(np.abs(y)) > 1e150):
+            y, yp, t = r.y, r.yp, t_new
+            if y.size and not np.abs(y).max() <= 1e150:      # also catches NaN
                 raise SimulationError(self._diagnose(mode, t, y, yp, "the solution diverges "
                                                      "(it is not finite or beyond 1e150)"), res)
             stall.append(t)
@@ -449,9 +449,11 @@ class _Run:
                     mode, t, y, yp, f"the step size has collapsed ({stall.maxlen} steps advanced "
                     f"only {stall[-1] - stall[0]:.3g} s): the solution blows up, or a "
                     "discontinuity is not resolved by an event", h_last), res)
-            if mode.guards:
+            if solver.nonfinite_guard_t is not None:
                 # a NaN guard never changes sign: root finding would silently stop
                 g = self.guard_values(mode, t, y, yp)
+                if np.all(np.isfinite(g)):
+                    g = np.full(len(mode.guards), np.nan)   # it was not finite inside the step
                 if not np.all(np.isfinite(g)):
                     bad = [gi.label for gi, v in zip(mode.guards, g) if not math.isfinite(v)]
                     raise SimulationError(self._diagnose(

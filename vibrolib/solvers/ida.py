@@ -9,6 +9,7 @@ outputs, events and stop times are all handled by the caller).
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -95,6 +96,9 @@ class IDASolver:
             def eventsfn(t, y, yp, events):
                 guard_fn(t, y, yp, p, events)
                 events -= offsets
+                if not math.isfinite(events.sum()):
+                    # a NaN guard never changes sign: the loop must stop the run
+                    self.nonfinite_guard_t = t
 
             eventsfn.direction = list(mode.directions)
             eventsfn.terminal = [True] * len(mode.guards)
@@ -109,6 +113,7 @@ class IDASolver:
             warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
             self.ida = IDA(resfn, **options)
         self.t = None
+        self.nonfinite_guard_t = None
 
     def start(self, t0, y0, yp0):
         self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))

@@ -39,9 +39,10 @@ class Segment:
         self.yp: list = []
 
     def add(self, t, y, yp):
+        """Store one instant (the arrays are kept, not copied: pass fresh ones)."""
         self.t.append(float(t))
-        self.y.append(np.array(y, dtype=float))
-        self.yp.append(np.array(yp, dtype=float))
+        self.y.append(y)
+        self.yp.append(yp)
 
     def arrays(self):
         n = self.mode.n
