@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import sympy as sp
 
 import vibrolib as vl
@@ -122,6 +123,14 @@ class Penetration(vl.System):
         """A run long enough to show the scene [s]: ten periods."""
         return 10.0 / value("f")
 
+    def highest_frequency(self, value, t_end) -> float:
+        """Fastest time scale of the run [Hz] (for the solver's largest step)."""
+        return max(natural_frequency(value), value("f"))
+
+    def output_times(self, value, t_end):
+        """Output instants; ``None``: every solver step."""
+        return None
+
 
 class ImpulsePenetration(Penetration):
     """Impulses ``I`` at ``t = n / f``, n = 1, 2, ... (the paper's Eq. 1)."""
@@ -153,13 +162,26 @@ class PulsePenetration(Penetration):
         return value("F0") * value("tau") * value("f")
 
 
-class SweepPenetration(Penetration):
+class HarmonicPenetration(Penetration):
+    """Common defaults of the harmonic excitations (sine and sweep).
+
+    The paper gives no numbers for its sweep; ours: a lightly damped medium
+    (``zeta = 0.1``, a clear resonance) and a thrust ``W`` larger than the
+    dynamic force at resonance, ``F0 / (2 zeta)``, so that the bit stays on the
+    medium.  The medium force ``W + F0 A(f)`` (``A`` the amplification of the
+    linear oscillator) then reaches ``D`` only near the resonance.
+    """
+
+    zeta = vl.Parameter(0.1, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0)
+    W = vl.Parameter(6.5e4, "N", "static thrust into the rock (keeps the bit on the medium)",
+                     min=0.0)
+    F0 = vl.Parameter(1.2e4, "N", "force amplitude", min=0.0)
+
+
+class SweepPenetration(HarmonicPenetration):
     """Swept sine ``F0 sin(2 pi (f0 t + rate t^2 / 2))`` on a static thrust ``W``."""
 
     excitation = "sweep"
-    W = vl.Parameter(4e4, "N", "static thrust into the rock (keeps the bit on the medium)",
-                     min=0.0)
-    F0 = vl.Parameter(2e4, "N", "force amplitude", min=0.0)
     f0 = vl.Parameter(20.0, "Hz", "frequency at t = 0", min=0.0)
     rate = vl.Parameter(1.0, "Hz/s", "sweep rate (paper: 0.25, 0.5, 1)",
                         min=0.0, min_open=True)
@@ -169,21 +191,38 @@ class SweepPenetration(Penetration):
 
     def default_t_end(self, value):
         """Up to twice the natural frequency sqrt(k3/m1) / 2 pi (at least 1 s)."""
-        f_n = math.sqrt(value("k3") / value("m1")) / (2 * math.pi)
-        return max(1.0, (2 * f_n - value("f0")) / value("rate"))
+        return max(1.0, (2 * natural_frequency(value) - value("f0")) / value("rate"))
+
+    def highest_frequency(self, value, t_end):
+        return max(natural_frequency(value), value("f0") + value("rate") * t_end)
+
+    def output_times(self, value, t_end, per_cycle=16):
+        """Output instants at fixed phases of the sweep, ``per_cycle`` per cycle.
+
+        A long sweep takes millions of steps; these samples are enough for the
+        amplitude of every cycle (:func:`~vibrolib.scenes.metrics.cycle_amplitudes`).
+        """
+        f0, rate = value("f0"), value("rate")
+        cycles = f0 * t_end + rate * t_end ** 2 / 2
+        phase = np.arange(int(cycles * per_cycle) + 1) / per_cycle
+        # f0 t + rate t^2 / 2 = phase, solved without cancellation
+        times = 2 * phase / (f0 + np.sqrt(f0 ** 2 + 2 * rate * phase))
+        return times[times <= t_end]
 
 
-class SinePenetration(Penetration):
+class SinePenetration(HarmonicPenetration):
     """Harmonic force ``F0 sin(2 pi f t)`` on a static thrust ``W``."""
 
     excitation = "sine"
-    W = vl.Parameter(4e4, "N", "static thrust into the rock (keeps the bit on the medium)",
-                     min=0.0)
-    F0 = vl.Parameter(2e4, "N", "force amplitude", min=0.0)
     f = vl.Parameter(15.0, "Hz", "frequency", min=0.0, min_open=True)
 
     def source(self):
         return vl.Sine("sine", F0=self.F0, f=self.f)
+
+
+def natural_frequency(value) -> float:
+    """``sqrt(k3 / m1) / 2 pi`` [Hz]: the bit on the medium with the plug stuck."""
+    return math.sqrt(value("k3") / value("m1")) / (2 * math.pi)
 
 
 EXCITATIONS = {cls.excitation: cls for cls in
@@ -201,11 +240,12 @@ def penetration(excitation: str = "impulse", **params) -> vl.Model:
         Defaults for any of the scene's parameters (they stay run-time inputs:
         ``vl.simulate(model, ..., params={"k3": 2e6})`` needs no re-assembly).
         Common: ``m1`` [kg] = 10, ``k3`` [N/m] = 5e6, ``D`` [N] = 1e5,
-        ``zeta`` [-] = 0.5, ``W`` [N] = 0 (4e4 for sweep and sine).
+        ``zeta`` [-] = 0.5, ``W`` [N] = 0.
         impulse: ``I`` [N s] = 600, ``f`` [Hz] = 10.
         pulse: ``F0`` [N] = 3e5, ``tau`` [s] = 0.002, ``f`` [Hz] = 10.
-        sweep: ``F0`` [N] = 2e4, ``f0`` [Hz] = 20, ``rate`` [Hz/s] = 1.
-        sine: ``F0`` [N] = 2e4, ``f`` [Hz] = 15.
+        sweep: ``F0`` [N] = 1.2e4, ``f0`` [Hz] = 20, ``rate`` [Hz/s] = 1.
+        sine: ``F0`` [N] = 1.2e4, ``f`` [Hz] = 15.
+        (sweep and sine: ``zeta`` = 0.1 and ``W`` = 6.5e4 by default.)
 
     Returns
     -------

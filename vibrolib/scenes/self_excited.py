@@ -154,6 +154,17 @@ class SelfExcited(vl.System):
         """Initial values for :func:`vibrolib.simulate`: everything at rest at 0."""
         return {"bit_x.s": 0.0, "bit_x.v": 0.0, "striker.v": 0.0}
 
+    def default_t_end(self, value) -> float:
+        """Thirty impact periods [s]: the limit cycle is settled in the second half."""
+        return 30.0 / self.f
+
+    def highest_frequency(self, value, t_end) -> float:
+        """Fastest time scale of the run [Hz] (for the solver's largest step)."""
+        return 10.0 * self.f
+
+    def output_times(self, value, t_end):
+        return None
+
 
 class RigidSelfExcited(SelfExcited):
     """Fig. 1 alone: the striker hits a rigid anvil; the housing is fixed."""

@@ -1,0 +1,148 @@
+"""What the scenes measure: rate of penetration, impacts, forces, amplitudes.
+
+Every metric is computed over a *window* ``(t1, t2)`` of the run, by default
+its second half (after the transient).  The functions take a
+:class:`~vibrolib.Result` and read its variables by name, so they work for any
+network that has the same names (``medium.plug.s`` for the plug, ``contact``
+for the striker's contact).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .penetration import Penetration
+from .self_excited import CoupledSelfExcited, SelfExcited
+
+
+def default_window(result, window=None) -> tuple[float, float]:
+    """``window`` or the second half of the run ``(t_end / 2, t_end)`` [s]."""
+    if window is None:
+        t_start, t_end = result.t_start, result.t_end
+        return (t_start + t_end) / 2, t_end
+    return float(window[0]), float(window[1])
+
+
+def value_at(result, name, t) -> float:
+    """Value of a continuous variable at ``t`` (linear between output points)."""
+    times, values = result.t, result[name]
+    return float(np.interp(t, times, values))
+
+
+def rop(result, window=None, plug="medium.plug.s") -> float:
+    """Rate of penetration [m/s]: mean plug velocity ``(x4(t2) - x4(t1)) / (t2 - t1)``."""
+    t1, t2 = default_window(result, window)
+    return (value_at(result, plug, t2) - value_at(result, plug, t1)) / (t2 - t1)
+
+
+def event_times(result, component, guard, window=None) -> np.ndarray:
+    """Instants [s] of the events of one guard of one component within the window."""
+    t1, t2 = default_window(result, window)
+    return np.array([e.t for e in result.events
+                     if e.component == component and e.guard == guard and t1 <= e.t <= t2])
+
+
+def _inside(result, name, window):
+    t1, t2 = default_window(result, window)
+    times, values = result.t, result[name]
+    keep = (times >= t1) & (times <= t2)
+    return times[keep], values[keep]
+
+
+def peak(result, name, window=None) -> float | None:
+    """Largest value of ``name`` at the output points within the window (None: no points)."""
+    values = _inside(result, name, window)[1]
+    return float(np.max(values)) if values.size else None
+
+
+def minimum(result, name, window=None) -> float | None:
+    """Smallest value of ``name`` at the output points within the window (None: no points)."""
+    values = _inside(result, name, window)[1]
+    return float(np.min(values)) if values.size else None
+
+
+def time_average(result, name, window=None) -> float | None:
+    """Mean of ``name`` over the window (trapezoidal rule on the output points)."""
+    times, values = _inside(result, name, window)
+    if times.size < 2 or times[-1] == times[0]:
+        return float(values[0]) if values.size else None
+    return float(np.trapezoid(values, times) / (times[-1] - times[0]))
+
+
+def impact_frequency(result, window=None, contact="contact") -> float | None:
+    """Impacts per second [Hz]: 1 / mean interval between the contact's touches."""
+    touches = event_times(result, contact, "touch", window)
+    if touches.size < 2:
+        return None
+    return float(1.0 / np.mean(np.diff(touches)))
+
+
+def cycle_amplitudes(times, values, phase, per_cycle):
+    """First-harmonic amplitude of ``values`` in each cycle of a known ``phase`` [cycles].
+
+    ``times`` are sampled at ``phase = k / per_cycle`` (see
+    ``SweepPenetration.output_times``); for each whole cycle the amplitude is
+    ``|2/n sum values * exp(-2 pi i phase)|``, exact for a sinusoid whatever
+    its phase.  Returns ``(mid-cycle times, amplitudes)``.
+    """
+    n = (len(values) - 1) // per_cycle
+    v = np.asarray(values[:n * per_cycle]).reshape(n, per_cycle)
+    ph = np.asarray(phase[:n * per_cycle]).reshape(n, per_cycle)
+    amp = np.abs(2.0 / per_cycle * np.sum(v * np.exp(-2j * np.pi * ph), axis=1))
+    mid = np.asarray(times[:n * per_cycle]).reshape(n, per_cycle).mean(axis=1)
+    return mid, amp
+
+
+# ----------------------------------------------------------------------------- per scene
+def final_values(model, result) -> dict:
+    """State variables at the end of the run (left limits), by short name."""
+    system = model.system
+    names = {}
+    if isinstance(system, Penetration):
+        names = {"x3": "bit.s", "v3": "bit.v", "x4": "medium.plug.s"}
+    elif isinstance(system, SelfExcited):
+        if isinstance(system, CoupledSelfExcited):
+            names = {"x3": "bit_z.s", "v3": "bit_z.v", "x4": "medium.plug.s"}
+        names.update({"striker.s": "striker.s", "striker.v": "striker.v",
+                      "bit_x.s": "bit_x.s", "bit_x.v": "bit_x.v"})
+    return {key: result.final(name) for key, name in names.items()}
+
+
+def output_names(model) -> list[str]:
+    """The variables a scene writes to CSV (besides ``t``)."""
+    system = model.system
+    if isinstance(system, Penetration):
+        return ["bit.s", "bit.v", "medium.plug.s", "medium.spring.F"]
+    names = ["bit_x.s", "bit_x.v", "friction.f", "striker.s", "striker.v", "contact.F"]
+    if isinstance(system, CoupledSelfExcited):
+        names += ["bit_z.s", "bit_z.v", "medium.plug.s", "medium.spring.F"]
+    return names
+
+
+def scene_metrics(model, result, window=None, params=None) -> dict:
+    """The metrics of a scene's run (see the module docstring for the window)."""
+    from .common import parameter_values
+    system = model.system
+    value = parameter_values(system, params)
+    t1, t2 = default_window(result, window)
+    out = {}
+    if isinstance(system, Penetration):
+        out["rop"] = rop(result, window)
+        out["p_over_d"] = system.mean_force(value) / value("D")
+        out["slip_episodes"] = int(event_times(result, "medium.plug", "yield", window).size)
+    else:
+        coupled = isinstance(system, CoupledSelfExcited)
+        mean_force = time_average(result, "contact.F", window)
+        out["rop"] = rop(result, window) if coupled else None
+        out["p_over_d"] = (mean_force / value("D")
+                           if coupled and mean_force is not None else None)
+        out["slip_episodes"] = (int(event_times(result, "medium.plug", "yield", window).size)
+                                if coupled else None)
+        out["impacts"] = int(event_times(result, "contact", "touch", window).size)
+        out["impact_frequency"] = impact_frequency(result, window)
+        out["peak_contact_force"] = peak(result, "contact.F", window)
+        out["mean_contact_force"] = mean_force
+        out["min_medium_force"] = minimum(result, "medium.spring.F", window) if coupled \
+            else None
+    out["window"] = [t1, t2]
+    return out
