@@ -26,10 +26,8 @@ def _copysign_sign(x):
     return 0.0 if x == 0 else math.copysign(1.0, x)
 
 
-class _ScalarPrinter(PythonCodePrinter):
-    def __init__(self, refs):
-        super().__init__({"fully_qualified_modules": False, "inline": True})
-        self.refs = refs
+class _RefsMixin:
+    """Print model symbols as array references (``y[3]``, ``p[0]``) and floats exactly."""
 
     def _print_Symbol(self, expr):
         ref = self.refs.get(expr)
@@ -39,24 +37,21 @@ class _ScalarPrinter(PythonCodePrinter):
 
     def _print_Float(self, expr):
         return repr(float(expr))
+
+
+class _ScalarPrinter(_RefsMixin, PythonCodePrinter):
+    def __init__(self, refs):
+        super().__init__({"fully_qualified_modules": False, "inline": True})
+        self.refs = refs
 
     def _print_sign(self, expr):
         return f"_sign({self._print(expr.args[0])})"
 
 
-class _ArrayPrinter(NumPyPrinter):
+class _ArrayPrinter(_RefsMixin, NumPyPrinter):
     def __init__(self, refs):
         super().__init__({"fully_qualified_modules": True, "inline": True})
         self.refs = refs
-
-    def _print_Symbol(self, expr):
-        ref = self.refs.get(expr)
-        return ref if ref is not None else super()._print_Symbol(expr)
-
-    _print_Dummy = _print_Symbol
-
-    def _print_Float(self, expr):
-        return repr(float(expr))
 
 
 def compile_source(src: str, name: str, extra=None):

@@ -175,7 +175,7 @@ class HarmonicPenetration(Penetration):
     zeta = vl.Parameter(0.1, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0)
     W = vl.Parameter(6.5e4, "N", "static thrust into the rock (keeps the bit on the medium)",
                      min=0.0)
-    F0 = vl.Parameter(1.2e4, "N", "force amplitude", min=0.0)
+    F0 = vl.Parameter(1e4, "N", "force amplitude", min=0.0)
 
 
 class SweepPenetration(HarmonicPenetration):
@@ -243,8 +243,8 @@ def penetration(excitation: str = "impulse", **params) -> vl.Model:
         ``zeta`` [-] = 0.5, ``W`` [N] = 0.
         impulse: ``I`` [N s] = 600, ``f`` [Hz] = 10.
         pulse: ``F0`` [N] = 3e5, ``tau`` [s] = 0.002, ``f`` [Hz] = 10.
-        sweep: ``F0`` [N] = 1.2e4, ``f0`` [Hz] = 20, ``rate`` [Hz/s] = 1.
-        sine: ``F0`` [N] = 1.2e4, ``f`` [Hz] = 15.
+        sweep: ``F0`` [N] = 1e4, ``f0`` [Hz] = 20, ``rate`` [Hz/s] = 1.
+        sine: ``F0`` [N] = 1e4, ``f`` [Hz] = 15.
         (sweep and sine: ``zeta`` = 0.1 and ``W`` = 6.5e4 by default.)
 
     Returns

@@ -36,11 +36,22 @@ from the 10 Hz set: with ``a = f / 10`` and masses and forces fixed,
 stiffnesses scale by ``a^2``, dampings by ``a``, velocities by ``1/a`` and
 lengths by ``1/a^2``.  Every parameter can still be given explicitly.
 
-Assumptions of the coupled medium (lab scale, SCENES.md): ``k3 = 1 MN/m``,
-``zeta = 0.2`` on ``m1``, ``D = 60 N``, ``W = 20 N``.  The rigid-anvil impact
-peaks near 110 N at 10 Hz, so with the thrust the medium force reaches ``D``
-at each blow and the plug steps forward; the thrust keeps the medium loaded
-between the blows.
+Assumptions of the coupled medium.  SCENES.md starts from a lab-scale medium
+(``k3 = 1 MN/m``, ``zeta = 0.2`` on ``m1``, ``D = 60 N``, ``W = 20 N``) and
+allows other values where the claims need them.  Ours, and why:
+
+* ``zeta = 0.5`` (the paper's underdamped value) instead of 0.2: with 0.2 the
+  bit rebounds after every blow far enough to leave the medium (the medium
+  force falls to 0), which contradicts the paper's "no separation" (B2);
+* ``k3 = 3 MN/m`` instead of 1: on the softer medium the bit reaches the
+  yield force only after the striker has left it; on the stiffer one the plug
+  starts slipping while the striker is still in contact (B3);
+* ``D = 40 N`` instead of 60: the 15 Hz blows (about 95 N peak) then move the
+  plug too (with 60 N they do not at 15 Hz);
+* ``W = 20 N`` as given: the thrust keeps the medium loaded between the blows.
+
+With these, the impacts come at 4.98, 9.93 and 14.86 Hz for f = 5, 10, 15 Hz,
+one per stick-slip cycle, and the medium force stays above 16 N.
 """
 
 from __future__ import annotations
@@ -184,10 +195,10 @@ class CoupledSelfExcited(SelfExcited):
     """
 
     variant = "coupled"
-    k3 = vl.Parameter(1e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
-    zeta = vl.Parameter(0.2, "1", "damping ratio of bit_z, c3 = 2 zeta sqrt(k3 m1)",
+    k3 = vl.Parameter(3e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
+    zeta = vl.Parameter(0.5, "1", "damping ratio of bit_z, c3 = 2 zeta sqrt(k3 m1)",
                         min=0.0)
-    D = vl.Parameter(60.0, "N", "threshold force of the plug", min=0.0, min_open=True)
+    D = vl.Parameter(40.0, "N", "threshold force of the plug", min=0.0, min_open=True)
     W = vl.Parameter(20.0, "N", "static thrust on the bit", min=0.0)
 
     def anvil(self):
@@ -229,7 +240,8 @@ def self_excited(variant: str = "coupled", f: float = 10.0, **params) -> vl.Mode
         ``k1`` [N/m] = 4457.95, ``k2`` [N/m] = 1114.49, ``c2`` [N s/m] = 0.5341,
         ``v`` [m/s] = 0.126255, ``v_s`` [m/s] = 0.042085, ``g`` [m] = 2.125e-4,
         ``k_c`` [N/m] = 1.41151e6, ``c_c`` [N s/m] = 190.09; coupled also ``k3``
-        [N/m] = 1e6, ``zeta`` [-] = 0.2, ``D`` [N] = 60, ``W`` [N] = 20.
+        [N/m] = 3e6, ``zeta`` [-] = 0.5, ``D`` [N] = 40, ``W`` [N] = 20 (see the
+        module docstring for why these differ from SCENES.md's starting point).
 
     Returns
     -------

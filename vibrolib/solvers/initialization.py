@@ -209,8 +209,7 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
     names = {s: i for i, s in enumerate(mode.y_syms)}
     # unknown columns: y (0..n-1), yp of differential (n..n+nd-1)
     col_of_yp = {int(i): n + k for k, i in enumerate(dif)}
-    rows = []
-    for i, expr in enumerate(mode.equations):
+    def columns(expr):
         cols = set()
         for s in expr.free_symbols:
             if s in names:
@@ -219,20 +218,16 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
                 cols.add(col_of_yp[mode.yp_role[s]])
             elif s in mode.links:
                 cols.add(col_of_yp[mode.links[s]])
-        rows.append(sorted(cols))
+        return sorted(cols)
+
+    rows = [columns(expr) for expr in mode.equations]
     fix_exprs = []
     fix_labels = []
     for sym, value in fixes.items():
         expr = mode.to_mode_expr(sym, f"initial value of {sym}")
         fix_exprs.append((expr, float(value)))
         fix_labels.append(f"{sym} = {value:g}")
-        cols = set()
-        for s in expr.free_symbols:
-            if s in names:
-                cols.add(names[s])
-            elif s in mode.yp_role:
-                cols.add(col_of_yp[mode.yp_role[s]])
-        rows.append(sorted(cols))
+        rows.append(columns(expr))
     n_cols = n + nd
     match_eq, match_var = maximum_matching(rows, n_cols)
     unmatched = [r for r, v in enumerate(match_eq) if v == -1]

@@ -1,0 +1,721 @@
+"""The paper's simulated figures 3 to 15, rendered from the scenes.
+
+``vibrolib figures --out DIR [--quick]`` (or :func:`render_all`) writes
+``fig03.png`` ... ``fig15.png``.  Each figure is computed from the scenes of
+:mod:`vibrolib.scenes` in *jobs* (one simulation each, run in up to two worker
+processes), then drawn with matplotlib's Agg backend.  What each figure shows
+and how it maps to the paper is in the README and in :data:`FIGURES`.
+
+``quick=True`` keeps every figure but coarsens it: faster sweeps over a
+narrower band, fewer points on the ROP curves, shorter runs; the titles say
+so.  The full version sweeps at the paper's 0.25, 0.5 and 1 Hz/s.
+
+Accuracy: every run states its IDA tolerances in the figure's footer.  Sweeps
+run at rtol 1e-6 (the final plug position of a quick sweep differs from a run
+at rtol 1e-8 by 1.5e-5 relative); everything else at rtol 1e-8.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import queue
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+
+import numpy as np
+
+SWEEP_TOL = (1e-6, 1e-8)    # rtol, atol of the sweeps
+RUN_TOL = (1e-8, 1e-10)     # rtol, atol of everything else
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The numbers that differ between the full and the quick figures."""
+
+    quick: bool
+    sweep_rates: tuple          # Figs. 3-4 [Hz/s]
+    sweep_band: tuple           # Figs. 3-4 [Hz]
+    k3_rate: float              # Figs. 5-6 [Hz/s]
+    k3_band: tuple              # Figs. 5-6 [Hz]
+    rop_points: int             # Figs. 10-11: P/D values per curve
+    rop_blows: int              # Figs. 10-11: blows per run
+    se_k3: tuple                # Fig. 13 [N/m]
+    se_D: tuple                 # Fig. 13 [N]
+    se_lam: tuple               # Fig. 13b
+    se_periods: int             # impact periods per self-excited run
+
+
+FULL = Settings(False, (0.25, 0.5, 1.0), (40.0, 200.0), 1.0, (20.0, 200.0), 12, 20,
+                (1e6, 2e6, 3e6, 5e6), (22.0, 25.0, 30.0, 35.0, 40.0, 50.0, 60.0),
+                (0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15), 30)
+QUICK = Settings(True, (10.0, 20.0, 40.0), (60.0, 180.0), 20.0, (20.0, 200.0), 6, 10,
+                 (1e6, 3e6, 5e6), (25.0, 30.0, 40.0, 60.0), (0.9, 1.0, 1.1), 20)
+
+# scene A settings of the figures (SCENES.md ranges: k3 1-5 MN/m, D 50-300 kN)
+SWEEP = dict(zeta=0.1, W=6.5e4, F0=1e4, D=1e5)   # the sweep scene's defaults
+PULSES = dict(tau=0.002, zeta=0.5, D=1e5)
+ROP_F0, ROP_K3 = 3e5, 5e6                          # Figs. 10-11: 300 kN, 5 MN/m
+ROP_FREQUENCIES = (10.0, 25.0, 50.0)               # the "intensity": blows per second
+
+
+# ----------------------------------------------------------------------------- jobs
+_progress_queue = None
+
+
+def _init_worker(q):
+    global _progress_queue
+    _progress_queue = q
+
+
+def _reporter(key):
+    """``progress(t, t_end)`` for :func:`vibrolib.simulate` that reports to the parent."""
+    def progress(t, t_end):
+        if _progress_queue is not None:
+            try:
+                _progress_queue.put_nowait((key, t / t_end))
+            except queue.Full:  # pragma: no cover - progress is best effort
+                pass
+    return progress
+
+
+def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None):
+    """Scene A under a sweep from ``f0`` to ``f1`` [Hz]: amplitudes per cycle.
+
+    ``c3`` [N s/m], if given, fixes the dashpot instead of the damping ratio.
+    Returns per-cycle frequency [Hz], first-harmonic amplitudes of psi3 = x3 -
+    x4 [m] and alpha3 = x3' [m/s], x4 [m] at the cycle, and the yields.
+    """
+    from .scenes import metrics, penetration, run
+    if c3 is not None:
+        zeta = c3 / (2 * math.sqrt(k3 * 10.0))
+    model = penetration("sweep", k3=k3, rate=rate, f0=f0, zeta=zeta, W=SWEEP["W"],
+                        F0=SWEEP["F0"], D=SWEEP["D"])
+    t_end = (f1 - f0) / rate
+    per_cycle = 16
+    times = model.system.output_times(model.system.value, t_end, per_cycle)
+    res = run(model, t_end, rtol=SWEEP_TOL[0], atol=SWEEP_TOL[1], t_eval=times,
+              progress=_reporter(key))
+    t = res.t
+    # drop the duplicated event instants: keep the phase-locked samples only
+    keep = np.isin(t, times)
+    t, x3, x4, v3 = t[keep], res["bit.s"][keep], res["medium.plug.s"][keep], res["bit.v"][keep]
+    _, first = np.unique(t, return_index=True)
+    t, x3, x4, v3 = t[first], x3[first], x4[first], v3[first]
+    phase = f0 * t + rate * t ** 2 / 2
+    mid, psi_amp = metrics.cycle_amplitudes(t, x3 - x4, phase, per_cycle)
+    _, alpha_amp = metrics.cycle_amplitudes(t, v3, phase, per_cycle)
+    yields = metrics.event_times(res, "medium.plug", "yield", (0.0, t_end))
+    return dict(freq=f0 + rate * mid, psi=psi_amp, alpha=alpha_amp,
+                x4=np.interp(mid, t, x4), yield_freq=f0 + rate * yields,
+                k3=k3, zeta=zeta, rate=rate, steps=res.stats.steps,
+                runtime=res.stats.runtime_s)
+
+
+def job_history(key, excitation, t_end, names, **params):
+    """Time series of a scene A run (every solver step)."""
+    from .scenes import penetration, run
+    model = penetration(excitation, **params)
+    res = run(model, t_end, rtol=RUN_TOL[0], atol=RUN_TOL[1], progress=_reporter(key))
+    return dict(t=res.t, **{n: res[n] for n in names})
+
+
+def job_rop(key, excitation, blows, **params):
+    """ROP [m/s] over the second half of ``blows`` periods, and P/D."""
+    from .scenes import metrics, penetration, run
+    model = penetration(excitation, **params)
+    value = model.system.value
+    res = run(model, blows / value("f"), rtol=RUN_TOL[0], atol=RUN_TOL[1],
+              progress=_reporter(key))
+    return dict(rop=metrics.rop(res), p_over_d=model.system.mean_force(value) / value("D"),
+                peak=float(np.max(res["medium.spring.F"])))
+
+
+def job_self_excited(key, f, periods, names=(), **params):
+    """A run of the coupled self-excited scene: metrics and optional time series."""
+    from .scenes import metrics, run, self_excited
+    model = self_excited("coupled", f=f, **params)
+    res = run(model, periods / f, rtol=RUN_TOL[0], atol=RUN_TOL[1], progress=_reporter(key))
+    out = dict(metrics=metrics.scene_metrics(model, res),
+               touches=metrics.event_times(res, "contact", "touch", (0, res.t_end)),
+               yields=metrics.event_times(res, "medium.plug", "yield", (0, res.t_end)),
+               arrests=metrics.event_times(res, "medium.plug", "arrest", (0, res.t_end)))
+    if names:
+        out.update(t=res.t, **{n: res[n] for n in names})
+        out["drive.s"] = model.system.value("v") * res.t
+    return out
+
+
+# ----------------------------------------------------------------------------- figures
+class Figure:
+    """One figure: the jobs it needs and how to draw it from their results."""
+
+    number = 0
+    title = ""
+    paper = ""          # what the paper's figure shows
+
+    def jobs(self, s: Settings) -> dict:
+        """``{key: (function, kwargs)}``; equal keys are computed once."""
+        return {}
+
+    def draw(self, fig, data: dict, s: Settings):
+        raise NotImplementedError
+
+
+def _sweep_key(k3, rate, band, c3=None):
+    return f"sweep k3={k3:g} rate={rate:g} band={band[0]:g}-{band[1]:g} c3={c3}"
+
+
+def _sweep_jobs(k3s, rates, band, c3=None):
+    return {_sweep_key(k3, r, band, c3): (job_sweep, dict(k3=k3, rate=r, f0=band[0],
+                                                          f1=band[1], c3=c3))
+            for k3 in k3s for r in rates}
+
+
+def _linear_amplitude(freq, k3, zeta, m1=10.0, F0=SWEEP["F0"]):
+    """Steady-state amplitudes of the linear oscillator (plug stuck, in contact):
+    psi = F0 / k3 A(r), alpha = 2 pi f psi, A = 1 / sqrt((1 - r^2)^2 + (2 zeta r)^2)."""
+    r = freq / (math.sqrt(k3 / m1) / (2 * math.pi))
+    psi = F0 / k3 / np.sqrt((1 - r ** 2) ** 2 + (2 * zeta * r) ** 2)
+    return psi, 2 * np.pi * freq * psi
+
+
+def _quick_note(s, text):
+    return f" (quick: {text})" if s.quick else ""
+
+
+def _footer(fig, text):
+    fig.text(0.01, 0.005, text, fontsize=7, color="0.35", ha="left", va="bottom")
+
+
+SWEEP_FOOTER = (f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}; amplitudes: first harmonic "
+                "per excitation cycle; dashed: linear steady state (plug stuck, closed form)")
+RUN_FOOTER = f"IDA rtol {RUN_TOL[0]:g}, atol {RUN_TOL[1]:g}"
+
+
+class Fig03(Figure):
+    number = 3
+    title = "Amplitude-frequency response under a sweep"
+    paper = ("Fig. 3: amplitude of the displacement (thin) and of the velocity (thick) of the "
+             "bit against frequency, sweep-sine test")
+
+    def jobs(self, s):
+        return _sweep_jobs([5e6], s.sweep_rates, s.sweep_band)
+
+    def draw(self, fig, data, s):
+        ax = fig.add_subplot(111)
+        ax2 = ax.twinx()
+        colors = ["C0", "C1", "C2"]
+        for c, rate in zip(colors, s.sweep_rates):
+            d = data[_sweep_key(5e6, rate, s.sweep_band)]
+            ax.plot(d["freq"], 1e3 * d["psi"], color=c, lw=0.8,
+                    label=f"displacement psi3, {rate:g} Hz/s")
+            ax2.plot(d["freq"], d["alpha"], color=c, lw=2.2, alpha=0.8,
+                     label=f"velocity alpha3, {rate:g} Hz/s")
+        f = np.linspace(*s.sweep_band, 400)
+        psi, alpha = _linear_amplitude(f, 5e6, SWEEP["zeta"])
+        ax.plot(f, 1e3 * psi, "k--", lw=0.7, label="linear, displacement")
+        ax2.plot(f, alpha, "k:", lw=1.2, label="linear, velocity")
+        ax.set_xlabel("excitation frequency f0 + rate t [Hz]")
+        ax.set_ylabel("displacement amplitude of psi3 = x3 - x4 [mm]")
+        ax2.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+        ax.set_title("Fig. 3  Amplitude-frequency response, sweep sine\n"
+                     f"k3 = 5 MN/m, m1 = 10 kg, zeta = {SWEEP['zeta']}, F0 = "
+                     f"{SWEEP['F0'] / 1e3:g} kN on W = {SWEEP['W'] / 1e3:g} kN, D = "
+                     f"{SWEEP['D'] / 1e3:g} kN"
+                     + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
+                                      f"{s.sweep_band[0]:g}-{s.sweep_band[1]:g} Hz"),
+                     fontsize=9)
+        _footer(fig, SWEEP_FOOTER)
+
+
+class Fig04(Figure):
+    number = 4
+    title = "Velocity amplitude and plug displacement under a sweep"
+    paper = ("Fig. 4: velocity of vibration and displacement of the dry friction element: "
+             "after the resonance no more slip")
+
+    def jobs(self, s):
+        return _sweep_jobs([5e6], s.sweep_rates, s.sweep_band)
+
+    def draw(self, fig, data, s):
+        ax = fig.add_subplot(111)
+        ax2 = ax.twinx()
+        f_n = math.sqrt(5e6 / 10.0) / (2 * math.pi)
+        for c, rate in zip(["C0", "C1", "C2"], s.sweep_rates):
+            d = data[_sweep_key(5e6, rate, s.sweep_band)]
+            ax.plot(d["freq"], d["alpha"], color=c, lw=1.0,
+                    label=f"velocity amplitude, {rate:g} Hz/s")
+            ax2.plot(d["freq"], 1e3 * d["x4"], color=c, lw=2.2, ls="--",
+                     label=f"plug x4, {rate:g} Hz/s")
+        ax.axvline(f_n, color="0.5", lw=0.8, ls=":")
+        ax.text(f_n, ax.get_ylim()[1] * 0.97, " resonance\n sqrt(k3/m1)/2pi", fontsize=7,
+                va="top", color="0.3")
+        ax.set_xlabel("excitation frequency [Hz]")
+        ax.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
+        ax2.set_ylabel("plug displacement x4 [mm]")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
+        ax.set_title("Fig. 4  Velocity of vibration and plug displacement: the plug slips "
+                     "only around the resonance\nk3 = 5 MN/m, zeta = 0.1"
+                     + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
+                                      f"{s.sweep_band[0]:g}-{s.sweep_band[1]:g} Hz"),
+                     fontsize=9)
+        _footer(fig, SWEEP_FOOTER)
+
+
+K3_SWEEP = (1e6, 2e6, 5e6)
+C3_FIXED = 2 * SWEEP["zeta"] * math.sqrt(5e6 * 10.0)   # zeta = 0.1 at 5 MN/m
+
+
+class Fig05(Figure):
+    number = 5
+    title = "Velocity amplitude for several k3"
+    paper = "Fig. 5: amplitude of vibratory velocity with varying stiffness k3"
+
+    def jobs(self, s):
+        return _sweep_jobs(K3_SWEEP, [s.k3_rate], s.k3_band)
+
+    def draw(self, fig, data, s):
+        ax = fig.add_subplot(111)
+        for c, k3 in zip(["C0", "C1", "C2"], K3_SWEEP):
+            d = data[_sweep_key(k3, s.k3_rate, s.k3_band)]
+            ax.plot(d["freq"], d["alpha"], color=c, lw=1.2, label=f"k3 = {k3 / 1e6:g} MN/m")
+            f = np.linspace(*s.k3_band, 400)
+            ax.plot(f, _linear_amplitude(f, k3, SWEEP["zeta"])[1], color=c, lw=0.7, ls="--")
+        ax.set_xlabel("excitation frequency [Hz]")
+        ax.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
+        ax.legend(fontsize=8, title="dashed: linear steady state", title_fontsize=7)
+        ax.set_title(f"Fig. 5  Amplitude of the vibration velocity for several k3\nzeta = "
+                     f"{SWEEP['zeta']}, sweep {s.k3_rate:g} Hz/s"
+                     + _quick_note(s, f"{s.k3_rate:g} Hz/s instead of 1 Hz/s"), fontsize=9)
+        _footer(fig, SWEEP_FOOTER)
+
+
+class Fig06(Figure):
+    number = 6
+    title = "Plug displacement for several k3"
+    paper = ("Fig. 6: displacement of the dry friction element with varying k3: a soft "
+             "medium gives a small plug displacement")
+
+    def jobs(self, s):
+        out = _sweep_jobs(K3_SWEEP, [s.k3_rate], s.k3_band)
+        out.update(_sweep_jobs(K3_SWEEP[:-1], [s.k3_rate], s.k3_band, c3=C3_FIXED))
+        return out
+
+    def draw(self, fig, data, s):
+        axes = fig.subplots(1, 2, sharey=True)
+        for ax, c3, label in ((axes[0], None, f"(a) same damping ratio zeta = {SWEEP['zeta']}"),
+                              (axes[1], C3_FIXED, f"(b) same dashpot c3 = {C3_FIXED:.0f} N s/m")):
+            for c, k3 in zip(["C0", "C1", "C2"], K3_SWEEP):
+                key = _sweep_key(k3, s.k3_rate, s.k3_band, c3 if k3 != 5e6 else None)
+                d = data[key]
+                ax.plot(d["freq"], 1e3 * d["x4"], color=c, lw=1.5,
+                        label=f"k3 = {k3 / 1e6:g} MN/m (zeta = {d['zeta']:.3g})")
+            ax.set_xlabel("excitation frequency [Hz]")
+            ax.set_title(label, fontsize=8)
+            ax.legend(fontsize=7, loc="upper left")
+        axes[0].set_ylabel("plug displacement x4 [mm]")
+        fig.suptitle("Fig. 6  Plug displacement during the sweep for several k3"
+                     + _quick_note(s, f"{s.k3_rate:g} Hz/s"), fontsize=9)
+        _footer(fig, SWEEP_FOOTER)
+
+
+def _pulse_params(k3, F0, f):
+    return dict(k3=k3, F0=F0, f=f, **PULSES)
+
+
+class Fig07(Figure):
+    number = 7
+    title = "Typical motion under impact loading"
+    paper = "Fig. 7: typical motion under impact loading; x4 advances stepwise"
+    F = 20.0
+
+    def jobs(self, s):
+        return {"fig7": (job_history, dict(excitation="pulse", t_end=12 / self.F,
+                                           names=["bit.s", "medium.plug.s",
+                                                  "medium.spring.F", "pulses.gate"],
+                                           **_pulse_params(5e6, 3e5, self.F)))}
+
+    def draw(self, fig, data, s):
+        d = data["fig7"]
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        ax1.plot(d["t"], 1e3 * d["bit.s"], label="bit x3")
+        ax1.plot(d["t"], 1e3 * d["medium.plug.s"], lw=2, label="plug x4")
+        ax1.set_ylabel("position [mm]")
+        ax1.legend(fontsize=8)
+        ax2.plot(d["t"], 1e-3 * 3e5 * d["pulses.gate"], color="C3", lw=0.8,
+                 label="pulse force F(t)")
+        ax2.plot(d["t"], 1e-3 * d["medium.spring.F"], color="C2", label="medium force N")
+        ax2.axhline(PULSES["D"] / 1e3, color="0.4", ls=":", lw=0.8, label="threshold D")
+        ax2.set_ylabel("force [kN]")
+        ax2.set_xlabel("time t [s]")
+        ax2.legend(fontsize=8)
+        ax1.set_title(f"Fig. 7  Motion under impact loading: x4 advances stepwise\nk3 = 5 MN/m, "
+                      f"D = 100 kN, zeta = 0.5, pulses 300 kN x 2 ms at {self.F:g} Hz",
+                      fontsize=9)
+        _footer(fig, RUN_FOOTER)
+
+
+class _PulseFamily(Figure):
+    K3 = 1e6
+    FORCES = (1.5e5, 2e5, 2.5e5)
+    F = 10.0
+
+    def jobs(self, s):
+        return {f"fig{self.number} F0={F0:g}": (
+            job_history, dict(excitation="pulse", t_end=3.5 / self.F,
+                              names=["bit.s", "medium.plug.s"],
+                              **_pulse_params(self.K3, F0, self.F)))
+            for F0 in self.FORCES}
+
+    def draw(self, fig, data, s):
+        ax = fig.add_subplot(111)
+        for c, F0 in zip(["C0", "C1", "C2"], self.FORCES):
+            d = data[f"fig{self.number} F0={F0:g}"]
+            ax.plot(d["t"], 1e3 * d["bit.s"], color=c, lw=1, label=f"x3, F0 = {F0 / 1e3:g} kN")
+            ax.plot(d["t"], 1e3 * d["medium.plug.s"], color=c, lw=2.5, ls="--",
+                    label=f"x4, F0 = {F0 / 1e3:g} kN")
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("bit x3 and plug x4 [mm]")
+        ax.legend(fontsize=7, ncol=2)
+        ax.set_title(self.heading, fontsize=9)
+        _footer(fig, RUN_FOOTER)
+
+
+class Fig08(_PulseFamily):
+    number = 8
+    title = "Very soft medium: the plug stays put"
+    paper = "Fig. 8: very soft medium, zeta = 0.5: x4 stays put for impact forces 150-250 kN"
+    K3 = 1e6
+    heading = ("Fig. 8  Very soft medium (k3 = 1 MN/m), zeta = 0.5: the bit oscillates, the "
+               "plug stays put\nD = 100 kN, pulses 150-250 kN x 2 ms at 10 Hz")
+
+
+class Fig09(_PulseFamily):
+    number = 9
+    title = "Harder medium: slip starts"
+    paper = "Fig. 9: bit displacement and initiation of slip of the plug, zeta = 0.5"
+    K3 = 2e6
+    heading = ("Fig. 9  Harder medium (k3 = 2 MN/m), zeta = 0.5: slip starts at the strongest "
+               "pulses\nD = 100 kN, pulses 150-250 kN x 2 ms at 10 Hz")
+
+
+class _RopFigure(Figure):
+    ZETA = 0.5
+
+    def grid(self, s):
+        return np.geomspace(0.02, 1.0, s.rop_points)
+
+    def jobs(self, s):
+        out = {}
+        for f in ROP_FREQUENCIES:
+            P = ROP_F0 * PULSES["tau"] * f
+            for x in self.grid(s):
+                out[f"rop zeta={self.ZETA} f={f:g} x={x:.5g}"] = (
+                    job_rop, dict(excitation="pulse", blows=s.rop_blows, k3=ROP_K3, F0=ROP_F0,
+                                  tau=PULSES["tau"], f=f, zeta=self.ZETA, D=P / x))
+            out[f"rop zeta={self.ZETA} f={f:g} peak"] = (
+                job_rop, dict(excitation="pulse", blows=4, k3=ROP_K3, F0=ROP_F0,
+                              tau=PULSES["tau"], f=f, zeta=self.ZETA, D=1e12))
+        return out
+
+    def draw(self, fig, data, s):
+        ax = fig.add_subplot(111)
+        for c, f in zip(["C0", "C1", "C2"], ROP_FREQUENCIES):
+            pts = [data[f"rop zeta={self.ZETA} f={f:g} x={x:.5g}"] for x in self.grid(s)]
+            ax.plot([p["p_over_d"] for p in pts], [p["rop"] for p in pts], "o-", color=c,
+                    ms=3, label=f"{f:g} blows/s (P = {ROP_F0 * PULSES['tau'] * f / 1e3:g} kN)")
+            peak = data[f"rop zeta={self.ZETA} f={f:g} peak"]["peak"]
+            ax.axvline(ROP_F0 * PULSES["tau"] * f / peak, color=c, ls=":", lw=0.8)
+        ax.axvline(0.2, color="0.5", lw=0.6)
+        ax.text(0.2, 0.0, " P/D = 0.2", fontsize=7, color="0.3")
+        ax.set_xscale("log")
+        ax.set_xlabel("P/D: mean impact force over the threshold force")
+        ax.set_ylabel("rate of penetration ROP [m/s]")
+        ax.legend(fontsize=8, title="dotted: onset P / N_peak (no-slip peak force)",
+                  title_fontsize=7)
+        ax.set_title(self.heading + "\nk3 = 5 MN/m, pulses 300 kN x 2 ms, m1 = 10 kg, P/D "
+                     "varied through D" + _quick_note(s, f"{s.rop_points} points, "
+                                                         f"{s.rop_blows} blows per run"),
+                     fontsize=9)
+        _footer(fig, RUN_FOOTER + f"; ROP over the second half of {s.rop_blows} blows")
+
+
+class Fig10(_RopFigure):
+    number = 10
+    title = "ROP against P/D, underdamped"
+    paper = "Fig. 10: relief of the drive for different intensity of vibration, k3 = 5 MN/m"
+    ZETA = 0.5
+    heading = "Fig. 10  Relief of the drive: ROP against P/D, underdamped (zeta = 0.5)"
+
+
+class Fig11(_RopFigure):
+    number = 11
+    title = "ROP against P/D, overdamped"
+    paper = "Fig. 11: the same, overdamped (zeta = 1.5)"
+    ZETA = 1.5
+    heading = "Fig. 11  Relief of the drive: ROP against P/D, overdamped (zeta = 1.5)"
+
+
+SE_NAMES = ["bit_z.s", "bit_z.v", "medium.plug.s", "contact.F", "bit_x.s", "bit_x.v",
+            "striker.s", "striker.v", "medium.spring.F"]
+
+
+class Fig12(Figure):
+    number = 12
+    title = "Self-excited drilling: bit, plug and impact force"
+    paper = ("Fig. 12: (a) bit motion and plug motion, the bit always in contact; (b) the "
+             "impact force")
+
+    def jobs(self, s):
+        return {"se f=10": (job_self_excited, dict(f=10.0, periods=s.se_periods,
+                                                   names=SE_NAMES))}
+
+    def draw(self, fig, data, s):
+        d = data["se f=10"]
+        t = d["t"]
+        ax1, ax2, ax3 = fig.subplots(3, 1)
+        ax1.plot(t, 1e3 * d["bit_z.s"], label="bit x3")
+        ax1.plot(t, 1e3 * d["medium.plug.s"], lw=2, label="plug x4")
+        ax1.set_ylabel("position [mm]")
+        ax1.set_xlabel("time t [s]")
+        ax1.legend(fontsize=8)
+        ax2.plot(t, d["contact.F"], color="C3", lw=0.8, label="impact force (contact)")
+        ax2.plot(t, d["medium.spring.F"], color="C2", lw=0.8, label="medium force N")
+        ax2.set_ylabel("force [N]")
+        ax2.set_xlabel("time t [s]")
+        ax2.legend(fontsize=8, loc="upper right")
+        # one impact, enlarged
+        k = len(d["touches"]) // 2
+        t0 = d["touches"][k]
+        sel = (t >= t0 - 0.5e-3) & (t <= t0 + 3e-3)
+        ms = 1e3 * (t[sel] - t0)
+        ax3.plot(ms, d["contact.F"][sel], color="C3", label="impact force [N]")
+        ax3.plot(ms, d["medium.spring.F"][sel], color="C2", label="medium force N [N]")
+        ax3b = ax3.twinx()
+        ax3b.plot(ms, 1e6 * (d["medium.plug.s"][sel] - d["medium.plug.s"][sel][0]), color="C1",
+                  lw=2, label="plug advance [um]")
+        ax3.set_xlabel(f"time after the impact at t = {t0:.4f} s [ms]")
+        ax3.set_ylabel("force [N]")
+        ax3b.set_ylabel("plug advance x4 [um]")
+        h1, l1 = ax3.get_legend_handles_labels()
+        h2, l2 = ax3b.get_legend_handles_labels()
+        ax3.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
+        m = d["metrics"]
+        ax1.set_title(f"Fig. 12  Self-excited drilling at 10 Hz (coupled): impacts "
+                      f"{m['impact_frequency']:.3f} Hz, ROP {1e3 * m['rop']:.3g} mm/s, min N "
+                      f"{m['min_medium_force']:.1f} N > 0\nk3 = 3 MN/m, zeta = 0.5, D = 40 N, "
+                      "W = 20 N" + _quick_note(s, f"{s.se_periods} periods"), fontsize=9)
+        fig.subplots_adjust(hspace=0.55)
+        _footer(fig, RUN_FOOTER + "; metrics over the second half")
+
+
+class Fig13(Figure):
+    number = 13
+    title = "Self-excited drilling: ROP against P/D"
+    paper = "Fig. 13: ROP against P/D for several k3 at 15 Hz; harder media drill faster"
+
+    def jobs(self, s):
+        out = {f"se13 k3={k3:g} D={D:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
+                                                                 k3=k3, D=D))
+               for k3 in s.se_k3 for D in s.se_D}
+        out.update({f"se13 lam={lam:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
+                                                                 lam=lam))
+                    for lam in s.se_lam})
+        return out
+
+    def draw(self, fig, data, s):
+        ax1, ax2 = fig.subplots(1, 2)
+        for k3 in s.se_k3:
+            pts = [data[f"se13 k3={k3:g} D={D:g}"]["metrics"] for D in s.se_D]
+            ax1.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], "o-", ms=3,
+                     label=f"k3 = {k3 / 1e6:g} MN/m")
+        ax1.set_xlabel("P/D (P: mean impact force; D varied)")
+        ax1.set_ylabel("rate of penetration ROP [mm/s]")
+        ax1.legend(fontsize=7)
+        ax1.set_title(f"(a) D = {min(s.se_D):g}-{max(s.se_D):g} N", fontsize=8)
+        pts = [data[f"se13 lam={lam:g}"]["metrics"] for lam in s.se_lam]
+        ax2.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], "s-", color="C4",
+                 ms=3)
+        for lam, p in zip(s.se_lam, pts):
+            ax2.annotate(f"lam {lam:g}", (p["p_over_d"], 1e3 * p["rop"]), fontsize=6,
+                         textcoords="offset points", xytext=(3, -8))
+        ax2.set_xlabel("P/D (intensity varied by the lever ratio lam)")
+        ax2.set_title("(b) one medium: k3 = 3 MN/m, D = 40 N", fontsize=8)
+        fig.suptitle("Fig. 13  Self-excited drilling at 15 Hz: ROP against P/D; W = 20 N, "
+                     "zeta = 0.5" + _quick_note(s, f"{len(s.se_k3)} media, {len(s.se_D)} "
+                                                   f"thresholds, {s.se_periods} periods"),
+                     fontsize=9)
+        fig.subplots_adjust(wspace=0.3)
+        _footer(fig, RUN_FOOTER + "; metrics over the second half of each run")
+
+
+def _phase(ax, x, v, t, split, xlabel, ylabel):
+    early = t < split
+    ax.plot(x[early], v[early], color="0.7", lw=0.6, label="transient (first half)")
+    ax.plot(x[~early], v[~early], color="C0", lw=1.0, label="limit cycle (second half)")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+
+
+class Fig14(Figure):
+    number = 14
+    title = "Phase portrait of the bit at 10 Hz"
+    paper = "Fig. 14: phase portrait of the bit motion, 10 Hz, during penetration"
+
+    def jobs(self, s):
+        return {"se f=10": (job_self_excited, dict(f=10.0, periods=s.se_periods,
+                                                   names=SE_NAMES))}
+
+    def draw(self, fig, data, s):
+        d = data["se f=10"]
+        t = d["t"]
+        ax1, ax2 = fig.subplots(1, 2)
+        _phase(ax1, 1e3 * (d["drive.s"] - d["bit_x.s"]), d["bit_x.v"], t, t[-1] / 2,
+               "main spring deflection v t - x [mm]", "tangential bit velocity x' [m/s]")
+        ax1.set_title("(a) tangential: stick-slip", fontsize=8)
+        _phase(ax2, 1e6 * (d["bit_z.s"] - d["medium.plug.s"]), d["bit_z.v"], t, t[-1] / 2,
+               "bit on the medium psi3 = x3 - x4 [um]", "axial bit velocity x3' [m/s]")
+        ax2.set_title("(b) axial: impacts and penetration", fontsize=8)
+        fig.suptitle("Fig. 14  Phase portrait of the bit at 10 Hz while drilling (coupled)"
+                     + _quick_note(s, f"{s.se_periods} periods"), fontsize=9)
+        fig.subplots_adjust(wspace=0.35)
+        _footer(fig, RUN_FOOTER)
+
+
+class Fig15(Figure):
+    number = 15
+    title = "Phase portrait of the striker at 15 Hz"
+    paper = "Fig. 15: phase portrait of the striker motion, 15 Hz"
+
+    def jobs(self, s):
+        return {"se f=15": (job_self_excited, dict(f=15.0, periods=s.se_periods,
+                                                   names=SE_NAMES))}
+
+    def draw(self, fig, data, s):
+        d = data["se f=15"]
+        t = d["t"]
+        ax = fig.add_subplot(111)
+        rel = d["striker.s"] - d["medium.plug.s"]
+        _phase(ax, 1e3 * rel, d["striker.v"], t, t[-1] / 2,
+               "striker position relative to the housing, z - x4 [mm]",
+               "striker velocity z' [m/s]")
+        ax.set_title("Fig. 15  Phase portrait of the striker at 15 Hz while drilling (coupled)"
+                     + _quick_note(s, f"{s.se_periods} periods")
+                     + "\nthe impacts are the steep drops of velocity at the right", fontsize=9)
+        _footer(fig, RUN_FOOTER)
+
+
+FIGURES = {cls.number: cls() for cls in (Fig03, Fig04, Fig05, Fig06, Fig07, Fig08, Fig09,
+                                         Fig10, Fig11, Fig12, Fig13, Fig14, Fig15)}
+"""The figures by the paper's number."""
+
+
+# ----------------------------------------------------------------------------- driver
+def _weight(fn, kwargs) -> float:
+    """Rough cost of a job (for the progress bar)."""
+    if fn is job_sweep:
+        t_end = (kwargs["f1"] - kwargs["f0"]) / kwargs["rate"]
+        return t_end * (kwargs["f0"] + kwargs["f1"]) / 2 / 300.0
+    if fn is job_self_excited:
+        return 2.0
+    return 0.5
+
+
+def _run_job(key, fn, kwargs):
+    return key, fn(key, **kwargs)
+
+
+def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None,
+               progress_stream=None) -> list[str]:
+    """Compute and write the figures; returns the paths written.
+
+    ``jobs`` worker processes (default: up to 2); ``only``: figure numbers
+    (e.g. ``"3,4,12"`` or ``[3, 4]``).
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .cli import ProgressBar, UsageError
+    settings = QUICK if quick else FULL
+    numbers = sorted(FIGURES)
+    if only is not None:
+        try:
+            wanted = [int(x) for x in (only.split(",") if isinstance(only, str) else only)]
+        except ValueError:
+            raise UsageError(f"--only {only!r}: expected figure numbers such as 3,4,12") from None
+        bad = [n for n in wanted if n not in FIGURES]
+        if bad:
+            raise UsageError(f"--only: no figure {bad[0]}; valid: "
+                             + ", ".join(str(n) for n in numbers))
+        numbers = sorted(set(wanted))
+    tasks = {}
+    for n in numbers:
+        tasks.update(FIGURES[n].jobs(settings))
+    weights = {k: _weight(fn, kw) for k, (fn, kw) in tasks.items()}
+    total = sum(weights.values()) or 1.0
+    done_fraction = {k: 0.0 for k in tasks}
+    bar = ProgressBar("figures", enabled=not quiet, stream=progress_stream)
+    jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
+    results = {}
+
+    def report(label=""):
+        fraction = sum(weights[k] * done_fraction[k] for k in tasks) / total
+        bar.update(fraction, f"{len(results)}/{len(tasks)} runs {label}")
+
+    # the heaviest jobs first, so that two workers finish together
+    order = sorted(tasks, key=lambda k: -weights[k])
+    if jobs <= 1:
+        global _progress_queue
+        q = queue.Queue()
+        _progress_queue = q
+        try:
+            for key in order:
+                fn, kwargs = tasks[key]
+                results[key] = fn(key, **kwargs)
+                done_fraction[key] = 1.0
+                while not q.empty():
+                    q.get_nowait()
+                report()
+        finally:
+            _progress_queue = None
+    else:
+        import multiprocessing as mp
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+        q = (ctx or mp).Queue()
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(q,)) as pool:
+            pending = {pool.submit(_run_job, key, *tasks[key]) for key in order}
+            while pending:
+                finished, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    key, value = fut.result()
+                    results[key] = value
+                    done_fraction[key] = 1.0
+                while True:
+                    try:
+                        key, fraction = q.get_nowait()
+                    except queue.Empty:
+                        break
+                    if done_fraction.get(key, 1.0) < 1.0:
+                        done_fraction[key] = fraction
+                report()
+    bar.close()
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    for n in numbers:
+        figure = FIGURES[n]
+        fig = plt.figure(figsize=(8.0, 5.2 if n not in (12,) else 8.0), dpi=110)
+        figure.draw(fig, results, settings)
+        path = os.path.join(out_dir, f"fig{n:02d}.png")
+        fig.savefig(path)
+        plt.close(fig)
+        written.append(path)
+    return written
