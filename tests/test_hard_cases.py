@@ -229,13 +229,18 @@ def test_near_grazing_shallow_penetration_not_dropped():
     three periods agrees with the exact hybrid solution."""
     gap = AMP * (1 - 1e-5)
     t_end = 3 * 2 * math.pi / WG
+    # rtol 1e-12: over three periods IDA's global (phase) error at 1e-10 is about
+    # 1e-7 of the amplitude, more than the 1e-8 checked below
     res = simulate(build_grazing(gap), t_end, init={"bit.s": 0.0, "bit.v": AMP * WG},
-                   atol=1e-14)
+                   atol=1e-14, rtol=1e-12)
     x_end, v_end, touches = grazing_exact(gap, t_end)
     assert len(touches) == 3
     got = [e.t for e in res.events if e.guard == "touch"]
     assert len(got) == len(touches), (got, touches)
-    np.testing.assert_allclose(got, touches, rtol=0, atol=1e-6 / WG)
+    # a grazing root is ill-conditioned: its time is off by the position error
+    # (bounded below by 1e-8 AMP, as for the final state) over the penetration rate
+    rate = WG * math.sqrt(AMP ** 2 - gap ** 2)
+    np.testing.assert_allclose(got, touches, rtol=0, atol=1e-8 * AMP / rate)
     assert res.final("bit.s") == pytest.approx(x_end, rel=0, abs=1e-8 * AMP)
     assert res.final("bit.v") == pytest.approx(v_end, rel=0, abs=1e-8 * AMP * WG)
 

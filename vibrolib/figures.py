@@ -50,7 +50,7 @@ FULL = Settings(False, (0.25, 0.5, 1.0), (40.0, 200.0), 1.0, (20.0, 200.0), 12, 
                 (1e6, 2e6, 3e6, 5e6), (22.0, 25.0, 30.0, 35.0, 40.0, 50.0, 60.0),
                 (0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15), 30)
 QUICK = Settings(True, (10.0, 20.0, 40.0), (60.0, 180.0), 20.0, (20.0, 200.0), 6, 10,
-                 (1e6, 3e6, 5e6), (25.0, 30.0, 40.0, 60.0), (0.9, 1.0, 1.1), 20)
+                 (1e6, 3e6, 5e6), (25.0, 40.0, 60.0), (0.9, 1.0, 1.1), 16)
 
 # scene A settings of the figures (SCENES.md ranges: k3 1-5 MN/m, D 50-300 kN)
 SWEEP = dict(zeta=0.1, W=6.5e4, F0=1e4, D=1e5)   # the sweep scene's defaults
@@ -259,7 +259,7 @@ class Fig04(Figure):
         ax2.set_ylabel("plug displacement x4 [mm]")
         h1, l1 = ax.get_legend_handles_labels()
         h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
+        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
         ax.set_title("Fig. 4  Velocity of vibration and plug displacement: the plug slips "
                      "only around the resonance\nk3 = 5 MN/m, zeta = 0.1"
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
@@ -311,18 +311,19 @@ class Fig06(Figure):
         axes = fig.subplots(1, 2, sharey=True)
         for ax, c3, label in ((axes[0], None, f"(a) same damping ratio zeta = {SWEEP['zeta']}"),
                               (axes[1], C3_FIXED, f"(b) same dashpot c3 = {C3_FIXED:.0f} N s/m")):
-            for c, k3 in zip(["C0", "C1", "C2"], K3_SWEEP):
+            for c, ls, k3 in zip(["C0", "C1", "C2"], ["-", "--", "-"], K3_SWEEP):
                 key = _sweep_key(k3, s.k3_rate, s.k3_band, c3 if k3 != 5e6 else None)
                 d = data[key]
-                ax.plot(d["freq"], 1e3 * d["x4"], color=c, lw=1.5,
+                ax.plot(d["freq"], 1e3 * d["x4"], color=c, ls=ls, lw=1.8,
                         label=f"k3 = {k3 / 1e6:g} MN/m (zeta = {d['zeta']:.3g})")
             ax.set_xlabel("excitation frequency [Hz]")
             ax.set_title(label, fontsize=8)
-            ax.legend(fontsize=7, loc="upper left")
+            ax.legend(fontsize=7, loc="center right")
         axes[0].set_ylabel("plug displacement x4 [mm]")
-        fig.suptitle("Fig. 6  Plug displacement during the sweep for several k3"
-                     + _quick_note(s, f"{s.k3_rate:g} Hz/s"), fontsize=9)
-        _footer(fig, SWEEP_FOOTER)
+        fig.suptitle("Fig. 6  Plug displacement during the sweep for several k3, "
+                     f"{s.k3_rate:g} Hz/s" + _quick_note(s, f"{s.k3_rate:g} Hz/s instead of "
+                                                           "1 Hz/s"), fontsize=9)
+        _footer(fig, f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}")
 
 
 def _pulse_params(k3, F0, f):

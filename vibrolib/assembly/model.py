@@ -171,6 +171,11 @@ class CompiledMode:
         else:
             self.lband = self.uband = 0
         self._explicit_yp = self._explicit_derivatives()
+        # states held by der(x) = 0 in this mode (a stuck plug): never moved by projection
+        self.pinned = np.zeros(self.n, dtype=bool)
+        for d, i in self.yp_role.items():
+            if self._explicit_yp.get(d) == 0:
+                self.pinned[i] = True
         # guards
         self.guards = [GuardInfo(c, g, k) for k, (c, g) in
                        enumerate(self.model.flat.guards(self.assignment))]
@@ -180,6 +185,30 @@ class CompiledMode:
         self.guard_exprs = gexprs
         self.directions = [gi.guard.direction for gi in self.guards]
         self.guard_fn = prog.vector_function("guards", gexprs)
+        # rates of the guards, for the extremum roots (see solvers/hybrid.py): a
+        # guard that crosses zero and comes back within one step has an extremum
+        # on its firing side
+        yp_refs = {}
+        rates, self.rate_index = [], []
+        for k, g in enumerate(gexprs):
+            if any(s in self.yp_role or s in self.links for s in g.free_symbols):
+                continue   # would need second derivatives
+            rate = sp.diff(g, t) if g.has(t) else sp.S.Zero
+            for s in g.free_symbols:
+                if s in self.y_index and self.differential[self.y_index[s]]:
+                    j = self.y_index[s]
+                    if j not in yp_refs:
+                        yp_refs[j] = sp.Dummy(f"rate_yp{j}")
+                        refs[yp_refs[j]] = f"yp[{j}]"
+                    rate += fast_diff(g, s) * yp_refs[j]
+                elif s in self.y_index:
+                    rate = None   # depends on an algebraic unknown: no exact rate
+                    break
+            if rate is None or rate == 0:
+                continue
+            rates.append(rate)
+            self.rate_index.append(k)
+        self.rate_fn = prog.vector_function("guard_rates", rates)
         grads = []
         self.guard_grad_index = []
         for k, g in enumerate(gexprs):

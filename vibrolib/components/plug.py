@@ -40,7 +40,9 @@ class Plug(PartialTwoFlanges):
 
     D = Parameter(1.0, "N", "threshold force", min=0.0, min_open=True)
     two_sided = Option(False, "slip in -x as well")
-    s = Variable("m", "slip flange_a.s - flange_b.s")
+    # priority 1: while stuck the plug's position is a state of its own (der = 0
+    # holds it exactly), not rebuilt from the positions around it
+    s = Variable("m", "slip flange_a.s - flange_b.s", priority=1)
     v = Variable("m/s", "slip velocity der(s)")
     f = Variable("N", "force pushing the plug in +x")
 

@@ -91,7 +91,7 @@ class _Run:
         self.linear_solver = linear_solver
         self.chatter_max, window = chatter
         self.chatter_window = window if window is not None else \
-            max(1e-12, 1e-7 * (self.t_end - self.t_start))
+            max(1e-12, 1e-5 * (self.t_end - self.t_start))
         self.max_steps = max_steps
         self.max_wall_time = max_wall_time
         self.progress = progress
@@ -142,7 +142,7 @@ class _Run:
         by the least change, weighted by their tolerances, that makes each fired
         guard zero; algebraic variables are re-solved afterwards anyway.
         """
-        dif = mode.differential
+        dif = mode.differential & ~mode.pinned
         weights = np.array([self.rtol * max(abs(y[j]), self.magnitude.get(s, 0.0)) + self.atol
                             for j, s in enumerate(mode.y_syms)])
         for _ in range(2):
@@ -220,6 +220,7 @@ class _Run:
         assignment = dict(mode.assignment)
         pending = list(fired)   # (GuardInfo) of the current mode
         y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
+        at_root = state_dict(cur, y_cur)
         if fired:
             y_cur = self.project(cur, t, y_cur, yp_cur, fired)
         reset_values = {}
@@ -243,7 +244,7 @@ class _Run:
                 for comp, target in kind_info.get("targets", {}).items():
                     assignment[comp] = target
             new = model.mode(model.key_of(assignment), self.zeros)
-            before = state_dict(cur, y_cur)
+            before = at_root if first else state_dict(cur, y_cur)
             y_new, yp_new = self.transfer(cur, new, t, y_cur, yp_cur)
             for sym, value in reset_values.items():
                 if sym not in new.y_index or not new.differential[new.y_index[sym]]:
@@ -409,7 +410,10 @@ class _Run:
             mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, pending_start)
         while True:
             t_next = min([s.next_time() for s in self.schedules] + [math.inf])
+            if t_next >= self.t_end - self._tol(self.t_end):
+                t_next = math.inf       # an instant within rounding of t_end is t_end
             t_stop = min(t_next, self.t_end)
+            t_before = t
             try:
                 r = solver.step(t_stop)
             except KeyboardInterrupt:
@@ -473,13 +477,31 @@ class _Run:
                                           f"up at t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
             if r.status == IDA_ROOT_RETURN:
                 roots = self._roots(solver, r)
-                fired = [gi for gi, flag in zip(mode.guards, roots) if flag != 0]
-                if t >= self.t_end:
+                m = len(mode.guards)
+                fired = [gi for gi, flag in zip(mode.guards, roots[:m]) if flag != 0]
+                if not fired:
+                    # only extremum roots: did a guard cross and come back in one step?
+                    missed = self._missed_crossing(mode, solver, t_before, t, y, yp,
+                                                   [mode.rate_index[i] for i, flag
+                                                    in enumerate(roots[m:]) if flag != 0])
+                    if missed is None:
+                        if t >= self.t_end:
+                            break
+                        continue
+                    t, y, yp, gi = missed
+                    fired = [gi]
+                    while seg.t and seg.t[-1] > t:        # outputs after the crossing
+                        seg.t.pop(), seg.y.pop(), seg.yp.pop()
+                    if self.t_eval is not None:
+                        while eval_k > 0 and self.t_eval[eval_k - 1] > t:
+                            eval_k -= 1
+                    seg.add(t, y, yp)
+                if self.t_end - t <= self._tol(self.t_end):
                     break
                 due = self._due(t)
                 mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
                 continue
-            if t >= self.t_end:
+            if self.t_end - t <= self._tol(self.t_end):
                 break
             if t >= t_stop:
                 due = self._due(t)
@@ -514,9 +536,56 @@ class _Run:
             return np.zeros(len(solver.mode.guards))
         return np.asarray(info)
 
+    @staticmethod
+    def _tol(t):
+        """Rounding tolerance of an instant: two instants closer than this are one."""
+        return 1e-13 * max(1.0, abs(t))
+
     def _due(self, t):
-        tol = 1e-13 * max(1.0, abs(t))
-        return [s for s in self.schedules if s.next_time() <= t + tol]
+        return [s for s in self.schedules if s.next_time() <= t + self._tol(t)]
+
+    def _missed_crossing(self, mode, solver, t0, t1, y1, yp1, candidates):
+        """A guard on its firing side at its extremum crossed zero inside the step.
+
+        IDA checks signs only at step ends, so a shallow excursion (a grazing
+        contact that penetrates for a fraction of a step) would be lost.  The
+        crossing is located on IDA's interpolant between the previous output
+        ``t0`` and the extremum ``t1``.  Returns ``(t, y, yp, guard)`` of the
+        earliest crossing, or ``None``.
+        """
+        best = None
+        g1 = self.guard_values(mode, t1, y1, yp1) - solver.offsets
+        band = self.bands(mode, t1, y1, yp1)
+        for k in candidates:
+            gi = mode.guards[k]
+            d = gi.guard.direction
+            if d * g1[k] <= band[k]:
+                continue
+            lo, hi = t0, t1
+
+            def side(tau):
+                r = solver.interpolate(tau)
+                g = self.guard_values(mode, tau, r.y, r.yp) - solver.offsets
+                return d * g[k], r
+
+            s_lo, _ = side(lo)
+            if s_lo > 0:
+                continue   # already on the firing side at the step start: not this case
+            r_hi = None
+            for _ in range(100):
+                mid = 0.5 * (lo + hi)
+                if mid <= lo or mid >= hi:
+                    break
+                s_mid, r_mid = side(mid)
+                if s_mid > 0:
+                    hi, r_hi = mid, r_mid
+                else:
+                    lo = mid
+            if r_hi is None:
+                r_hi = solver.interpolate(hi)
+            if best is None or hi < best[0]:
+                best = (hi, np.array(r_hi.y), np.array(r_hi.yp), gi)
+        return best
 
     def _time_event(self, mode, t, y, yp, seg, due):
         return self._event(mode, t, y, yp, seg, [], due)
@@ -645,7 +714,7 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
     linear_solver : {"auto", "dense", "band", "sparse"}
     chatter : (int, float or None)
         More than ``chatter[0]`` mode switches within ``chatter[1]`` seconds
-        (default ``1e-7 (t_end - t_start)``) stop the run.
+        (default ``1e-5 (t_end - t_start)``) stop the run.
     max_steps, max_wall_time : budgets (steps, seconds).
     on_failure : {"raise", "return"}
         On failure or interruption raise :class:`~vibrolib.errors.SimulationError`

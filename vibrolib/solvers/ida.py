@@ -93,17 +93,28 @@ class IDASolver:
             options["sparsity"] = csc_matrix((np.ones(mode.nnz), (rows, cols)),
                                              shape=(self.n, self.n))
         if mode.guards:
+            m = len(mode.guards)
+            rate_fn = mode.rate_fn
+            main = np.zeros(m)
+            rates = np.zeros(len(mode.rate_index))
+
             def eventsfn(t, y, yp, events):
-                guard_fn(t, y, yp, p, events)
-                events -= offsets
+                # guards (shifted by their restart offsets), then the guards' rates
+                guard_fn(t, y, yp, p, main)
+                np.subtract(main, offsets, out=main)
+                events[:m] = main
+                if rates.size:
+                    rate_fn(t, y, yp, p, rates)
+                    events[m:] = rates
                 if not math.isfinite(events.sum()):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
 
-            eventsfn.direction = list(mode.directions)
-            eventsfn.terminal = [True] * len(mode.guards)
+            dirs = list(mode.directions)
+            eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index]
+            eventsfn.terminal = [True] * len(eventsfn.direction)
             options["eventsfn"] = eventsfn
-            options["num_events"] = len(mode.guards)
+            options["num_events"] = len(eventsfn.direction)
             self.eventsfn = eventsfn
         else:
             self.eventsfn = None
