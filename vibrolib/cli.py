@@ -202,14 +202,19 @@ def cmd_simulate(args) -> int:
     value = parameter_values(system)
     t_end = args.t_end if args.t_end is not None else system.default_t_end(value)
     window = _window(args.window, t_end)
+    if args.max_steps is not None and args.max_steps < 1:
+        raise UsageError(f"invalid value for --max-steps: {args.max_steps}; valid: >= 1")
     bar = ProgressBar(f"{scene.name}", enabled=not args.quiet)
     try:
-        result = run(model, t_end, rtol=args.rtol, atol=args.atol, solver=args.solver,
-                     progress=bar.simulation, on_failure="return")
+        # SUNDIALS prints its warnings on the C stdout: keep stdout for the JSON
+        with _c_stdout_to_stderr(args.json):
+            result = run(model, t_end, rtol=args.rtol, atol=args.atol, solver=args.solver,
+                         progress=bar.simulation, on_failure="return",
+                         max_steps=args.max_steps)
     except ParameterError as exc:
-        bar.close()
         raise UsageError(str(exc)) from None
-    bar.close()
+    finally:
+        bar.close()
     report = {
         "scene": scene.name,
         "params": {scene.choice: choice, **{k: getattr(system, k) for k in scene.build_options},
@@ -236,6 +241,27 @@ def cmd_simulate(args) -> int:
             print(f"vibrolib: partial output written to {args.out}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+class _c_stdout_to_stderr:
+    """Send what C libraries write to file descriptor 1 to stderr (when ``active``)."""
+
+    def __init__(self, active: bool):
+        self.active = active
+
+    def __enter__(self):
+        if self.active:
+            sys.stdout.flush()
+            self.saved = os.dup(1)
+            os.dup2(2, 1)
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            sys.stdout.flush()
+            os.dup2(self.saved, 1)
+            os.close(self.saved)
+        return False
 
 
 def _human(report) -> str:
@@ -292,6 +318,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--window", default=None, metavar="T1:T2",
                    help="metrics window [s] (default: the second half of the run)")
     p.add_argument("--solver", default="ida", metavar="NAME", help="integrator (ida)")
+    p.add_argument("--max-steps", type=int, default=None, metavar="N",
+                   help="stop (as a failed run, output kept) after N solver steps")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--out", default=None, metavar="FILE", help="write the time series as CSV")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

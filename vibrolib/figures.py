@@ -92,24 +92,43 @@ def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None):
     model = penetration("sweep", k3=k3, rate=rate, f0=f0, zeta=zeta, W=SWEEP["W"],
                         F0=SWEEP["F0"], D=SWEEP["D"])
     t_end = (f1 - f0) / rate
-    per_cycle = 16
-    times = model.system.output_times(model.system.value, t_end, per_cycle)
+    times = model.system.output_times(model.system.value, t_end, per_cycle=16)
     res = run(model, t_end, rtol=SWEEP_TOL[0], atol=SWEEP_TOL[1], t_eval=times,
               progress=_reporter(key))
-    t = res.t
-    # drop the duplicated event instants: keep the phase-locked samples only
-    keep = np.isin(t, times)
-    t, x3, x4, v3 = t[keep], res["bit.s"][keep], res["medium.plug.s"][keep], res["bit.v"][keep]
-    _, first = np.unique(t, return_index=True)
-    t, x3, x4, v3 = t[first], x3[first], x4[first], v3[first]
+    t, x3, x4, v3 = _phase_samples(res, times)
     phase = f0 * t + rate * t ** 2 / 2
-    mid, psi_amp = metrics.cycle_amplitudes(t, x3 - x4, phase, per_cycle)
-    _, alpha_amp = metrics.cycle_amplitudes(t, v3, phase, per_cycle)
+    mid, psi_amp = metrics.cycle_amplitudes(t, x3 - x4, phase)
+    _, alpha_amp = metrics.cycle_amplitudes(t, v3, phase)
     yields = metrics.event_times(res, "medium.plug", "yield", (0.0, t_end))
     return dict(freq=f0 + rate * mid, psi=psi_amp, alpha=alpha_amp,
                 x4=np.interp(mid, t, x4), yield_freq=f0 + rate * yields,
                 k3=k3, zeta=zeta, rate=rate, steps=res.stats.steps,
                 runtime=res.stats.runtime_s)
+
+
+def _phase_samples(res, times):
+    """``(t, x3, x4, v3)`` at the requested sample instants only.
+
+    Besides the samples, the result holds the event and root instants.  A
+    sample that IDA's interpolation answered with the state of a root found
+    later in the same step (a known defect of ``simulate``'s ``t_eval``
+    handling: the state equals the next root's to round-off, while a true
+    sample half a millisecond away differs by ~1e-3 m/s) is dropped; the
+    per-cycle fit does not need every sample.
+    """
+    t, x3, x4, v3 = res.t, res["bit.s"], res["medium.plug.s"], res["bit.v"]
+    is_sample = np.isin(t, times)
+    bad = np.zeros(t.size, bool)
+    v_scale = 1e-9 * max(np.max(np.abs(v3)), 1e-12)
+    s_scale = 1e-12 * max(np.max(np.abs(x3)), 1e-12)
+    for k in np.flatnonzero(is_sample[:-1] & ~is_sample[1:]):
+        if abs(v3[k] - v3[k + 1]) < v_scale and abs(x3[k] - x3[k + 1]) < s_scale \
+                and t[k + 1] > t[k]:
+            bad[k] = True
+    keep = is_sample & ~bad
+    t, x3, x4, v3 = t[keep], x3[keep], x4[keep], v3[keep]
+    _, first = np.unique(t, return_index=True)
+    return t[first], x3[first], x4[first], v3[first]
 
 
 def job_history(key, excitation, t_end, names, **params):

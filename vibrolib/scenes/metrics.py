@@ -9,6 +9,8 @@ for the striker's contact).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .penetration import Penetration
@@ -29,9 +31,19 @@ def value_at(result, name, t) -> float:
     return float(np.interp(t, times, values))
 
 
-def rop(result, window=None, plug="medium.plug.s") -> float:
-    """Rate of penetration [m/s]: mean plug velocity ``(x4(t2) - x4(t1)) / (t2 - t1)``."""
+def reached(result, t) -> bool:
+    """Whether the run got to time ``t`` (a failed run stops early)."""
+    return result.t.size > 0 and t <= result.t[-1] + 1e-9 * max(1.0, abs(t))
+
+
+def rop(result, window=None, plug="medium.plug.s") -> float | None:
+    """Rate of penetration [m/s]: mean plug velocity ``(x4(t2) - x4(t1)) / (t2 - t1)``.
+
+    ``None`` if the run did not reach ``t2``.
+    """
     t1, t2 = default_window(result, window)
+    if not reached(result, t2):
+        return None
     return (value_at(result, plug, t2) - value_at(result, plug, t1)) / (t2 - t1)
 
 
@@ -77,20 +89,28 @@ def impact_frequency(result, window=None, contact="contact") -> float | None:
     return float(1.0 / np.mean(np.diff(touches)))
 
 
-def cycle_amplitudes(times, values, phase, per_cycle):
+def cycle_amplitudes(times, values, phase, min_points=8):
     """First-harmonic amplitude of ``values`` in each cycle of a known ``phase`` [cycles].
 
-    ``times`` are sampled at ``phase = k / per_cycle`` (see
-    ``SweepPenetration.output_times``); for each whole cycle the amplitude is
-    ``|2/n sum values * exp(-2 pi i phase)|``, exact for a sinusoid whatever
-    its phase.  Returns ``(mid-cycle times, amplitudes)``.
+    For each whole cycle ``k <= phase < k + 1`` the samples are fitted, by
+    least squares, with ``a + b cos(2 pi phase) + c sin(2 pi phase)``; the
+    amplitude is ``sqrt(b^2 + c^2)``, exact for a sinusoid whatever its phase
+    and whatever the sampling (at least ``min_points`` samples per cycle).
+    Returns ``(mid-cycle times, amplitudes)``.
     """
-    n = (len(values) - 1) // per_cycle
-    v = np.asarray(values[:n * per_cycle]).reshape(n, per_cycle)
-    ph = np.asarray(phase[:n * per_cycle]).reshape(n, per_cycle)
-    amp = np.abs(2.0 / per_cycle * np.sum(v * np.exp(-2j * np.pi * ph), axis=1))
-    mid = np.asarray(times[:n * per_cycle]).reshape(n, per_cycle).mean(axis=1)
-    return mid, amp
+    times, values, phase = (np.asarray(a, float) for a in (times, values, phase))
+    cycle = np.floor(phase).astype(int)
+    mids, amps = [], []
+    for k in np.unique(cycle)[:-1]:           # the last cycle is incomplete
+        sel = cycle == k
+        if np.count_nonzero(sel) < min_points:
+            continue
+        w = 2 * np.pi * phase[sel]
+        basis = np.column_stack([np.ones(w.size), np.cos(w), np.sin(w)])
+        coef = np.linalg.lstsq(basis, values[sel], rcond=None)[0]
+        mids.append(times[sel].mean())
+        amps.append(math.hypot(coef[1], coef[2]))
+    return np.array(mids), np.array(amps)
 
 
 # ----------------------------------------------------------------------------- per scene
@@ -120,7 +140,15 @@ def output_names(model) -> list[str]:
 
 
 def scene_metrics(model, result, window=None, params=None) -> dict:
-    """The metrics of a scene's run (see the module docstring for the window)."""
+    """The metrics of a scene's run over the window (see the module docstring).
+
+    Penetration: ``rop`` [m/s], ``p_over_d`` (P: the mean excitation force,
+    ``I f`` or ``F0 tau f``, 0 for sine and sweep), ``slip_episodes`` (plug
+    yields).  Self-excited also: ``impacts`` (touches), ``impact_frequency``
+    [Hz], ``peak_contact_force``, ``mean_contact_force`` (P) and
+    ``min_medium_force`` [N]; the medium's metrics are ``None`` for the rigid
+    anvil.  All ``None`` if the run stopped before the window's end.
+    """
     from .common import parameter_values
     system = model.system
     value = parameter_values(system, params)
@@ -144,5 +172,8 @@ def scene_metrics(model, result, window=None, params=None) -> dict:
         out["mean_contact_force"] = mean_force
         out["min_medium_force"] = minimum(result, "medium.spring.F", window) if coupled \
             else None
+    if not reached(result, t2):
+        # a failed run: the window is not covered, report nothing rather than a part
+        out = {key: None for key in out}
     out["window"] = [t1, t2]
     return out
