@@ -453,7 +453,8 @@ def test_chattering_error_names_component_and_guard():
                     chatter=(20, 1e-6), max_wall_time=WALL)
     partial = info.value.result
     assert partial is not None and not partial.success
-    assert len(partial.events) >= 20
+    # stopped by the count limit or, earlier, by three firings within tolerance
+    assert len(partial.events) >= 3
 
 
 def test_chattering_returns_partial_result():
@@ -462,7 +463,7 @@ def test_chattering_returns_partial_result():
     assert res.success is False
     assert isinstance(res.error, vl.ChatteringError)
     assert "relay" in res.message
-    assert len(res.events) >= 20
+    assert len(res.events) >= 3
     assert all(e.component == "relay" for e in res.events)
     # the approach phase is in the result: x(t) = 1e-3 - t until the first switch
     first = res.events[0]

@@ -17,9 +17,10 @@ Build a network of components, assemble it into a DAE, simulate::
 from .assembly import Model, assemble
 from .components import *  # noqa: F401,F403
 from .components import __all__ as _components_all
-from .errors import (ChatteringError, InitializationError, OverDeterminedError, ParameterError,
-                     PortError, SimulationError, SingularError, StructuralError,
-                     UnderDeterminedError, VibrolibError)
+from .errors import (BudgetExceededError, ChatteringError, InitializationError,
+                     OverDeterminedError, ParameterError, PortError, SimulationError,
+                     SimulationInterrupted, SingularError, StructuralError, UnderDeterminedError,
+                     VibrolibError)
 from .solvers import EventRecord, Result, simulate
 
 __version__ = "0.1.0"
@@ -28,5 +29,5 @@ __all__ = list(_components_all) + [
     "assemble", "Model", "simulate", "Result", "EventRecord", "VibrolibError",
     "ParameterError", "PortError", "StructuralError", "OverDeterminedError",
     "UnderDeterminedError", "SingularError", "InitializationError", "SimulationError",
-    "ChatteringError",
+    "ChatteringError", "BudgetExceededError", "SimulationInterrupted",
 ]

@@ -65,6 +65,17 @@ class SimulationInterrupted(SimulationError):
 
 
 def did_you_mean(name: str, valid) -> str:
-    """Return ``" (did you mean 'x'?)"`` for the closest valid name, or ``""``."""
-    close = difflib.get_close_matches(name, list(valid), n=1, cutoff=0.6)
+    """Return ``" (did you mean 'x'?)"`` for the closest valid name, or ``""``.
+
+    A name that differs only in case (``K`` for ``k``) is matched first.
+    """
+    valid = list(valid)
+    same_case = [v for v in valid if v.lower() == str(name).lower()]
+    if same_case:
+        return f" (did you mean '{same_case[0]}'?)"
+    close = difflib.get_close_matches(str(name), valid, n=1, cutoff=0.6)
+    if not close:
+        lowered = {v.lower(): v for v in valid}
+        close = [lowered[c] for c in difflib.get_close_matches(str(name).lower(), list(lowered),
+                                                               n=1, cutoff=0.6)]
     return f" (did you mean '{close[0]}'?)" if close else ""

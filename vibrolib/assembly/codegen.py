@@ -20,6 +20,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 _MATH_NS = {name: getattr(math, name) for name in dir(math) if not name.startswith("_")}
 _MATH_NS.update(abs=abs, max=max, min=min)
+_MATH_NS["pow"] = math.pow
 
 
 def _copysign_sign(x):
@@ -46,6 +47,12 @@ class _ScalarPrinter(_RefsMixin, PythonCodePrinter):
 
     def _print_sign(self, expr):
         return f"_sign({self._print(expr.args[0])})"
+
+    def _print_Pow(self, expr, rational=False):
+        # x**1.5 of a negative x is a complex number in Python; pow() raises instead
+        if expr.exp.is_Integer or expr.exp in (sp.S.Half, -sp.S.Half):
+            return super()._print_Pow(expr, rational=rational)
+        return f"pow({self._print(expr.base)}, {self._print(expr.exp)})"
 
 
 class _ArrayPrinter(_RefsMixin, NumPyPrinter):

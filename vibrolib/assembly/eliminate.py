@@ -239,6 +239,7 @@ def eliminate(equations: list[Equation], unknowns, context: str = "",
                 "Remove the redundant constraint (for example a second drive or Fixed on the "
                 "same flange), or join the parts through a compliant element such as a Spring.")
             exc.contradiction = residual != 0
+            exc.origins = eq.origins
             raise exc
         result.equations.append(eq)
     result.unknowns = [u for u in unknowns if u in unknown_set]

@@ -49,7 +49,7 @@ class CompiledMode:
         self.zeros = zeros
         flat = model.flat
         self.assignment = dict(zip(flat.hybrid, key))
-        context = model.mode_label(key)
+        context = model.mode_label(key) if model.hybrid else ""
         eqs = flat.mode_equations(self.assignment)
         if zeros:
             fold = {z: sp.S.Zero for z in zeros}
@@ -331,12 +331,15 @@ class Model:
         self.default_zeros = self.zero_set(self.defaults)
         if precheck and self.hybrid:
             self._precheck()
-        self.mode(self.default_key, self.default_zeros)
+        try:
+            self.mode(self.default_key, self.default_zeros)
+        except StructuralError as exc:
+            raise self._with_hints(exc, self.default_key) from None
         self.assembly_time = _time.perf_counter() - t0
 
     def mode_label(self, key) -> str:
         if not self.hybrid:
-            return ""
+            return "the model"
         return "mode " + ", ".join(f"{c.path}={m}" for c, m in zip(self.hybrid, key))
 
     def mode(self, key: tuple, zeros: frozenset | None = None) -> CompiledMode:
@@ -406,19 +409,35 @@ class Model:
                 fold = {z: sp.S.Zero for z in self.default_zeros}
                 eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins)
                        for eq in self.flat.mode_equations(assignment)]
-                context = self.mode_label(key)
+                context = self.mode_label(key) if self.hybrid else ""
                 try:
                     elim = eliminate(eqs, self.flat.variables, context,
                                      frozenset(self.coefficient_params) - self.default_zeros)
                     check_structure(elim.equations, elim.unknowns, context)
                 except StructuralError as exc:
-                    if getattr(exc, "contradiction", False):
-                        continue   # an unreachable combination (e.g. open contact, slipping plug)
-                    hint = getattr(comp, "singular_hint", None)
-                    msg = str(exc)
-                    if hint:
-                        msg = f"{comp.describe()} in mode '{mname}': {hint(mname)}\n{msg}"
-                    raise type(exc)(msg) from None
+                    if len(self._modal_components(exc)) >= 2:
+                        # the modes of two components contradict each other (an open
+                        # contact in series with a slipping plug): never reached
+                        continue
+                    raise self._with_hints(exc, key) from None
+
+    def _modal_components(self, exc) -> set:
+        """Hybrid components whose mode equations an elimination error was built from."""
+        return {o.component for o in getattr(exc, "origins", ())
+                if o.component in self.flat.mode_tables and o.label.startswith("mode")}
+
+    def _with_hints(self, exc, key):
+        """The error with the hints of the hybrid components it involves prepended."""
+        involved = self._modal_components(exc) or {
+            c for c in self.hybrid if c.path and c.path in str(exc)}
+        lines = []
+        for comp, mname in zip(self.hybrid, key):
+            hint = getattr(comp, "singular_hint", None)
+            if comp in involved and hint:
+                lines.append(f"{comp.describe()} in mode '{mname}': {hint(mname)}")
+        new = type(exc)("\n".join(lines + [str(exc)]))
+        new.origins = getattr(exc, "origins", ())
+        return new
 
     # -- parameters -----------------------------------------------------------------
     def parameter_vector(self, overrides=None) -> np.ndarray:

@@ -221,13 +221,16 @@ class Parameter(Declaration):
         try:
             v = float(value)
         except (TypeError, ValueError):
+            rng = self.valid_range()
             raise ParameterError(
-                f"{where}: value {value!r} is not a number; "
-                f"expected a finite number {self.valid_range()} [{self.unit}]") from None
+                f"{where}: value {value!r} is not a number; expected a finite number"
+                + ("" if rng == "finite" else f" {rng}")
+                + (f" [{self.unit}]" if self.unit else "")) from None
+        rng = self.valid_range()
+        expected = "a finite number" + ("" if rng == "finite" else f" {rng}") \
+            + (f" [{self.unit}]" if self.unit else "")
         if not math.isfinite(v):
-            raise ParameterError(
-                f"{where} = {v} is not finite; expected a finite number "
-                f"{self.valid_range()} [{self.unit}]")
+            raise ParameterError(f"{where} = {v} is not finite; expected {expected}")
         bad = ((self.min is not None and (v < self.min or (self.min_open and v == self.min)))
                or (self.max is not None and (v > self.max or (self.max_open and v == self.max))))
         if bad:
@@ -397,8 +400,15 @@ class Component:
 
     _declarations: dict = {}
 
-    def __init__(self, name: str, **values):
+    def __init__(self, name: str, *args, **values):
         kind = type(self).__name__
+        if args:
+            settable = [k for k, d in self._declarations.items()
+                        if isinstance(d, (Parameter, Option))]
+            raise ParameterError(
+                f"{kind} '{name}': parameters must be given by keyword, e.g. "
+                f"{kind}('{name}', {settable[0] if settable else 'k'}={args[0]!r}); "
+                f"its parameters are: {', '.join(settable) or 'none'}")
         if not isinstance(name, str) or not _NAME.match(name):
             raise ParameterError(
                 f"{kind}: name {name!r} is not valid; use a Python identifier "

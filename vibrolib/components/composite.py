@@ -25,6 +25,16 @@ class Composite(Component):
 
     def __init__(self, name: str, components=(), connections=(), ports=None, **values):
         super().__init__(name, **values)
+        from .ports import Connection
+        if isinstance(components, Component) or not hasattr(components, "__iter__"):
+            raise ParameterError(f"{self.describe()}: components must be a list of "
+                                 f"components, got {components!r}; write components=[...]")
+        if isinstance(connections, Connection) or not hasattr(connections, "__iter__"):
+            raise PortError(f"{self.describe()}: connections must be a list of connect(...) "
+                            f"results, got {connections!r}; write connections=[...]")
+        if ports is not None and not isinstance(ports, dict):
+            raise PortError(f"{self.describe()}: ports must be a dict {{name: flange}}, got "
+                            f"{ports!r}")
         comps, conns, exposed = list(components), list(connections), dict(ports or {})
         built = self.build()
         if built is not None:

@@ -93,6 +93,6 @@ class DryFriction(PartialTwoFlanges):
         return "stuck"
 
     def singular_hint(self, mode):
-        return ("a prescribed motion drives the friction element directly, so when it "
-                "sticks its force is undetermined; put a compliant element (Spring) or a "
-                "Mass between the drive and the friction element")
+        return ("a prescribed motion drives the friction element directly: the network "
+                "is singular when it sticks (its force is undetermined); put a compliant "
+                "element (Spring) between the drive and the friction element")

@@ -71,9 +71,9 @@ class Plug(PartialTwoFlanges):
         return "stuck"
 
     def singular_hint(self, mode):
-        return ("a prescribed motion moves the plug directly, so while it is "
-                f"{mode} its force is undetermined or its motion over-constrained; put a "
-                "compliant element (Spring) or a Mass between the drive and the plug")
+        return ("a prescribed motion moves the plug directly: the network is singular "
+                "when the plug sticks (the drive moves what the plug holds still); put a "
+                "compliant element (Spring) between the drive and the plug")
 
 
 class PrandtlPlug(Composite):

@@ -28,7 +28,7 @@ from collections import Counter, deque
 import numpy as np
 import sympy as sp
 
-from ..components.base import path_of
+from ..components.base import InputSym, ParamSym, path_of
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
                       ParameterError, SimulationError, SimulationInterrupted, StructuralError)
 from .ida import IDA_FLAGS, IDA_ROOT_RETURN, IDASolver
@@ -64,36 +64,84 @@ class _Schedule:
         self.k += 1
 
 
+def _number(name, value, positive=False, nonnegative=False, what=None) -> float:
+    """``value`` as a finite float, or a ParameterError naming the argument."""
+    need = what or ("a finite number > 0" if positive else "a finite number")
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ParameterError(f"{name} = {value!r} must be {need}")
+    value = float(value)
+    if not math.isfinite(value) or (positive and not value > 0):
+        raise ParameterError(f"{name} = {value!r} must be {need}")
+    if nonnegative and value < 0:
+        raise ParameterError(f"{name} = {value:g} must be >= 0")
+    return value
+
+
+def _integer(name, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ParameterError(f"{name} = {value!r} must be a whole number >= 1")
+    return int(value)
+
+
 class _Run:
     def __init__(self, model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
                  linear_solver, chatter, max_steps, max_wall_time, progress):
-        if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > t_start):
+        from ..assembly.model import Model
+        if not isinstance(model, Model):
+            hint = " (assemble it first: model = vibrolib.assemble(system))" \
+                if hasattr(model, "children") else ""
+            raise ParameterError(f"simulate() needs an assembled Model, got {model!r}{hint}")
+        t_start = _number("t_start", t_start)
+        if not (isinstance(t_end, (int, float, np.floating, np.integer))
+                and not isinstance(t_end, bool) and math.isfinite(t_end) and t_end > t_start):
             raise ParameterError(f"t_end = {t_end!r} must be a finite time after t_start = "
                                  f"{t_start:g} s")
-        for name, tol in (("rtol", rtol), ("atol", atol)):
-            if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
-                raise ParameterError(f"{name} = {tol!r} must be a positive number")
+        t_end = float(t_end)
+        rtol = _number("rtol", rtol, positive=True, what="a positive number")
+        atol = _number("atol", atol, positive=True, what="a positive number")
         if rtol < 1e-14 or rtol > 1e-1:
             raise ParameterError(f"rtol = {rtol:g} is outside the useful range [1e-14, 0.1]")
+        if params is not None and not isinstance(params, dict):
+            raise ParameterError(f"params must be a dict {{name: value}}, got {params!r}")
+        if init is not None and not isinstance(init, dict):
+            raise ParameterError(f"init must be a dict {{name: value}}, got {init!r}")
         self.model = model
-        self.t_end, self.t_start = float(t_end), float(t_start)
+        self.t_end, self.t_start = t_end, t_start
         self.p = model.parameter_vector(params)
         self.zeros = model.zero_set(self.p)
         self.init = dict(init or {})
-        self.rtol, self.atol = float(rtol), float(atol)
-        self.t_eval = None if t_eval is None else np.asarray(t_eval, dtype=float)
-        if self.t_eval is not None:
-            if self.t_eval.ndim != 1 or np.any(np.diff(self.t_eval) < 0):
-                raise ParameterError("t_eval must be a 1-D increasing array of times")
+        self.rtol, self.atol = rtol, atol
+        if t_eval is None:
+            self.t_eval = None
+        else:
+            try:
+                self.t_eval = np.asarray(t_eval, dtype=float)
+            except (TypeError, ValueError):
+                raise ParameterError(f"t_eval must be an array of times, got {t_eval!r}") \
+                    from None
+            if self.t_eval.ndim != 1 or not np.all(np.isfinite(self.t_eval)) \
+                    or np.any(np.diff(self.t_eval) < 0):
+                raise ParameterError("t_eval must be a 1-D increasing array of finite times")
             if self.t_eval.size and (self.t_eval[0] < t_start or self.t_eval[-1] > t_end):
                 raise ParameterError(f"t_eval must lie within [{t_start:g}, {t_end:g}] s")
-        self.max_step = float(max_step)
+        self.max_step = _number("max_step", max_step, nonnegative=True)
+        if linear_solver not in ("auto", "dense", "band", "sparse"):
+            raise ParameterError(f"linear_solver = {linear_solver!r} is not valid; choose one "
+                                 "of 'auto', 'dense', 'band', 'sparse'")
         self.linear_solver = linear_solver
-        self.chatter_max, window = chatter
-        self.chatter_window = window if window is not None else \
-            max(1e-12, 1e-5 * (self.t_end - self.t_start))
-        self.max_steps = max_steps
-        self.max_wall_time = max_wall_time
+        if not (isinstance(chatter, (tuple, list)) and len(chatter) == 2):
+            raise ParameterError(f"chatter = {chatter!r} must be a pair (max_events, window "
+                                 "[s] or None)")
+        self.chatter_max = _integer("chatter[0] (max_events)", chatter[0])
+        window = chatter[1]
+        self.chatter_window = max(1e-12, 1e-5 * (self.t_end - self.t_start)) \
+            if window is None else _number("chatter[1] (window)", window, positive=True)
+        self.max_steps = None if max_steps is None else _integer("max_steps", max_steps)
+        self.max_wall_time = None if max_wall_time is None else \
+            _number("max_wall_time", max_wall_time, positive=True)
+        if progress is not None and not callable(progress):
+            raise ParameterError(f"progress must be a callable progress(t, t_end), got "
+                                 f"{progress!r}")
         self.progress = progress
         self.solvers: dict = {}
         self.result = Result(model, self.p, self.t_start, self.t_end)
@@ -102,6 +150,7 @@ class _Run:
                           for c, ev in model.flat.time_events]
         self.input_k = {s: model.p_index[s] for s in model.inputs}
         self.magnitude: dict = {}
+        self.within_band: dict = {}
 
     # -- helpers ------------------------------------------------------------------
     def solver(self, mode):
@@ -199,6 +248,25 @@ class _Run:
             yp_new[idx] = old.evaluator(dsyms, missing=0.0)(t, y, yp, self.p).ravel()
         return y_new, yp_new
 
+    def check_within_band(self, t, fired, solver):
+        """A guard firing again before it ever left its tolerance band since the last
+        restart switches within tolerance: three times in a row is Zeno behaviour (a
+        bouncing mass coming to rest) or sliding along the switching surface."""
+        for gi in fired:
+            if solver.offsets[gi.index] != 0.0:
+                n = self.within_band.get(gi.label, 0) + 1
+                self.within_band[gi.label] = n
+                if n >= 3:
+                    raise ChatteringError(
+                        f"chattering (Zeno behaviour) at t = {t:.12g} s: the guard {gi.label} "
+                        f"of {gi.component.describe()} fired {n} times in a row without ever "
+                        "leaving its tolerance band; the switches accumulate (e.g. a bouncing "
+                        "mass coming to rest) or the motion slides along the switching "
+                        "surface. Model the limit explicitly (e.g. a mode that stays in "
+                        "contact) or stop the run before it", self.result)
+            else:
+                self.within_band[gi.label] = 0
+
     def check_chatter(self, t, label):
         self.recent.append((t, label))
         while self.recent and self.recent[0][0] < t - self.chatter_window:
@@ -243,7 +311,15 @@ class _Run:
             if first:
                 for comp, target in kind_info.get("targets", {}).items():
                     assignment[comp] = target
-            new = model.mode(model.key_of(assignment), self.zeros)
+            try:
+                new = model.mode(model.key_of(assignment), self.zeros)
+            except StructuralError as exc:
+                self.result.events.extend(log)
+                raise SimulationError(
+                    f"at t = {t:.12g} s the run reaches "
+                    f"{model.mode_label(model.key_of(assignment))}, whose equations are "
+                    f"singular:\n{model._with_hints(exc, model.key_of(assignment))}",
+                    self.result) from None
             before = at_root if first else state_dict(cur, y_cur)
             y_new, yp_new = self.transfer(cur, new, t, y_cur, yp_cur)
             for sym, value in reset_values.items():
@@ -253,15 +329,24 @@ class _Run:
                                           self.result)
                 y_new[new.y_index[sym]] = value
             reset_values = {}
-            if first and impulses:
-                y_new = y_new + impulse_jump(new, t, y_new, yp_new, self.p, impulses)
-            y_new, yp_new = reinitialize(new, t, y_new, yp_new, self.p, self.rtol, self.atol)
+            try:
+                if first and impulses:
+                    y_new = y_new + impulse_jump(new, t, y_new, yp_new, self.p, impulses)
+                y_new, yp_new = reinitialize(new, t, y_new, yp_new, self.p, self.rtol,
+                                             self.atol)
+            except InitializationError:
+                self.result.events.extend(log)
+                raise
             after = state_dict(new, y_new)
             for gi in changed:
                 log.append(EventRecord(t, gi.component.path, gi.guard.name,
                                        cur.assignment[gi.component],
                                        new.assignment[gi.component], before, after))
-                self.check_chatter(t, gi.label)
+                try:
+                    self.check_chatter(t, gi.label)
+                except ChatteringError:
+                    self.result.events.extend(log)   # the switch that tripped it is kept
+                    raise
             if first and kind_info.get("time"):
                 for comp, ev in kind_info["time"]:
                     mb = cur.assignment.get(comp, "")
@@ -282,6 +367,7 @@ class _Run:
                 return cur, y_cur, yp_cur, offsets, log
             iteration += 1
             if iteration > 10 * max(1, len(model.hybrid)):
+                self.result.events.extend(log)
                 labels = ", ".join(gi.label for gi in pending)
                 raise ChatteringError(
                     f"mode selection at t = {t:.12g} s does not settle: the guards {labels} "
@@ -325,6 +411,10 @@ class _Run:
                 sym = model.flat.lookup(name)
             except ParameterError as exc:
                 raise InitializationError(f"initial value for '{name}': {exc}") from None
+            if isinstance(sym, (ParamSym, InputSym)):
+                raise InitializationError(
+                    f"initial value for '{name}': {name} is a parameter, not a variable; "
+                    f"give its value with params={{'{name}': {value!r}}}")
             try:
                 fixes[sym] = float(value)
             except (TypeError, ValueError):
@@ -370,12 +460,21 @@ class _Run:
         t0 = self.t_start
         candidates = [model.default_key]
         tables = [list(model.flat.mode_tables[c]) for c in model.hybrid]
-        if math.prod(len(tb) for tb in tables) <= 256:
-            others = [k for k in itertools.product(*tables) if k != model.default_key]
-            others.sort(key=lambda k: sum(a != b for a, b in zip(k, model.default_key)))
-            candidates += others
+        # the closest combinations first: one component changed, then two
+        for changes in (1, 2):
+            for idx in itertools.combinations(range(len(tables)), changes):
+                for alt in itertools.product(*[tables[i][1:] for i in idx]):
+                    key = list(model.default_key)
+                    for i, m in zip(idx, alt):
+                        key[i] = m
+                    candidates.append(tuple(key))
+        candidates = candidates[:64]
         first_error = None
+        wall0 = _time.perf_counter()
         for key in candidates:
+            if self.max_wall_time is not None and \
+                    _time.perf_counter() - wall0 > self.max_wall_time:
+                break
             try:
                 mode = model.mode(key, self.zeros)
                 y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
@@ -404,6 +503,7 @@ class _Run:
         h_last = 0.0
         stall = deque(maxlen=2000)
         span = self.t_end - self.t_start
+        offsets_live = bool(np.any(solver.offsets))
         # time events exactly at the start time
         pending_start = self._due(t)
         if pending_start:
@@ -418,16 +518,18 @@ class _Run:
                 r = solver.step(t_stop)
             except KeyboardInterrupt:
                 raise
-            except (ArithmeticError, ValueError) as exc:
-                raise SimulationError(self._diagnose(mode, t, y, yp, f"a numeric error in "
-                                                     f"the model's functions ({exc})"), res)
+            except (ArithmeticError, ValueError, TypeError) as exc:
+                raise SimulationError(self._diagnose(
+                    mode, t, y, yp, f"a numeric error in the model's functions ({exc})",
+                    h_last, numeric_error=True), res)
             res.stats.steps += 1
             if r.status < 0:
                 raise SimulationError(self._diagnose(
                     mode, float(r.t), r.y, r.yp,
                     IDA_FLAGS.get(r.status, r.message), h_last), res)
             t_new = float(r.t)
-            h_last = t_new - t
+            if t_new > t:
+                h_last = t_new - t
             if self.t_eval is None:
                 if r.status != IDA_ROOT_RETURN or t_new > t:
                     seg.add(t_new, r.y, r.yp)
@@ -453,6 +555,8 @@ class _Run:
                     mode, t, y, yp, f"the step size has collapsed ({stall.maxlen} steps advanced "
                     f"only {stall[-1] - stall[0]:.3g} s): the solution blows up, or a "
                     "discontinuity is not resolved by an event", h_last), res)
+            if offsets_live:
+                offsets_live = self._release_offsets(mode, solver, t, y, yp)
             if solver.nonfinite_guard_t is not None:
                 # a NaN guard never changes sign: root finding would silently stop
                 g = self.guard_values(mode, t, y, yp)
@@ -479,6 +583,7 @@ class _Run:
                 roots = self._roots(solver, r)
                 m = len(mode.guards)
                 fired = [gi for gi, flag in zip(mode.guards, roots[:m]) if flag != 0]
+                self.check_within_band(t, fired, solver)
                 if not fired:
                     # only extremum roots: did a guard cross and come back in one step?
                     missed = self._missed_crossing(mode, solver, t_before, t, y, yp,
@@ -500,6 +605,7 @@ class _Run:
                     break
                 due = self._due(t)
                 mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
+                offsets_live = bool(np.any(solver.offsets))
                 continue
             if self.t_end - t <= self._tol(self.t_end):
                 break
@@ -507,13 +613,14 @@ class _Run:
                 due = self._due(t)
                 if due:
                     mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, due)
+                    offsets_live = bool(np.any(solver.offsets))
         if self.progress is not None:
             self.progress(self.t_end, self.t_end)
 
     def loop_without_unknowns(self, mode):
         """Everything is prescribed (e.g. a drive on a mass): evaluate on the output grid."""
         if mode.guards or self.schedules:
-            raise SimulationError(f"{self.model.mode_label(mode.key) or 'the model'} has no "
+            raise SimulationError(f"{self.model.mode_label(mode.key)} has no "
                                   "unknowns left (every position is prescribed), but has guards "
                                   "or time events; give the network a degree of freedom",
                                   self.result)
@@ -525,6 +632,22 @@ class _Run:
             self.result.segments.append(seg)
         for tt in times:
             seg.add(tt, np.zeros(0), np.zeros(0))
+
+    def _release_offsets(self, mode, solver, t, y, yp) -> bool:
+        """Drop the restart shift of guards that have left their band on the non-firing
+        side (at a step end, so IDA's last guard value keeps its sign).  Returns whether
+        any shift is left.  A guard shifted for good would fire late every time (a
+        bouncing ball would fall a band below the floor and gain energy)."""
+        live = np.flatnonzero(solver.offsets)
+        if live.size == 0:
+            return False
+        g = self.guard_values(mode, t, y, yp)
+        band = self.bands(mode, t, y, yp)
+        dirs = np.array(mode.directions, dtype=float)
+        for k in live:
+            if dirs[k] * g[k] < -2.0 * max(band[k], abs(solver.offsets[k])):
+                solver.offsets[k] = 0.0
+        return bool(np.any(solver.offsets))
 
     def _roots(self, solver, r):
         fn = solver.eventsfn
@@ -621,11 +744,21 @@ class _Run:
         solver.start(t, y, yp)
         return mode, y, yp, solver, seg
 
-    def _diagnose(self, mode, t, y, yp, what, h=None) -> str:
+    def _diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False) -> str:
         lines = [f"IDA failed at t = {t:.12g} s: {what}."]
         lines.append(f"  Modes: {self.mode_names(mode)}.")
-        if h:
-            lines.append(f"  Last step size: {h:.3g} s.")
+        lines.append(f"  Last step size: {h:.3g} s." if h else
+                     "  Last step size: none (the failure is at the first step).")
+        if numeric_error:
+            # which function raised: the guards, or the residual at a trial point
+            step = h if h else 1e-6 * max(1.0, abs(t))
+            culprits = self._raising_guards(mode, t, y, yp, step)
+            if culprits:
+                lines.append("  The guard(s) " + ", ".join(culprits) + " cannot be evaluated "
+                             "near this state.")
+            trial = self._failing_equation(mode, t + step, np.asarray(y) + step *
+                                           np.asarray(yp), yp)
+            lines.append(f"  Equations undefined after a trial step of {step:.3g} s: {trial}.")
         try:
             y = np.asarray(y, float)
             yp = np.asarray(yp, float)
@@ -667,23 +800,45 @@ class _Run:
                      "components named above.")
         return "\n".join(lines)
 
-    def _failing_equation(self, mode, t, y, yp) -> str:
-        values = {sp.Symbol("t"): t}
+    def _raising_guards(self, mode, t, y, yp, step):
+        out = []
+        for gi, expr in zip(mode.guards, mode.guard_exprs):
+            for tau, yy in ((t, np.asarray(y)), (t + step, np.asarray(y) + step * np.asarray(yp))):
+                try:
+                    v = complex(self._numeric(mode, expr, tau, yy, yp))
+                    if not (math.isfinite(v.real) and v.imag == 0):
+                        raise ValueError
+                except (TypeError, ValueError, ArithmeticError):
+                    out.append(f"{gi.label} of {gi.component.describe()}")
+                    break
+        return out
+
+    def _numeric(self, mode, expr, t, y, yp):
+        from ..components.base import t as tsym
+        values = {tsym: t}
         for s, i in mode.y_index.items():
             values[s] = float(y[i])
         for d, i in mode.yp_role.items():
             values[d] = float(yp[i])
         for s, k in self.model.p_index.items():
             values[s] = float(self.p[k])
-        from ..components.base import t as tsym
-        values[tsym] = t
+        for s in expr.free_symbols:
+            if s not in values and s in mode.refs:
+                ref = mode.refs[s]
+                if ref.startswith("yp["):
+                    values[s] = float(yp[int(ref[3:-1])])
+        return expr.xreplace(values).evalf()
+
+    def _failing_equation(self, mode, t, y, yp) -> str:
+        """Equations whose value is not a finite real number at (t, y, yp), by component."""
         out = []
         for i, expr in enumerate(mode.equations):
             try:
-                v = complex(expr.xreplace(values).evalf())
-                if not (math.isfinite(v.real) and v.imag == 0):
-                    out.append(mode.describe_equation(i))
+                v = complex(self._numeric(mode, expr, t, y, yp))
+                ok = math.isfinite(v.real) and v.imag == 0
             except (TypeError, ValueError, ArithmeticError):
+                ok = False
+            if not ok:
                 out.append(mode.describe_equation(i))
         return "; ".join(out[:5]) or "none found"
 

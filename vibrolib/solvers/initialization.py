@@ -56,6 +56,17 @@ def _solve(A, b):
     return _factor(A)(b)
 
 
+def _guarded(fn):
+    """``fn`` returning ``None`` instead of raising on overflow, a domain error or a
+    complex value (the step is then shortened, as for a non-finite value)."""
+    def call(x):
+        try:
+            return fn(x)
+        except (ArithmeticError, ValueError, TypeError):
+            return None
+    return call
+
+
 def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
     """Damped Newton iteration with an affine-invariant step control.
 
@@ -68,12 +79,17 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
     x = np.array(x0, dtype=float)
     if x.size == 0:
         return x
+    fun, jac = _guarded(fun), _guarded(jac)
     f = fun(x)
-    if not np.all(np.isfinite(f)):
-        raise InitializationError(f"{what}: the residual is not finite at the start values")
+    if f is None or not np.all(np.isfinite(f)):
+        raise InitializationError(f"{what}: the residual is not finite at the start values "
+                                  "(check the parameters and initial values)")
     for _ in range(max_iter):
         try:
-            solve = _factor(jac(x))
+            J = jac(x)
+            if J is None:
+                raise np.linalg.LinAlgError("the Jacobian cannot be evaluated there")
+            solve = _factor(J)
             dx = solve(-f)
         except (np.linalg.LinAlgError, RuntimeError) as exc:
             raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
@@ -86,7 +102,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
         for _ in range(30):
             xn = x + lam * dx
             fn = fun(xn)
-            if np.all(np.isfinite(fn)):
+            if fn is not None and np.all(np.isfinite(fn)):
                 bar = np.linalg.norm(solve(-fn) / weights)
                 if bar <= (1 - lam / 4) * norm_dx or norm_dx == 0:
                     break
@@ -164,7 +180,7 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
 
     x0 = np.concatenate([y[alg], yp[dif]])
     x = newton(fun, jac, x0, rtol, atol, f"re-initialisation at t = {t:.17g} s in "
-                                     f"{mode.model.mode_label(mode.key) or 'the model'}")
+                                     f"{mode.model.mode_label(mode.key)}")
     y_new, yp_new = unpack(x)
     return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
 
