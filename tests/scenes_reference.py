@@ -54,11 +54,11 @@ class SceneA:
         return rhs
 
     def _events(self, mode, x4):
-        # each guard is shifted by a hair (1e-12 of the scales) to the side where
-        # it does not fire: a state that rests exactly on a switching surface (the
-        # bit just touching the medium at W = 0) must not switch back and forth
+        # each guard is shifted by a hair (1e-15 m, 1e-12 D, 1e-10 m/s) to the side
+        # where it does not fire: a state that rests exactly on a switching surface
+        # (the bit just touching the medium at W = 0) must not switch back and forth
         k, D = self.k, self.D
-        h = 1e-12 * D / k
+        h = 1e-15
         if mode == "open":
             touch = lambda t, y: y[0] - x4 - h                 # noqa: E731
             touch.direction, touch.terminal = 1, True
@@ -76,7 +76,7 @@ class SceneA:
     def _select(self, mode, t, x, v, x4):
         """The mode that holds just after ``t`` (a fixed point of the switching rules)."""
         k, D, c, m = self.k, self.D, self.c, self.m
-        eps = 1e-11 * D / k
+        eps = 1e-13
         for _ in range(6):
             psi = x - x4
             F = self.force(t) + self.extra + self.W - c * v

@@ -40,18 +40,21 @@ Assumptions of the coupled medium.  SCENES.md starts from a lab-scale medium
 (``k3 = 1 MN/m``, ``zeta = 0.2`` on ``m1``, ``D = 60 N``, ``W = 20 N``) and
 allows other values where the claims need them.  Ours, and why:
 
-* ``zeta = 0.5`` (the paper's underdamped value) instead of 0.2: with 0.2 the
-  bit rebounds after every blow far enough to leave the medium (the medium
-  force falls to 0), which contradicts the paper's "no separation" (B2);
 * ``k3 = 3 MN/m`` instead of 1: on the softer medium the bit reaches the
   yield force only after the striker has left it; on the stiffer one the plug
   starts slipping while the striker is still in contact (B3);
 * ``D = 40 N`` instead of 60: the 15 Hz blows (about 95 N peak) then move the
-  plug too (with 60 N they do not at 15 Hz);
+  plug too (with 60 N they do not), and the rebound after a slip, from ``D``
+  down past ``W``, no longer lifts the bit off the medium (with 60 N and
+  ``zeta = 0.2`` the medium force falls to 0 after every blow, against B2);
+* ``zeta = 0.5`` (the paper's underdamped value) instead of 0.2: the slip
+  then ends within 0.5 ms of the striker's departure (with 0.2 it goes on
+  for another 1 ms, as long as the contact itself) and the medium force stays
+  above 16 N between the blows (9.5 N with 0.2);
 * ``W = 20 N`` as given: the thrust keeps the medium loaded between the blows.
 
 With these, the impacts come at 4.98, 9.93 and 14.86 Hz for f = 5, 10, 15 Hz,
-one per stick-slip cycle, and the medium force stays above 16 N.
+one per stick-slip cycle.
 """
 
 from __future__ import annotations
