@@ -42,7 +42,7 @@ class _RefsMixin:
 
 class _ScalarPrinter(_RefsMixin, PythonCodePrinter):
     def __init__(self, refs):
-        super().__init__({"fully_qualified_modules": False, "inline": True})
+        super().__init__({"fully_qualified_modules": False, "inline": True, "order": "none"})
         self.refs = refs
 
     def _print_sign(self, expr):
@@ -57,7 +57,7 @@ class _ScalarPrinter(_RefsMixin, PythonCodePrinter):
 
 class _ArrayPrinter(_RefsMixin, NumPyPrinter):
     def __init__(self, refs):
-        super().__init__({"fully_qualified_modules": True, "inline": True})
+        super().__init__({"fully_qualified_modules": True, "inline": True, "order": "none"})
         self.refs = refs
 
 
@@ -115,8 +115,14 @@ class Program:
         cj = sp.Symbol("cj")
         combined = [a + cj * b for a, b in zip(jac_y, jac_yp)]
         all_exprs = list(residuals) + list(jac_y) + list(jac_yp)
-        replacements, reduced = sp.cse(all_exprs, symbols=sp.numbered_symbols("_c"),
-                                       order="none")
+        # atoms and products of parameters hold nothing to share: keep them out of CSE
+        simple = [e.is_Atom or (e.is_Mul and all(a.is_Atom for a in e.args))
+                  for e in all_exprs]
+        hard = [e for e, easy in zip(all_exprs, simple) if not easy]
+        replacements, reduced_hard = sp.cse(hard, symbols=sp.numbered_symbols("_c"),
+                                            order="none")
+        it = iter(reduced_hard)
+        reduced = [e if easy else next(it) for e, easy in zip(all_exprs, simple)]
         n_r, n_j = len(residuals), len(jac_y)
         red_res = reduced[:n_r]
         red_jy = reduced[n_r:n_r + n_j]

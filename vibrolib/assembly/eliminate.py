@@ -183,8 +183,10 @@ def eliminate(equations: list[Equation], unknowns, context: str = "",
         repl = {x: value}
         touched = set(index.pop(x, ()))
         d_expr = value
-        for order in range(1, 4):
+        for order in range(1, 4):      # derivatives only where they appear
             dsym = der(x, order)
+            if not any(der(x, o) in index for o in range(order, 4)):
+                break
             d_expr = time_derivative(d_expr)
             if dsym in index:
                 repl[dsym] = d_expr

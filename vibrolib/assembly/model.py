@@ -8,6 +8,7 @@ numeric functions take them as the vector ``p``.
 
 from __future__ import annotations
 
+import gc
 import itertools
 import time as _time
 from dataclasses import dataclass
@@ -474,4 +475,12 @@ class Model:
 
 def assemble(system, precheck: bool = True) -> Model:
     """Flatten, check and compile ``system``; see :class:`Model`."""
-    return Model(system, precheck=precheck)
+    # symbolic work creates many short-lived objects and no cycles worth collecting:
+    # the cyclic garbage collector alone costs 10-15 % of a large assembly
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return Model(system, precheck=precheck)
+    finally:
+        if enabled:
+            gc.enable()

@@ -44,7 +44,14 @@ def _factor(A):
         dense = A.toarray() if sps.issparse(A) else np.asarray(A)
         if not np.all(np.isfinite(dense)):
             raise np.linalg.LinAlgError("the matrix has non-finite entries")
-        if np.linalg.cond(dense) > 1e14:
+        # judge singularity after equilibration: a stiff spring (1e8 N/m) beside a
+        # unit coefficient is badly scaled, not singular
+        r = np.max(np.abs(dense), axis=1)
+        c = np.max(np.abs(dense / np.where(r > 0, r, 1.0)[:, None]), axis=0)
+        if np.any(r == 0) or np.any(c == 0):
+            raise np.linalg.LinAlgError("singular matrix (a zero row or column)")
+        scaled = dense / r[:, None] / c[None, :]
+        if np.linalg.cond(scaled) > 1e14:
             raise np.linalg.LinAlgError("singular matrix")
         lu = sla.lu_factor(dense)
         return lambda b: sla.lu_solve(lu, b)
