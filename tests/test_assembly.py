@@ -157,3 +157,30 @@ def test_unknown_output_name_suggests():
     res = vl.simulate(model, 0.05, init={"bit.s": 0.01})
     with pytest.raises(KeyError, match=r"did you mean 'bit\.s'"):
         res["bit.ss"]
+
+
+def forced_chain(n):
+    """chain(n) with dashpots, shaken at its free end by a sine force."""
+    system = chain(n, c=3.0)
+    shaker = vl.Sine("shaker", F0=2.0, f=7.0)
+    return vl.System("forced", components=[system, shaker],
+                     connections=[vl.connect(system.children[f"m{n - 1}"].flange_b,
+                                             shaker.flange)])
+
+
+def test_linear_fast_path_matches_generated_residual(monkeypatch):
+    """Large linear modes use A y + B y' + c(t) by sparse products: the same solution
+    as the generated residual (forced, damped chain of 80 segments)."""
+    from vibrolib.solvers import ida as ida_module
+    n = 80
+    runs = {}
+    for threshold in (10 ** 9, 64):
+        monkeypatch.setattr(ida_module, "LINEAR_FAST_PATH_MIN_SIZE", threshold)
+        model = vl.assemble(forced_chain(n))
+        assert model.mode(()).linear and model.mode(()).offset_varies
+        runs[threshold] = vl.simulate(model, 0.3, rtol=1e-10, atol=1e-13,
+                                      t_eval=np.linspace(0, 0.3, 31))
+    ref = runs[10 ** 9][f"chain.m{n - 1}.s"]
+    assert np.max(np.abs(ref)) > 1e-5
+    np.testing.assert_allclose(runs[64][f"chain.m{n - 1}.s"], ref, rtol=0,
+                               atol=1e-9 * np.max(np.abs(ref)))

@@ -206,8 +206,8 @@ def cmd_simulate(args) -> int:
         raise UsageError(f"invalid value for --max-steps: {args.max_steps}; valid: >= 1")
     bar = ProgressBar(f"{scene.name}", enabled=not args.quiet)
     try:
-        # SUNDIALS prints its warnings on the C stdout: keep stdout for the JSON
-        with _c_stdout_to_stderr(args.json):
+        # SUNDIALS prints its warnings on the C stdout: keep stdout for our report
+        with _c_stdout_to_stderr(True):
             result = run(model, t_end, rtol=args.rtol, atol=args.atol, solver=args.solver,
                          progress=bar.simulation, on_failure="return",
                          max_steps=args.max_steps)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import os
 import queue
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
@@ -50,7 +51,7 @@ FULL = Settings(False, (0.25, 0.5, 1.0), (40.0, 200.0), 1.0, (20.0, 200.0), 12, 
                 (1e6, 2e6, 3e6, 5e6), (22.0, 25.0, 30.0, 35.0, 40.0, 50.0, 60.0),
                 (0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15), 30)
 QUICK = Settings(True, (10.0, 20.0, 40.0), (60.0, 180.0), 20.0, (20.0, 200.0), 6, 10,
-                 (1e6, 3e6, 5e6), (25.0, 40.0, 60.0), (0.9, 1.0, 1.1), 16)
+                 (1e6, 3e6, 5e6), (25.0, 40.0, 60.0), (0.9, 1.0, 1.1), 14)
 
 # scene A settings of the figures (SCENES.md ranges: k3 1-5 MN/m, D 50-300 kN)
 SWEEP = dict(zeta=0.1, W=6.5e4, F0=1e4, D=1e5)   # the sweep scene's defaults
@@ -66,6 +67,11 @@ _progress_queue = None
 def _init_worker(q):
     global _progress_queue
     _progress_queue = q
+    # SUNDIALS prints warnings on the C stdout (a guard resting at zero at the
+    # first step, harmless here); the figures' output is the files
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.close(devnull)
 
 
 def _reporter(key):
@@ -268,14 +274,14 @@ class Fig04(Figure):
             d = data[_sweep_key(5e6, rate, s.sweep_band)]
             ax.plot(d["freq"], d["alpha"], color=c, lw=1.0,
                     label=f"velocity amplitude, {rate:g} Hz/s")
-            ax2.plot(d["freq"], 1e3 * d["x4"], color=c, lw=2.2, ls="--",
+            ax2.plot(d["freq"], d["x4"], color=c, lw=2.2, ls="--",
                      label=f"plug x4, {rate:g} Hz/s")
         ax.axvline(f_n, color="0.5", lw=0.8, ls=":")
         ax.text(f_n, ax.get_ylim()[1] * 0.97, " resonance\n sqrt(k3/m1)/2pi", fontsize=7,
                 va="top", color="0.3")
         ax.set_xlabel("excitation frequency [Hz]")
         ax.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
-        ax2.set_ylabel("plug displacement x4 [mm]")
+        ax2.set_ylabel("plug displacement x4 [m]")
         h1, l1 = ax.get_legend_handles_labels()
         h2, l2 = ax2.get_legend_handles_labels()
         ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
@@ -333,12 +339,12 @@ class Fig06(Figure):
             for c, ls, k3 in zip(["C0", "C1", "C2"], ["-", "--", "-"], K3_SWEEP):
                 key = _sweep_key(k3, s.k3_rate, s.k3_band, c3 if k3 != 5e6 else None)
                 d = data[key]
-                ax.plot(d["freq"], 1e3 * d["x4"], color=c, ls=ls, lw=1.8,
+                ax.plot(d["freq"], d["x4"], color=c, ls=ls, lw=1.8,
                         label=f"k3 = {k3 / 1e6:g} MN/m (zeta = {d['zeta']:.3g})")
             ax.set_xlabel("excitation frequency [Hz]")
             ax.set_title(label, fontsize=8)
             ax.legend(fontsize=7, loc="center right")
-        axes[0].set_ylabel("plug displacement x4 [mm]")
+        axes[0].set_ylabel("plug displacement x4 [m]")
         fig.suptitle("Fig. 6  Plug displacement during the sweep for several k3, "
                      f"{s.k3_rate:g} Hz/s" + _quick_note(s, f"{s.k3_rate:g} Hz/s instead of "
                                                            "1 Hz/s"), fontsize=9)
@@ -535,15 +541,23 @@ class Fig12(Figure):
         _footer(fig, RUN_FOOTER + "; metrics over the second half")
 
 
+SE_C3 = 2 * 0.5 * math.sqrt(3e6 * 1.0)   # the coupled default's dashpot: zeta 0.5 at 3 MN/m
+
+
 class Fig13(Figure):
     number = 13
     title = "Self-excited drilling: ROP against P/D"
     paper = "Fig. 13: ROP against P/D for several k3 at 15 Hz; harder media drill faster"
 
     def jobs(self, s):
-        out = {f"se13 k3={k3:g} D={D:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
-                                                                 k3=k3, D=D))
-               for k3 in s.se_k3 for D in s.se_D}
+        out = {}
+        for k3 in s.se_k3:
+            for D in s.se_D:
+                out[f"se13 k3={k3:g} D={D:g} c3"] = (job_self_excited, dict(
+                    f=15.0, periods=s.se_periods, k3=k3, D=D,
+                    zeta=SE_C3 / (2 * math.sqrt(k3 * 1.0))))
+                out[f"se13 k3={k3:g} D={D:g} zeta"] = (job_self_excited, dict(
+                    f=15.0, periods=s.se_periods, k3=k3, D=D))
         out.update({f"se13 lam={lam:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
                                                                  lam=lam))
                     for lam in s.se_lam})
@@ -551,13 +565,15 @@ class Fig13(Figure):
 
     def draw(self, fig, data, s):
         ax1, ax2 = fig.subplots(1, 2)
-        for k3 in s.se_k3:
-            pts = [data[f"se13 k3={k3:g} D={D:g}"]["metrics"] for D in s.se_D]
-            ax1.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], "o-", ms=3,
-                     label=f"k3 = {k3 / 1e6:g} MN/m")
+        for c, k3 in zip(["C0", "C1", "C2", "C3"], s.se_k3):
+            for kind, ls, label in (("c3", "-", f"k3 = {k3 / 1e6:g} MN/m"), ("zeta", ":", None)):
+                pts = [data[f"se13 k3={k3:g} D={D:g} {kind}"]["metrics"] for D in s.se_D]
+                ax1.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], ls,
+                         color=c, marker="o" if kind == "c3" else None, ms=3, label=label)
         ax1.set_xlabel("P/D (P: mean impact force; D varied)")
         ax1.set_ylabel("rate of penetration ROP [mm/s]")
-        ax1.legend(fontsize=7)
+        ax1.legend(fontsize=7, title=f"solid: same dashpot c3 = {SE_C3:.0f} N s/m\n"
+                                     "dotted: same zeta = 0.5", title_fontsize=6)
         ax1.set_title(f"(a) D = {min(s.se_D):g}-{max(s.se_D):g} N", fontsize=8)
         pts = [data[f"se13 lam={lam:g}"]["metrics"] for lam in s.se_lam]
         ax2.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], "s-", color="C4",
@@ -566,11 +582,10 @@ class Fig13(Figure):
             ax2.annotate(f"lam {lam:g}", (p["p_over_d"], 1e3 * p["rop"]), fontsize=6,
                          textcoords="offset points", xytext=(3, -8))
         ax2.set_xlabel("P/D (intensity varied by the lever ratio lam)")
-        ax2.set_title("(b) one medium: k3 = 3 MN/m, D = 40 N", fontsize=8)
-        fig.suptitle("Fig. 13  Self-excited drilling at 15 Hz: ROP against P/D; W = 20 N, "
-                     "zeta = 0.5" + _quick_note(s, f"{len(s.se_k3)} media, {len(s.se_D)} "
-                                                   f"thresholds, {s.se_periods} periods"),
-                     fontsize=9)
+        ax2.set_title("(b) one medium: k3 = 3 MN/m, zeta = 0.5, D = 40 N", fontsize=8)
+        fig.suptitle("Fig. 13  Self-excited drilling at 15 Hz: ROP against P/D; W = 20 N"
+                     + _quick_note(s, f"{len(s.se_k3)} media, {len(s.se_D)} "
+                                      f"thresholds, {s.se_periods} periods"), fontsize=9)
         fig.subplots_adjust(wspace=0.3)
         _footer(fig, RUN_FOOTER + "; metrics over the second half of each run")
 
@@ -696,6 +711,11 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
         global _progress_queue
         q = queue.Queue()
         _progress_queue = q
+        sys.stdout.flush()
+        saved = os.dup(1)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)          # as in the workers: C stdout muted while computing
+        os.close(devnull)
         try:
             for key in order:
                 fn, kwargs = tasks[key]
@@ -706,6 +726,8 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
                 report()
         finally:
             _progress_queue = None
+            os.dup2(saved, 1)
+            os.close(saved)
     else:
         import multiprocessing as mp
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None

@@ -163,6 +163,17 @@ class CompiledMode:
         self.residual, self.jacobian, self.jacobian_parts = prog.residual_and_jacobian(
             self.equations, jy, jyp)
         self.nnz = len(keys)
+        # linear mode: F = dF/dy y + dF/dy' y' + c(t, p), the Jacobian free of y, y', t
+        unknown = set(self.y_index) | set(self.yp_role) | set(self.links) | {t}
+        self.linear = all(not (e.free_symbols & unknown) for e in jy + jyp)
+        if self.linear:
+            zero = {s: sp.S.Zero for s in unknown if s is not t}
+            offsets = [e.xreplace(zero) for e in self.equations]
+            self.offset_index = np.array([i for i, e in enumerate(offsets) if e != 0],
+                                         dtype=np.int64)
+            self.offset_fn = prog.vector_function(
+                "residual_offset", [offsets[i] for i in self.offset_index])
+            self.offset_varies = any(offsets[i].has(t) for i in self.offset_index)
         self.dFdt = prog.vector_function("dFdt", [sp.diff(e, t) if e.has(t) else sp.S.Zero
                                                    for e in self.equations])
         if self.n:

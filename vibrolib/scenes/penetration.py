@@ -33,6 +33,7 @@ their defaults carry one.
 
 Example::
 
+    import vibrolib as vl
     from vibrolib.scenes import penetration
     model = penetration(excitation="pulse", F0=3e5, f=20)
     params = {"k3": 2e6}

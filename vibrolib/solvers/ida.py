@@ -13,10 +13,14 @@ import math
 import warnings
 
 import numpy as np
-from scipy.sparse import csc_matrix
+from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = 0, 1, 2
+
+LINEAR_FAST_PATH_MIN_SIZE = 64
+"""Linear modes with at least this many unknowns evaluate their residual as sparse
+products (below it the generated Python function is as fast)."""
 
 IDA_FLAGS = {
     -1: "too much work (IDA_TOO_MUCH_WORK)",
@@ -64,13 +68,42 @@ class IDASolver:
         self.linsolver = choose_linear_solver(mode, linear_solver)
         residual, jacobian, guard_fn = mode.residual, mode.jacobian, mode.guard_fn
         offsets = self.offsets
-
-        def resfn(t, y, yp, res):
-            self.nres += 1
-            residual(t, y, yp, p, res)
-
         rows, cols = mode.jac_rows, mode.jac_cols
-        if self.linsolver == "sparse":
+        # large linear modes: residual A y + B y' + c(t) by sparse products, with A
+        # and B evaluated at every (re)start (parameters and inputs are fixed between)
+        self.linear = bool(mode.linear) and mode.n >= LINEAR_FAST_PATH_MIN_SIZE
+        if self.linear:
+            self._jy = np.zeros(mode.nnz)
+            self._jyp = np.zeros(mode.nnz)
+            self._A = self._B = None
+            cvals = np.zeros(mode.offset_index.size)
+            cidx = mode.offset_index
+            offset_fn = mode.offset_fn
+
+            self._c = cvals
+            varies = mode.offset_varies
+
+            def resfn(t, y, yp, res):
+                self.nres += 1
+                res[:] = self._A @ y + self._B @ yp
+                if cidx.size:
+                    if varies:
+                        offset_fn(t, y, yp, p, cvals)
+                    res[cidx] += cvals
+        else:
+            def resfn(t, y, yp, res):
+                self.nres += 1
+                residual(t, y, yp, p, res)
+
+        if self.linear and self.linsolver == "sparse":
+            def jacfn(t, y, yp, res, cj, JJ):
+                self.njac += 1
+                JJ[:] = self._jy + cj * self._jyp
+        elif self.linear:
+            def jacfn(t, y, yp, res, cj, JJ):
+                self.njac += 1
+                JJ[rows, cols] = self._jy + cj * self._jyp
+        elif self.linsolver == "sparse":
             def jacfn(t, y, yp, res, cj, JJ):
                 self.njac += 1
                 jacobian(t, y, yp, p, cj, JJ)
@@ -127,6 +160,15 @@ class IDASolver:
         self.nonfinite_guard_t = None
 
     def start(self, t0, y0, yp0):
+        if self.linear:
+            m = self.mode
+            m.jacobian_parts(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p,
+                             self._jy, self._jyp)
+            shape = (m.n, m.n)
+            self._A = csr_matrix((self._jy, (m.jac_rows, m.jac_cols)), shape=shape)
+            self._B = csr_matrix((self._jyp, (m.jac_rows, m.jac_cols)), shape=shape)
+            if m.offset_index.size:
+                m.offset_fn(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p, self._c)
         self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
         self.t = float(t0)
 
