@@ -18,7 +18,7 @@ import pytest
 
 from vibrolib.scenes import metrics, penetration, run
 
-from scenes_reference import SceneA, pulse_edges, pulse_peak_force
+from scenes_reference import SceneA, pulse_edges, pulse_peak_force, slip_band
 
 M1, TAU, D = 10.0, 0.002, 1e5
 
@@ -76,6 +76,25 @@ def energy(res, k3, F0):
     work = np.trapezoid(F0 * res["pulses.gate"] * v, t)
     dashpot = np.trapezoid(c3 * v * v, t)
     return work, dashpot, D * res.final("medium.plug.s")
+
+
+def test_A1_sweep_no_slip_above_the_resonance():
+    """Fig. 4: the sweep's defaults (5 MN/m, zeta = 0.1, 10 kN on a 65 kN thrust, D = 100 kN)
+    from 60 Hz to twice the resonance (225 Hz) at 40 Hz/s.  The plug slips only in
+    the band where the linear steady-state force W + F0 A(f) exceeds D (closed form
+    99.1-122.5 Hz around the 112.5 Hz resonance; simulated 99.7-122.8 Hz, within 1 %);
+    above it, up to 225 Hz, it never slips again and x4 does not change."""
+    f_lo, f_hi = slip_band(M1, 5e6, 0.1, 6.5e4, 1e4, D)
+    f_n = math.sqrt(5e6 / M1) / (2 * math.pi)
+    assert f_lo < f_n < f_hi
+    rate, f0 = 40.0, 60.0
+    res = run(penetration("sweep", f0=f0, rate=rate), (2 * f_n - f0) / rate, t_eval=None)
+    freq = f0 + rate * yields(res)
+    assert freq.size > 20
+    assert freq.min() > 0.99 * f_lo and freq.max() < 1.01 * f_hi
+    after = res.t > (1.01 * f_hi - f0) / rate
+    assert np.ptp(res["medium.plug.s"][after]) == 0.0
+    assert metrics.event_times(res, "medium.spring", "separate", (0.0, res.t_end)).size == 0
 
 
 # ----------------------------------------------------------------------------- A2

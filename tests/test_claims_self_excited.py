@@ -142,26 +142,31 @@ def test_B4_the_impact_force_is_the_contact_deflection_for_a_finite_time(runs, f
 
 # ----------------------------------------------------------------------------- B5
 def test_B5_harder_media_and_stronger_blows_drill_faster():
-    """Coupled at 15 Hz, D = 40 N: ROP grows with k3 over 1, 2, 3, 5 MN/m (measured
-    0.006, 0.077, 0.094, 0.099 mm/s) and, for k3 = 3 MN/m, with the intensity of the
-    blows (the lever ratio 0.9, 1, 1.1: mean impact force P 0.53, 0.58, 0.65 N)."""
+    """Coupled at 15 Hz.  Media that differ in stiffness only (the same dashpot c3 =
+    1732 N s/m, zeta = 0.5 at 3 MN/m): ROP grows with k3 over 1, 2, 3, 5 MN/m at
+    D = 25 and 40 N (measured 0.19-0.25 and 0-0.126 mm/s).  At the same damping
+    ratio instead, it grows with k3 only near the threshold (D = 40 N: 0.006 to
+    0.099 mm/s; below 35 N the softer, less damped media overtake, Fig. 13a).  For
+    one medium, ROP grows with the intensity of the blows (the lever ratio 0.9, 1,
+    1.1: mean impact force P 0.53, 0.58, 0.65 N).  With D = 60 N nothing moves."""
     f = 15.0
     model = self_excited("coupled", f=f)
-    rop, force = {}, {}
-    for name, params in [("k3", {"k3": k3}) for k3 in (1e6, 2e6, 3e6, 5e6)] + \
-                        [("lam", {"lam": lam}) for lam in (0.9, 1.0, 1.1)]:
+    c3 = 2 * 0.5 * math.sqrt(3e6 * 1.0)
+
+    def measure(**params):
         res = run(model, 20 / f, params=params)
-        m = metrics.scene_metrics(model, res, params=params)
-        key = (name, next(iter(params.values())))
-        rop[key], force[key] = m["rop"], m["mean_contact_force"]
-    by_k3 = [rop["k3", k3] for k3 in (1e6, 2e6, 3e6, 5e6)]
-    assert by_k3[0] > 0 and np.all(np.diff(by_k3) > 0)
-    by_lam = [rop["lam", lam] for lam in (0.9, 1.0, 1.1)]
-    by_force = [force["lam", lam] for lam in (0.9, 1.0, 1.1)]
-    assert np.all(np.diff(by_force) > 0) and np.all(np.diff(by_lam) > 0)
-    # SCENES.md's threshold D = 60 N is not reached at 15 Hz: no penetration at all
-    res = run(model, 20 / f, params={"D": 60.0})
-    assert metrics.rop(res) == pytest.approx(0.0, abs=1e-12)
+        return metrics.scene_metrics(model, res, params=params)
+
+    stiffness = (1e6, 2e6, 3e6, 5e6)
+    for d in (25.0, 40.0):
+        rops = [measure(k3=k3, D=d, zeta=c3 / (2 * math.sqrt(k3)))["rop"] for k3 in stiffness]
+        assert rops[0] > -1e-15 and np.all(np.diff(rops) > 0), (d, rops)
+    rops = [measure(k3=k3)["rop"] for k3 in stiffness]          # zeta = 0.5, D = 40 N
+    assert rops[0] > 0 and np.all(np.diff(rops) > 0)
+    blows = [measure(lam=lam) for lam in (0.9, 1.0, 1.1)]
+    assert np.all(np.diff([m["mean_contact_force"] for m in blows]) > 0)
+    assert np.all(np.diff([m["rop"] for m in blows]) > 0)
+    assert measure(D=60.0)["rop"] == pytest.approx(0.0, abs=1e-12)
 
 
 # ----------------------------------------------------------------------------- B6
