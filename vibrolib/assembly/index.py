@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..components.base import DerSym, VarSym, der, path_of, t, time_derivative
+from ..components.base import DerSym, VarSym, der, time_derivative
 from ..errors import SingularError
 from .flatten import Equation, Origin
-from .structure import augment_path, maximum_matching
+from .structure import augment_path
 
 MAX_DIFFERENTIATIONS = 8
 

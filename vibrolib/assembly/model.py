@@ -9,7 +9,6 @@ numeric functions take them as the vector ``p``.
 from __future__ import annotations
 
 import gc
-import itertools
 import time as _time
 from dataclasses import dataclass
 
@@ -18,7 +17,7 @@ import sympy as sp
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..components.base import (DerSym, InputSym, ParamSym, VarSym, der, fast_diff, path_of,
+from ..components.base import (DerSym, ParamSym, VarSym, der, fast_diff, path_of,
                                t)
 from ..errors import ParameterError, StructuralError, did_you_mean
 from .codegen import Program, array_function

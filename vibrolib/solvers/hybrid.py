@@ -425,7 +425,7 @@ class _Run:
                                           "finite")
         start = {v: float(getattr(v, "start", 0.0)) for v in model.flat.variables}
         t0 = self.t_start
-        key, mode, y, yp = self.first_consistent(fixes, start)
+        mode, y, yp = self.first_consistent(fixes, start)
         # initial modes chosen by the components from this state
         if model.hybrid:
             for _ in range(3):
@@ -444,7 +444,6 @@ class _Run:
                 guess = {**start, **{s: float(v) for s, v in zip(mode.y_syms, self.transfer(
                     old, mode, t0, y, yp)[0])}}
                 y, yp = initial_values(mode, t0, self.p, fixes, guess, self.rtol, self.atol)
-                key = new_key
             mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {}, {})
             self.result.events.extend(log)
         else:
@@ -478,7 +477,7 @@ class _Run:
             try:
                 mode = model.mode(key, self.zeros)
                 y, yp = initial_values(mode, t0, self.p, fixes, start, self.rtol, self.atol)
-                return key, mode, y, yp
+                return mode, y, yp
             except (InitializationError, StructuralError) as exc:
                 if first_error is None:
                     first_error = exc
