@@ -277,8 +277,9 @@ class Fig04(Figure):
             ax2.plot(d["freq"], d["x4"], color=c, lw=2.2, ls="--",
                      label=f"plug x4, {rate:g} Hz/s")
         ax.axvline(f_n, color="0.5", lw=0.8, ls=":")
-        ax.text(f_n, ax.get_ylim()[1] * 0.97, " resonance\n sqrt(k3/m1)/2pi", fontsize=7,
-                va="top", color="0.3")
+        low = ax.get_ylim()[0]
+        ax.text(f_n, low + 0.02 * (ax.get_ylim()[1] - low), f" resonance {f_n:.1f} Hz",
+                fontsize=7, va="bottom", color="0.3")
         ax.set_xlabel("excitation frequency [Hz]")
         ax.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
         ax2.set_ylabel("plug displacement x4 [m]")
@@ -290,7 +291,8 @@ class Fig04(Figure):
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
                                       f"{s.sweep_band[0]:g}-{s.sweep_band[1]:g} Hz"),
                      fontsize=9)
-        _footer(fig, SWEEP_FOOTER)
+        _footer(fig, f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}; velocity amplitude: "
+                     "first harmonic per excitation cycle")
 
 
 K3_SWEEP = (1e6, 2e6, 5e6)
