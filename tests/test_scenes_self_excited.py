@@ -97,9 +97,11 @@ def test_contact_pushes_the_bit_into_the_medium(coupled_run):
     assert touches.size >= 4
     F = res["contact.F"]
     assert F.min() >= -1e-9 * F.max() and F.max() > 50.0   # never pulls (to round-off)
-    # while the striker presses, the bit is pushed in: its velocity rises
-    k = np.flatnonzero(F > 0.5 * F.max())[0]
-    assert res["bit_z.v"][k] > 0
+    # while the striker presses, the bit (at rest before) is pushed into the medium
+    release = metrics.event_times(res, "contact", "release", (0, res.t_end))
+    t0, t1 = touches[0], release[release > touches[0]][0]
+    v = lambda t: float(np.interp(t, res.t, res["bit_z.v"]))     # noqa: E731
+    assert abs(v(t0 - 1e-6)) < 1e-6 and v(t1) > 1e-2
 
 
 def test_initial_state_is_static_equilibrium():
