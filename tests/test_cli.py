@@ -43,9 +43,9 @@ def test_scenes_lists_every_parameter_with_default_and_unit(capsys):
     for choice in ("excitation=impulse", "excitation=pulse", "excitation=sweep", "excitation=sine",
                    "variant=rigid", "variant=coupled"):
         assert choice in out
-    for line in ("m1     =         10 [kg]", "k3     =      5e+06 [N/m]", "tau    =      0.002 [s]",
-                 "rate   =          1 [Hz/s]", "k1     =    4457.95 [N/m]", "g      =  0.0002125 [m]",
-                 "D      =         40 [N]"):
+    for line in ("m1     =         10 [kg]", "k3     =      5e+06 [N/m]",
+                 "tau    =      0.002 [s]", "rate   =          1 [Hz/s]",
+                 "k1     =    4457.95 [N/m]", "g      =  0.0002125 [m]", "D      =         40 [N]"):
         assert line in out, line
 
 
