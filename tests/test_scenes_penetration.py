@@ -108,11 +108,11 @@ def test_trajectory_matches_the_reference(excitation, params, t_end):
     t = res.t
     event_times = np.array([e.t for e in res.events])
     near = np.min(np.abs(t[:, None] - event_times[None, :]), axis=1) < 1e-12
-    grid = t[~near & (t > 0)]
+    keep = ~near & (t > 0) & (t < t_end)
+    grid = t[keep]
     ref, kw = reference_for(model, t_end)
     ref.run(t_end, t_eval=grid, **kw)
     _, x3, v3, x4 = ref.samples
-    keep = ~near & (t > 0)
     sim = {n: res[n][keep] for n in ("bit.s", "bit.v", "medium.plug.s")}
     scale_x = max(np.max(np.abs(x3)), np.max(np.abs(x4)), 1e-3)
     scale_v = np.max(np.abs(v3))

@@ -93,17 +93,9 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
     # a cap on the step keeps IDA's first step (chosen from t_end) inside the
     # fastest time scale: long runs otherwise fail their first error test
     options.setdefault("max_step", 0.1 / system.highest_frequency(value, t_end))
-    # a time event that rounding puts a hair before t_end (10 periods of 1/f)
-    # is an event "at t_end": stop just short of it, so that it is not applied
-    # and IDA is not asked for a step of 1e-17 s
-    stop = t_end * (1.0 - 1e-12) if t_end > 0 else t_end
-    if t_eval is not None:
-        t_eval = [t for t in t_eval if t <= stop]
-    result = vl.simulate(model, stop, params=params, init=system.initial_values(params),
-                         rtol=rtol, atol=atol, t_eval=t_eval, progress=progress,
-                         on_failure=on_failure, solver=solver, **options)
-    result.t_end = t_end
-    return result
+    return vl.simulate(model, t_end, params=params, init=system.initial_values(params),
+                       rtol=rtol, atol=atol, t_eval=t_eval, progress=progress,
+                       on_failure=on_failure, solver=solver, **options)
 
 
 __all__ = [
