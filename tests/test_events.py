@@ -132,10 +132,16 @@ def test_log_independent_of_output_grid():
     full = vl.simulate(model, t_end, rtol=1e-10, atol=1e-12)
     coarse = vl.simulate(model, t_end, rtol=1e-10, atol=1e-12,
                          t_eval=np.linspace(0.0, t_end, 11))
-    key = lambda e: (e.t, e.component, e.guard, e.mode_before, e.mode_after, e.kind)
+    # the output instants are stop times of IDA, so the steps (not the events) differ:
+    # the same events, at the same times and states to round-off
+    key = lambda e: (e.component, e.guard, e.mode_before, e.mode_after, e.kind)
     assert [key(e) for e in coarse.events] == [key(e) for e in full.events]
     for a, b in zip(coarse.events, full.events):
-        assert a.state_before == b.state_before and a.state_after == b.state_after
+        assert a.t == pytest.approx(b.t, rel=0, abs=1e-12)
+        for name, value in b.state_before.items():
+            assert a.state_before[name] == pytest.approx(value, rel=1e-9, abs=1e-10)
+        for name, value in b.state_after.items():
+            assert a.state_after[name] == pytest.approx(value, rel=1e-9, abs=1e-10)
     # the coarse output holds the grid plus every event instant twice
     grid = set(np.linspace(0.0, t_end, 11))
     assert grid <= set(coarse.t)

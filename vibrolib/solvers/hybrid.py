@@ -439,11 +439,18 @@ class _Run:
                 new_key = model.key_of(chosen)
                 if new_key == mode.key:
                     break
-                old = mode
-                mode = model.mode(new_key, self.zeros)
-                guess = {**start, **{s: float(v) for s, v in zip(mode.y_syms, self.transfer(
-                    old, mode, t0, y, yp)[0])}}
-                y, yp = initial_values(mode, t0, self.p, fixes, guess, self.rtol, self.atol)
+                candidate = model.mode(new_key, self.zeros)
+                guess = {**start, **{s: float(v) for s, v in zip(
+                    candidate.y_syms, self.transfer(mode, candidate, t0, y, yp)[0])}}
+                try:
+                    y, yp = initial_values(candidate, t0, self.p, fixes, guess, self.rtol,
+                                           self.atol)
+                except InitializationError:
+                    # the user's values hold in the modes found first but not in the ones
+                    # the components would pick (a bit just touching a medium with its
+                    # acceleration fixed): keep the consistent ones; the guards decide next
+                    break
+                mode = candidate
             mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {}, {})
             self.result.events.extend(log)
         else:
@@ -484,6 +491,12 @@ class _Run:
         raise first_error
 
     def loop(self, mode, y, yp, wall0):
+        """Integrate from the initial state to t_end, handling every event.
+
+        Output instants (``t_eval``) are stop times of IDA, so every stored sample
+        is the end of a step (IDA's interpolation is not used: right after a root
+        it may return the root's state instead of the requested instant).
+        """
         res = self.result
         t = self.t_start
         if mode.n == 0:
@@ -495,24 +508,32 @@ class _Run:
         if self.t_eval is not None:
             while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t:
                 eval_k += 1
-        solver = self.solver(mode)
-        solver.offsets[:] = self.offsets0
-        solver.start(t, y, yp)
+        solver = self.start_solver(mode, t, y, yp, self.offsets0)
         last_progress = _time.perf_counter()
         h_last = 0.0
         stall = deque(maxlen=2000)
         span = self.t_end - self.t_start
         offsets_live = bool(np.any(solver.offsets))
-        # time events exactly at the start time
+        forced = math.inf           # a stop imposed to resolve a shallow crossing
+        retries = 0
+        steps_since_start = 0
         pending_start = self._due(t)
         if pending_start:
             mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, pending_start)
+            offsets_live = bool(np.any(solver.offsets))
         while True:
             t_next = min([s.next_time() for s in self.schedules] + [math.inf])
             if t_next >= self.t_end - self._tol(self.t_end):
                 t_next = math.inf       # an instant within rounding of t_end is t_end
-            t_stop = min(t_next, self.t_end)
-            t_before = t
+            if self.t_eval is not None:       # output instants already passed
+                while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t + self._tol(t):
+                    eval_k += 1
+            t_out = self.t_eval[eval_k] if self.t_eval is not None and \
+                eval_k < self.t_eval.size else math.inf
+            if forced <= t + self._tol(t):
+                forced = math.inf
+            t_stop = min(t_next, self.t_end, t_out, forced)
+            t_before, y_before, yp_before = t, y, yp
             try:
                 r = solver.step(t_stop)
             except KeyboardInterrupt:
@@ -521,30 +542,37 @@ class _Run:
                 raise SimulationError(self._diagnose(
                     mode, t, y, yp, f"a numeric error in the model's functions ({exc})",
                     h_last, numeric_error=True), res)
+            except KeyError as exc:      # scikit-sundae has no message for some flags
+                raise SimulationError(self._diagnose(
+                    mode, t, y, yp, f"IDA returned the undocumented flag {exc}", h_last), res)
             res.stats.steps += 1
             if r.status < 0:
+                if steps_since_start == 0 and solver.first_step_retries < 3:
+                    # IDA's first step after a (re)start is chosen from the distance to
+                    # the stop time; too large for fast dynamics, it fails the error test
+                    # ten times: retry from the same state with a small first step
+                    solver = self.start_solver(mode, t, y, yp, solver.offsets,
+                                               smaller_first_step=(t_stop - t))
+                    continue
                 raise SimulationError(self._diagnose(
                     mode, float(r.t), r.y, r.yp,
                     IDA_FLAGS.get(r.status, r.message), h_last), res)
+            steps_since_start += 1
             t_new = float(r.t)
             if t_new > t:
                 h_last = t_new - t
-            if self.t_eval is None:
-                if r.status != IDA_ROOT_RETURN or t_new > t:
-                    seg.add(t_new, r.y, r.yp)
-            else:
-                while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
-                    te = self.t_eval[eval_k]
-                    if te == t_new:
-                        seg.add(te, r.y, r.yp)
-                    else:
-                        ri = solver.interpolate(te)
-                        seg.add(te, ri.y, ri.yp)
-                    eval_k += 1
-                if r.status == IDA_ROOT_RETURN or t_new == t_stop:
-                    if not seg.t or seg.t[-1] != t_new:
-                        seg.add(t_new, r.y, r.yp)
             y, yp, t = r.y, r.yp, t_new
+            at_output = t_new >= t_out
+            if self.t_eval is None or at_output or r.status == IDA_ROOT_RETURN or \
+                    t_new >= t_stop:
+                if not (seg.t and seg.t[-1] == t_new and r.status != IDA_ROOT_RETURN):
+                    seg.add(t_new, y, yp)
+            if at_output:
+                eval_k += 1
+                while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
+                    eval_k += 1
+            if t_new >= forced:
+                forced = math.inf
             if y.size and not np.abs(y).max() <= 1e150:      # also catches NaN
                 raise SimulationError(self._diagnose(mode, t, y, yp, "the solution diverges "
                                                      "(it is not finite or beyond 1e150)"), res)
@@ -557,54 +585,46 @@ class _Run:
             if offsets_live:
                 offsets_live = self._release_offsets(mode, solver, t, y, yp)
             if solver.nonfinite_guard_t is not None:
-                # a NaN guard never changes sign: root finding would silently stop
-                g = self.guard_values(mode, t, y, yp)
-                if np.all(np.isfinite(g)):
-                    g = np.full(len(mode.guards), np.nan)   # it was not finite inside the step
-                if not np.all(np.isfinite(g)):
-                    bad = [gi.label for gi, v in zip(mode.guards, g) if not math.isfinite(v)]
-                    raise SimulationError(self._diagnose(
-                        mode, t, y, yp, "the guard(s) " + ", ".join(bad) + " of component(s) "
-                        + ", ".join(sorted({gi.component.describe() for gi in mode.guards
-                                            if gi.label in bad}))
-                        + " are not finite; no switch could be detected"), res)
+                self._nonfinite_guards(mode, t, y, yp)
             if self.progress is not None and _time.perf_counter() - last_progress > 0.2:
                 self.progress(t, self.t_end)
                 last_progress = _time.perf_counter()
-            if self.max_steps is not None and res.stats.steps >= self.max_steps:
-                raise BudgetExceededError(f"step budget of {self.max_steps} steps used up at "
-                                          f"t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
-            if self.max_wall_time is not None and \
-                    _time.perf_counter() - wall0 > self.max_wall_time:
-                raise BudgetExceededError(f"wall-clock budget of {self.max_wall_time:g} s used "
-                                          f"up at t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
+            self._budgets(wall0, t)
             if r.status == IDA_ROOT_RETURN:
                 roots = self._roots(solver, r)
                 m = len(mode.guards)
                 fired = [gi for gi, flag in zip(mode.guards, roots[:m]) if flag != 0]
-                self.check_within_band(t, fired, solver)
                 if not fired:
                     # only extremum roots: did a guard cross and come back in one step?
-                    missed = self._missed_crossing(mode, solver, t_before, t, y, yp,
-                                                   [mode.rate_index[i] for i, flag
-                                                    in enumerate(roots[m:]) if flag != 0])
-                    if missed is None:
-                        if t >= self.t_end:
-                            break
+                    t_cross = self._missed_crossing(
+                        mode, solver, (t_before, y_before, yp_before), (t, y, yp),
+                        [mode.rate_index[i] for i, flag in enumerate(roots[m:]) if flag != 0])
+                    if t_cross is not None and retries < 3:
+                        # rewind to the start of the step and make IDA stop near the
+                        # crossing: its own root finding then locates it
+                        retries += 1
+                        while seg.t and seg.t[-1] > t_before:
+                            seg.t.pop(), seg.y.pop(), seg.yp.pop()
+                        if self.t_eval is not None:
+                            while eval_k > 0 and self.t_eval[eval_k - 1] > t_before:
+                                eval_k -= 1
+                        t, y, yp = t_before, y_before, yp_before
+                        solver.start(t, y, yp)
+                        steps_since_start = 0
+                        forced = t_cross
                         continue
-                    t, y, yp, gi = missed
-                    fired = [gi]
-                    while seg.t and seg.t[-1] > t:        # outputs after the crossing
-                        seg.t.pop(), seg.y.pop(), seg.yp.pop()
-                    if self.t_eval is not None:
-                        while eval_k > 0 and self.t_eval[eval_k - 1] > t:
-                            eval_k -= 1
-                    seg.add(t, y, yp)
+                    if self.t_end - t <= self._tol(self.t_end):
+                        break
+                    continue
+                retries = 0
+                self.check_within_band(t, fired, solver)
                 if self.t_end - t <= self._tol(self.t_end):
                     break
                 due = self._due(t)
                 mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
                 offsets_live = bool(np.any(solver.offsets))
+                steps_since_start = 0
+                forced = math.inf
                 continue
             if self.t_end - t <= self._tol(self.t_end):
                 break
@@ -613,8 +633,46 @@ class _Run:
                 if due:
                     mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, due)
                     offsets_live = bool(np.any(solver.offsets))
+                    steps_since_start = 0
         if self.progress is not None:
             self.progress(self.t_end, self.t_end)
+
+    def start_solver(self, mode, t, y, yp, offsets, smaller_first_step=None):
+        """The IDA instance of ``mode``, started at ``(t, y, yp)`` with guard offsets."""
+        solver = self.solver(mode)
+        if smaller_first_step is not None:
+            retries = solver.first_step_retries + 1
+            h0 = smaller_first_step * 10.0 ** (-3 * retries)
+            atol = np.full(mode.n, self.atol)
+            solver = IDASolver(mode, self.p, self.rtol, atol, self.linear_solver,
+                               self.max_step, first_step=h0)
+            solver.first_step_retries = retries
+            self.solvers[mode.key] = solver
+        solver.offsets[:] = offsets
+        solver.start(t, y, yp)
+        return solver
+
+    def _nonfinite_guards(self, mode, t, y, yp):
+        """A NaN guard never changes sign: root finding would silently stop."""
+        g = self.guard_values(mode, t, y, yp)
+        if np.all(np.isfinite(g)):
+            g = np.full(len(mode.guards), np.nan)   # it was not finite inside the step
+        bad = [gi.label for gi, v in zip(mode.guards, g) if not math.isfinite(v)]
+        raise SimulationError(self._diagnose(
+            mode, t, y, yp, "the guard(s) " + ", ".join(bad) + " of component(s) "
+            + ", ".join(sorted({gi.component.describe() for gi in mode.guards
+                                if gi.label in bad}))
+            + " are not finite; no switch could be detected"), self.result)
+
+    def _budgets(self, wall0, t):
+        res = self.result
+        if self.max_steps is not None and res.stats.steps >= self.max_steps:
+            raise BudgetExceededError(f"step budget of {self.max_steps} steps used up at "
+                                      f"t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
+        if self.max_wall_time is not None and \
+                _time.perf_counter() - wall0 > self.max_wall_time:
+            raise BudgetExceededError(f"wall-clock budget of {self.max_wall_time:g} s used "
+                                      f"up at t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
 
     def loop_without_unknowns(self, mode):
         """Everything is prescribed (e.g. a drive on a mass): evaluate on the output grid."""
@@ -666,48 +724,52 @@ class _Run:
     def _due(self, t):
         return [s for s in self.schedules if s.next_time() <= t + self._tol(t)]
 
-    def _missed_crossing(self, mode, solver, t0, t1, y1, yp1, candidates):
+    def _missed_crossing(self, mode, solver, before, after, candidates):
         """A guard on its firing side at its extremum crossed zero inside the step.
 
         IDA checks signs only at step ends, so a shallow excursion (a grazing
         contact that penetrates for a fraction of a step) would be lost.  The
-        crossing is located on IDA's interpolant between the previous output
-        ``t0`` and the extremum ``t1``.  Returns ``(t, y, yp, guard)`` of the
-        earliest crossing, or ``None``.
+        crossing is estimated on the cubic Hermite interpolant of the guard over
+        the step (its values and rates at both ends); the caller then re-runs the
+        step with a stop there.  Returns the estimated instant, or ``None``.
         """
-        best = None
+        (t0, y0, yp0), (t1, y1, yp1) = before, after
+        if not t1 > t0:
+            return None
+        g0 = self.guard_values(mode, t0, y0, yp0) - solver.offsets
         g1 = self.guard_values(mode, t1, y1, yp1) - solver.offsets
+        r0, r1 = self.guard_rates(mode, t0, y0, yp0), self.guard_rates(mode, t1, y1, yp1)
         band = self.bands(mode, t1, y1, yp1)
+        best = None
+        h = t1 - t0
         for k in candidates:
-            gi = mode.guards[k]
-            d = gi.guard.direction
-            if d * g1[k] <= band[k]:
+            d = mode.guards[k].guard.direction
+            if d * g1[k] <= band[k] or d * g0[k] > 0:
                 continue
-            lo, hi = t0, t1
-
-            def side(tau):
-                r = solver.interpolate(tau)
-                g = self.guard_values(mode, tau, r.y, r.yp) - solver.offsets
-                return d * g[k], r
-
-            s_lo, _ = side(lo)
-            if s_lo > 0:
-                continue   # already on the firing side at the step start: not this case
-            r_hi = None
-            for _ in range(100):
+            # Hermite basis on s in [0, 1]
+            a, b, da, db = g0[k], g1[k], r0.get(k, 0.0) * h, r1.get(k, 0.0) * h
+            lo, hi = 0.0, 1.0
+            for _ in range(60):
                 mid = 0.5 * (lo + hi)
-                if mid <= lo or mid >= hi:
-                    break
-                s_mid, r_mid = side(mid)
-                if s_mid > 0:
-                    hi, r_hi = mid, r_mid
+                s2, s3 = mid * mid, mid * mid * mid
+                val = ((2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + mid) * da
+                       + (-2 * s3 + 3 * s2) * b + (s3 - s2) * db)
+                if d * val > 0:
+                    hi = mid
                 else:
                     lo = mid
-            if r_hi is None:
-                r_hi = solver.interpolate(hi)
-            if best is None or hi < best[0]:
-                best = (hi, np.array(r_hi.y), np.array(r_hi.yp), gi)
+            tc = t0 + hi * h
+            if best is None or tc < best:
+                best = tc
         return best
+
+    def guard_rates(self, mode, t, y, yp) -> dict:
+        """Rates of the guards that have one (index -> value)."""
+        if not mode.rate_index:
+            return {}
+        out = np.zeros(len(mode.rate_index))
+        mode.rate_fn(t, y, yp, self.p, out)
+        return dict(zip(mode.rate_index, out))
 
     def _time_event(self, mode, t, y, yp, seg, due):
         return self._event(mode, t, y, yp, seg, [], due)

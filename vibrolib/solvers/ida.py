@@ -58,7 +58,8 @@ def choose_linear_solver(mode, requested: str = "auto") -> str:
 class IDASolver:
     """One IDA instance for one compiled mode; reinitialised at every restart."""
 
-    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0):
+    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
+                 first_step=0.0):
         self.mode = mode
         self.p = p
         self.n = mode.n
@@ -116,7 +117,8 @@ class IDASolver:
                 JJ[rows, cols] = buf
 
         options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
-                       max_step=max_step, max_num_steps=100000)
+                       max_step=max_step, max_num_steps=100000, first_step=first_step)
+        self.first_step_retries = 0
         alg = np.flatnonzero(~mode.differential)
         if alg.size:
             options["algebraic_idx"] = alg
@@ -138,12 +140,16 @@ class IDASolver:
                 events[:m] = main
                 if rates.size:
                     rate_fn(t, y, yp, p, rates)
-                    events[m:] = rates
+                    # a rate at rest is exactly zero: shift it off zero (IDA masks and
+                    # warns about zero roots), to the side it fires to, since an
+                    # extremum at the restart instant itself needs no report
+                    events[m:] = rates + rate_shift
                 if not math.isfinite(events.sum()):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
 
             dirs = list(mode.directions)
+            rate_shift = np.array([-dirs[k] * 1e-300 for k in mode.rate_index])
             eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index]
             eventsfn.terminal = [True] * len(eventsfn.direction)
             options["eventsfn"] = eventsfn
@@ -176,6 +182,3 @@ class IDASolver:
         """One internal step towards ``tstop`` (never past it)."""
         return self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
 
-    def interpolate(self, t):
-        """Solution at ``t`` inside the last step (no stepping)."""
-        return self.ida.step(float(t), method="normal")
