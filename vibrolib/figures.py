@@ -209,6 +209,13 @@ def _quick_note(s, text):
     return f" (quick: {text})" if s.quick else ""
 
 
+def _twin_legend(ax, twin, **kw):
+    """One legend for the curves of an axis and of its twin."""
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = twin.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, **kw)
+
+
 def _footer(fig, text):
     fig.text(0.01, 0.005, text, fontsize=7, color="0.35", ha="left", va="bottom")
 
@@ -244,9 +251,7 @@ class Fig03(Figure):
         ax.set_xlabel("excitation frequency f0 + rate t [Hz]")
         ax.set_ylabel("displacement amplitude of psi3 = x3 - x4 [mm]")
         ax2.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")
+        _twin_legend(ax, ax2, fontsize=7, loc="upper right")
         ax.set_title("Fig. 3  Amplitude-frequency response, sweep sine\n"
                      f"k3 = 5 MN/m, m1 = 10 kg, zeta = {SWEEP['zeta']}, F0 = "
                      f"{SWEEP['F0'] / 1e3:g} kN on W = {SWEEP['W'] / 1e3:g} kN, D = "
@@ -283,9 +288,7 @@ class Fig04(Figure):
         ax.set_xlabel("excitation frequency [Hz]")
         ax.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
         ax2.set_ylabel("plug displacement x4 [m]")
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper left")
+        _twin_legend(ax, ax2, fontsize=7, loc="upper left")
         ax.set_title("Fig. 4  Velocity of vibration and plug displacement: the plug slips "
                      "only around the resonance\nk3 = 5 MN/m, zeta = 0.1"
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
@@ -531,9 +534,7 @@ class Fig12(Figure):
         ax3.set_xlabel(f"time after the impact at t = {t0:.4f} s [ms]")
         ax3.set_ylabel("force [N]")
         ax3b.set_ylabel("plug advance x4 [um]")
-        h1, l1 = ax3.get_legend_handles_labels()
-        h2, l2 = ax3b.get_legend_handles_labels()
-        ax3.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
+        _twin_legend(ax3, ax3b, fontsize=7, loc="center right")
         m = d["metrics"]
         ax1.set_title(f"Fig. 12  Self-excited drilling at 10 Hz (coupled): impacts "
                       f"{m['impact_frequency']:.3f} Hz, ROP {1e3 * m['rop']:.3g} mm/s, min N "
