@@ -310,8 +310,13 @@ class CompiledMode:
         return fn
 
     def expression_evaluator(self, exprs):
-        exprs = [self.to_mode_expr(e) for e in exprs]
-        return array_function(self.refs, exprs)
+        """Vectorised evaluation of expressions of flat symbols (cached per expression)."""
+        key = ("expr", tuple(sp.sympify(e) for e in exprs))
+        fn = self._evaluators.get(key)
+        if fn is None:
+            fn = array_function(self.refs, [self.to_mode_expr(e) for e in key[1]])
+            self._evaluators[key] = fn
+        return fn
 
     def describe_equation(self, i: int) -> str:
         return self.origins[i].describe()
