@@ -493,9 +493,11 @@ class _Run:
     def loop(self, mode, y, yp, wall0):
         """Integrate from the initial state to t_end, handling every event.
 
-        Output instants (``t_eval``) are stop times of IDA, so every stored sample
-        is the end of a step (IDA's interpolation is not used: right after a root
-        it may return the root's state instead of the requested instant).
+        Output instants (``t_eval``) inside a step are taken from IDA's
+        interpolant, except those before a root that IDA has just returned: IDA
+        cannot interpolate behind its last return (it reports the root again), so
+        those are recomputed by a short integration from the step's start with
+        stops at them (:meth:`_outputs_before_root`).
         """
         res = self.result
         t = self.t_start
@@ -528,11 +530,9 @@ class _Run:
             if self.t_eval is not None:       # output instants already passed
                 while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t + self._tol(t):
                     eval_k += 1
-            t_out = self.t_eval[eval_k] if self.t_eval is not None and \
-                eval_k < self.t_eval.size else math.inf
             if forced <= t + self._tol(t):
                 forced = math.inf
-            t_stop = min(t_next, self.t_end, t_out, forced)
+            t_stop = min(t_next, self.t_end, forced)
             t_before, y_before, yp_before = t, y, yp
             try:
                 r = solver.step(t_stop)
@@ -562,15 +562,28 @@ class _Run:
             if t_new > t:
                 h_last = t_new - t
             y, yp, t = r.y, r.yp, t_new
-            at_output = t_new >= t_out
-            if self.t_eval is None or at_output or r.status == IDA_ROOT_RETURN or \
-                    t_new >= t_stop:
+            if self.t_eval is None:
                 if not (seg.t and seg.t[-1] == t_new and r.status != IDA_ROOT_RETURN):
                     seg.add(t_new, y, yp)
-            if at_output:
-                eval_k += 1
+            else:
+                pending = []
                 while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
+                    pending.append(self.t_eval[eval_k])
                     eval_k += 1
+                inside = [te for te in pending if te < t_new]
+                if inside and r.status == IDA_ROOT_RETURN:
+                    for te, yo, ypo in self._outputs_before_root(
+                            mode, solver, (t_before, y_before, yp_before), inside):
+                        seg.add(te, yo, ypo)
+                else:
+                    for te in inside:
+                        ri = solver.interpolate(te)
+                        seg.add(te, ri.y, ri.yp)
+                # the grid, plus the instants of events (stored below) and of t_end
+                if (pending and pending[-1] == t_new or t_new >= t_stop) and \
+                        r.status != IDA_ROOT_RETURN:
+                    if not (seg.t and seg.t[-1] == t_new):
+                        seg.add(t_new, y, yp)
             if t_new >= forced:
                 forced = math.inf
             if y.size and not np.abs(y).max() <= 1e150:      # also catches NaN
@@ -618,6 +631,8 @@ class _Run:
                     continue
                 retries = 0
                 self.check_within_band(t, fired, solver)
+                if not (seg.t and seg.t[-1] == t):
+                    seg.add(t, y, yp)               # the instant of the event, before it
                 if self.t_end - t <= self._tol(self.t_end):
                     break
                 due = self._due(t)
@@ -636,6 +651,29 @@ class _Run:
                     steps_since_start = 0
         if self.progress is not None:
             self.progress(self.t_end, self.t_end)
+
+    def _outputs_before_root(self, mode, solver, before, times):
+        """Output instants between the last step end and a root just returned.
+
+        A fresh IDA instance integrates from the step's start, stopping at each
+        instant (its own roots are ignored: the event is the caller's); the values
+        agree with the main run to the tolerance.
+        """
+        t0, y0, yp0 = before
+        aux = IDASolver(mode, self.p, self.rtol, np.full(mode.n, self.atol),
+                        self.linear_solver, self.max_step)
+        aux.offsets[:] = solver.offsets
+        aux.start(t0, y0, yp0)
+        out = []
+        for te in times:
+            for _ in range(100000):
+                r = aux.step(te)
+                if r.status < 0:
+                    return out
+                if float(r.t) >= te:
+                    break
+            out.append((te, r.y, r.yp))
+        return out
 
     def start_solver(self, mode, t, y, yp, offsets, smaller_first_step=None):
         """The IDA instance of ``mode``, started at ``(t, y, yp)`` with guard offsets."""

@@ -182,3 +182,8 @@ class IDASolver:
         """One internal step towards ``tstop`` (never past it)."""
         return self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
 
+    def interpolate(self, t):
+        """Solution at ``t`` inside the last step (no stepping).  Valid after an
+        ordinary return only: behind a root just returned IDA reports the root."""
+        return self.ida.step(float(t), method="normal")
+

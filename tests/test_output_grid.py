@@ -1,0 +1,73 @@
+"""Output instants (t_eval) are exact: also those just before a root IDA returns.
+
+IDA cannot interpolate behind a root it has just returned (it reports the root
+again); vibrolib recomputes such instants.  Roots come here from the extremum
+roots of a contact guard that is never reached, and from real contact events.
+"""
+
+import math
+
+import numpy as np
+
+import vibrolib as vl
+
+M, K, AMP = 1.0, 400.0, 1e-3
+W = math.sqrt(K / M)
+
+
+def oscillator_with_contact(gap):
+    bit, spring, support = vl.Mass("bit", m=M), vl.Spring("spring", k=K), vl.Fixed("support")
+    contact, wall = vl.KelvinVoigtContact("contact", k=1e6, c=0.0, g=gap, law="linear"), \
+        vl.Fixed("wall")
+    return vl.assemble(vl.System("osc", components=[bit, spring, support, contact, wall],
+                                 connections=[vl.connect(support.flange, spring.flange_a),
+                                              vl.connect(spring.flange_b, bit.flange_a,
+                                                         contact.flange_a),
+                                              vl.connect(contact.flange_b, wall.flange)]))
+
+
+def test_dense_grid_exact_between_extremum_roots():
+    """The contact is never reached (gap 2 A): no events, but an extremum root at
+    every maximum of the guard; every one of 2000 output instants is on sin."""
+    model = oscillator_with_contact(2 * AMP)
+    t_end = 4 * 2 * math.pi / W
+    grid = np.linspace(0.0, t_end, 2001)
+    res = vl.simulate(model, t_end, init={"bit.v": AMP * W}, t_eval=grid, rtol=1e-10,
+                      atol=1e-14)
+    assert res.events == []
+    np.testing.assert_array_equal(res.t, grid)
+    # IDA's global error over four periods at rtol 1e-10 is about 1e-8 of the
+    # amplitude; a sample taken at a root instead would be off by the amplitude
+    np.testing.assert_allclose(res["bit.s"], AMP * np.sin(W * grid), rtol=0, atol=5e-8 * AMP)
+    np.testing.assert_allclose(res["bit.v"], AMP * W * np.cos(W * grid), rtol=0,
+                               atol=5e-8 * AMP * W)
+
+
+def test_dense_grid_agrees_with_step_output_across_impacts():
+    """With impacts (gap 0.5 A), the grid values agree with an unconstrained run's
+    own steps interpolated at the same instants, to the tolerance."""
+    model = oscillator_with_contact(0.5 * AMP)
+    t_end = 3 * 2 * math.pi / W
+    grid = np.linspace(0.0, t_end, 1501)
+    on_grid = vl.simulate(model, t_end, init={"bit.v": AMP * W}, t_eval=grid, rtol=1e-10,
+                          atol=1e-14)
+    steps = vl.simulate(model, t_end, init={"bit.v": AMP * W}, rtol=1e-10, atol=1e-14)
+    touches = [e.t for e in on_grid.events if e.guard == "touch"]
+    assert len(touches) == len([e for e in steps.events if e.guard == "touch"]) >= 3
+    # compare away from the instants of the events (where an instant is stored twice)
+    event_times = np.array([e.t for e in steps.events])
+    far = np.min(np.abs(grid[:, None] - event_times[None, :]), axis=1) > 1e-4
+    x_grid = on_grid["bit.s"][np.isin(on_grid.t, grid[far])]
+    x_steps = hermite(steps.t, steps["bit.s"], steps["bit.v"], grid[far])
+    np.testing.assert_allclose(x_grid, x_steps, rtol=0, atol=1e-7 * AMP)
+
+
+def hermite(t, x, v, at):
+    """Cubic Hermite interpolation of samples (t, x, x') at the instants ``at``."""
+    keep = np.concatenate([np.diff(t) > 0, [True]])      # drop the before-event copies
+    t, x, v = t[keep], x[keep], v[keep]
+    i = np.clip(np.searchsorted(t, at) - 1, 0, t.size - 2)
+    h = t[i + 1] - t[i]
+    s = (at - t[i]) / h
+    return ((2 * s**3 - 3 * s**2 + 1) * x[i] + (s**3 - 2 * s**2 + s) * h * v[i]
+            + (-2 * s**3 + 3 * s**2) * x[i + 1] + (s**3 - s**2) * h * v[i + 1])
