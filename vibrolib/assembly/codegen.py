@@ -113,7 +113,6 @@ class Program:
         ``jac_y``/``jac_yp`` are lists of expressions aligned with the pattern.
         """
         cj = sp.Symbol("cj")
-        combined = [a + cj * b for a, b in zip(jac_y, jac_yp)]
         all_exprs = list(residuals) + list(jac_y) + list(jac_yp)
         # atoms and products of parameters hold nothing to share: keep them out of CSE
         simple = [e.is_Atom or (e.is_Mul and all(a.is_Atom for a in e.args))
@@ -128,7 +127,6 @@ class Program:
         red_jy = reduced[n_r:n_r + n_j]
         red_jyp = reduced[n_r + n_j:]
         red_comb = [a + cj * b if b != 0 else a for a, b in zip(red_jy, red_jyp)]
-        del combined
         head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()"]
         res_src = "\n".join(["def residual(t, y, yp, p, out):"] + head
                             + self._body(replacements, red_res)

@@ -152,13 +152,11 @@ class FlatModel:
                                                           f"{fl.name}: f = 0"),)))
                 continue
             label = "connect(" + ", ".join(m.path for m in members) + ")"
-            origin = Origin(label, "")
             ref = members[0]
             for fl in members[1:]:
                 self.static.append(Equation(fl.s - ref.s, (Origin(label, "equal positions"),)))
             self.static.append(Equation(sp.Add(*[fl.f for fl in members]),
                                         (Origin(label, "forces sum to zero"),)))
-            del origin
 
     # -- checks -------------------------------------------------------------------
     def _check_modes(self, comp, modes):
@@ -193,8 +191,9 @@ class FlatModel:
                     " add that component to the system")
 
     # -- per mode -------------------------------------------------------------------
-    def mode_equations(self, assignment: dict) -> list[Equation]:
-        """Static equations plus the equations of each component's current mode."""
+    def mode_equations(self, assignment: dict, zeros=frozenset()) -> list[Equation]:
+        """Static equations plus the equations of each component's current mode, with
+        the parameters in ``zeros`` folded to 0 (structural zeros)."""
         out = list(self.static)
         for comp in self.hybrid:
             mname = assignment[comp]
@@ -204,6 +203,9 @@ class FlatModel:
                     expr = e.lhs - e.rhs
                 out.append(Equation(expr, (Origin(comp, f"mode '{mname}' equation {i + 1}:",
                                                   expr),)))
+        if zeros:
+            fold = {z: sp.S.Zero for z in zeros}
+            out = [Equation(eq.expr.xreplace(fold), eq.origins) for eq in out]
         return out
 
     def guards(self, assignment: dict):

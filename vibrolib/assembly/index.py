@@ -60,6 +60,7 @@ class FirstOrderDAE:
     differential: list
     dummies: set = field(default_factory=set)
     differentiated: int = 0
+    link_syms: dict = field(default_factory=dict)   # placeholder of y'[i] -> i
 
 
 def reduce_index(equations: list[Equation], unknowns, context: str = "") -> FirstOrderDAE:
@@ -258,6 +259,5 @@ def _first_order(eqs, syms, dummies, context, n_diff) -> FirstOrderDAE:
         raise SingularError(
             f"Index reduction produced {len(equations)} equations for {len(y_syms)} unknowns"
             f"{' (in ' + context + ')' if context else ''}; please report this network")
-    dae = FirstOrderDAE(equations, y_syms, yp_index, differential, dummies, n_diff)
-    dae.link_syms = link_syms
-    return dae
+    return FirstOrderDAE(equations, y_syms, yp_index, differential, dummies, n_diff,
+                         link_syms)

@@ -50,10 +50,7 @@ class CompiledMode:
         flat = model.flat
         self.assignment = dict(zip(flat.hybrid, key))
         context = model.mode_label(key) if model.hybrid else ""
-        eqs = flat.mode_equations(self.assignment)
-        if zeros:
-            fold = {z: sp.S.Zero for z in zeros}
-            eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins) for eq in eqs]
+        eqs = flat.mode_equations(self.assignment, zeros)
         self.nonzero = frozenset(model.coefficient_params) - zeros
         elim = eliminate(eqs, flat.variables, context, self.nonzero)
         check_structure(elim.equations, elim.unknowns, context)
@@ -190,8 +187,7 @@ class CompiledMode:
         # guards
         self.guards = [GuardInfo(c, g, k) for k, (c, g) in
                        enumerate(self.model.flat.guards(self.assignment))]
-        fold = {z: sp.S.Zero for z in self.zeros}
-        gexprs = [self.to_mode_expr(gi.guard.expr.xreplace(fold), f"guard {gi.label}")
+        gexprs = [self.to_mode_expr(gi.guard.expr, f"guard {gi.label}")   # folds zeros
                   for gi in self.guards]
         self.guard_exprs = gexprs
         self.directions = [gi.guard.direction for gi in self.guards]
@@ -422,9 +418,7 @@ class Model:
                 key[i] = mname
                 key = tuple(key)
                 assignment = dict(zip(self.hybrid, key))
-                fold = {z: sp.S.Zero for z in self.default_zeros}
-                eqs = [type(eq)(eq.expr.xreplace(fold), eq.origins)
-                       for eq in self.flat.mode_equations(assignment)]
+                eqs = self.flat.mode_equations(assignment, self.default_zeros)
                 context = self.mode_label(key) if self.hybrid else ""
                 try:
                     elim = eliminate(eqs, self.flat.variables, context,

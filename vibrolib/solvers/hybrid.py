@@ -144,6 +144,7 @@ class _Run:
                                  f"{progress!r}")
         self.progress = progress
         self.solvers: dict = {}
+        self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
         self.recent = deque()
         self.schedules = [_Schedule(c, ev, self.p, model, self.t_start)
@@ -153,12 +154,16 @@ class _Run:
         self.within_band: dict = {}
 
     # -- helpers ------------------------------------------------------------------
+    def new_solver(self, mode, first_step=0.0) -> IDASolver:
+        """An IDA instance for ``mode`` with this run's tolerances and options."""
+        return IDASolver(mode, self.p, self.rtol, np.full(mode.n, self.atol),
+                         self.linear_solver, self.max_step, first_step=first_step)
+
     def solver(self, mode):
+        """The IDA instance of ``mode`` for this run (created once)."""
         s = self.solvers.get(mode.key)
         if s is None:
-            atol = np.full(mode.n, self.atol)
-            s = IDASolver(mode, self.p, self.rtol, atol, self.linear_solver, self.max_step)
-            self.solvers[mode.key] = s
+            s = self.solvers[mode.key] = self.new_solver(mode)
         return s
 
     def mode_names(self, mode) -> str:
@@ -281,7 +286,7 @@ class _Run:
                 "both sides); check that guard, or raise chatter=(max_events, window)")
 
     # -- events ---------------------------------------------------------------------
-    def settle(self, mode, t, y, yp, fired, impulses, resets, kind_info):
+    def settle(self, mode, t, y, yp, fired, impulses, kind_info):
         """Apply transitions, resets and impulses at ``t``; re-initialise; fixed point."""
         model = self.model
         log = []
@@ -291,10 +296,7 @@ class _Run:
         at_root = state_dict(cur, y_cur)
         if fired:
             y_cur = self.project(cur, t, y_cur, yp_cur, fired)
-        reset_values = {}
-        for sym, expr in resets.items():
-            reset_values[sym] = float(cur.expression_evaluator([expr])(t, y_cur, yp_cur,
-                                                                      self.p)[0])
+        reset_values = {}   # filled by the guards that fire (their reset maps)
         iteration = 0
         first = True
         while True:
@@ -451,7 +453,7 @@ class _Run:
                     # acceleration fixed): keep the consistent ones; the guards decide next
                     break
                 mode = candidate
-            mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {}, {})
+            mode, y, yp, offsets, log = self.settle(mode, t0, y, yp, [], {}, {})
             self.result.events.extend(log)
         else:
             offsets = np.zeros(0)
@@ -521,10 +523,11 @@ class _Run:
         steps_since_start = 0
         pending_start = self._due(t)
         if pending_start:
-            mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, pending_start)
+            mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], pending_start)
             offsets_live = bool(np.any(solver.offsets))
         while True:
-            t_next = min([s.next_time() for s in self.schedules] + [math.inf])
+            t_next = min(s.next_time() for s in self.schedules) if self.schedules \
+                else math.inf
             if t_next >= self.t_end - self._tol(self.t_end):
                 t_next = math.inf       # an instant within rounding of t_end is t_end
             if self.t_eval is not None:       # output instants already passed
@@ -646,7 +649,7 @@ class _Run:
             if t >= t_stop:
                 due = self._due(t)
                 if due:
-                    mode, y, yp, solver, seg = self._time_event(mode, t, y, yp, seg, due)
+                    mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], due)
                     offsets_live = bool(np.any(solver.offsets))
                     steps_since_start = 0
         if self.progress is not None:
@@ -660,8 +663,9 @@ class _Run:
         agree with the main run to the tolerance.
         """
         t0, y0, yp0 = before
-        aux = IDASolver(mode, self.p, self.rtol, np.full(mode.n, self.atol),
-                        self.linear_solver, self.max_step)
+        aux = self.aux_solvers.get(mode.key)
+        if aux is None:
+            aux = self.aux_solvers[mode.key] = self.new_solver(mode)
         aux.offsets[:] = solver.offsets
         aux.start(t0, y0, yp0)
         out = []
@@ -681,9 +685,7 @@ class _Run:
         if smaller_first_step is not None:
             retries = solver.first_step_retries + 1
             h0 = smaller_first_step * 10.0 ** (-3 * retries)
-            atol = np.full(mode.n, self.atol)
-            solver = IDASolver(mode, self.p, self.rtol, atol, self.linear_solver,
-                               self.max_step, first_step=h0)
+            solver = self.new_solver(mode, first_step=h0)
             solver.first_step_retries = retries
             self.solvers[mode.key] = solver
         solver.offsets[:] = offsets
@@ -732,15 +734,14 @@ class _Run:
         """Drop the restart shift of guards that have left their band on the non-firing
         side (at a step end, so IDA's last guard value keeps its sign).  Returns whether
         any shift is left.  A guard shifted for good would fire late every time (a
-        bouncing ball would fall a band below the floor and gain energy)."""
+        bouncing ball would fall a band below the floor and gain energy).  The shift's
+        size is the guard's band at the restart, so the band need not be recomputed."""
         live = np.flatnonzero(solver.offsets)
         if live.size == 0:
             return False
         g = self.guard_values(mode, t, y, yp)
-        band = self.bands(mode, t, y, yp)
-        dirs = np.array(mode.directions, dtype=float)
         for k in live:
-            if dirs[k] * g[k] < -2.0 * max(band[k], abs(solver.offsets[k])):
+            if mode.directions[k] * g[k] < -2.0 * abs(solver.offsets[k]):
                 solver.offsets[k] = 0.0
         return bool(np.any(solver.offsets))
 
@@ -809,9 +810,6 @@ class _Run:
         mode.rate_fn(t, y, yp, self.p, out)
         return dict(zip(mode.rate_index, out))
 
-    def _time_event(self, mode, t, y, yp, seg, due):
-        return self._event(mode, t, y, yp, seg, [], due)
-
     def _event(self, mode, t, y, yp, seg, fired, due):
         self.remember_magnitudes(seg)
         impulses = {}
@@ -829,7 +827,7 @@ class _Run:
             time_info.append((s.comp, ev))
             s.advance()
         try:
-            mode, y, yp, offsets, log = self.settle(mode, t, y, yp, fired, impulses, {},
+            mode, y, yp, offsets, log = self.settle(mode, t, y, yp, fired, impulses,
                                                     {"targets": targets, "time": time_info})
         except InitializationError as exc:
             raise SimulationError(f"at t = {t:.12g} s: {exc}", self.result)

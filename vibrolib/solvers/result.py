@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..components.base import VibSymbol, path_of
+from ..components.base import VarSym, VibSymbol, path_of
 from ..errors import ParameterError, did_you_mean
 
 
@@ -137,8 +137,7 @@ class Result:
 
     def names(self) -> list[str]:
         """Names of all variables that can be read."""
-        return sorted(n for n, s in self.model.flat.names.items()
-                      if type(s).__name__ == "VarSym")
+        return sorted(n for n, s in self.model.flat.names.items() if isinstance(s, VarSym))
 
     def final(self, name) -> float:
         """Value at the end of the run (the left limit: events at t_end not applied)."""
