@@ -31,7 +31,9 @@ import sympy as sp
 from ..components.base import InputSym, ParamSym, path_of
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
                       ParameterError, SimulationError, SimulationInterrupted, StructuralError)
-from .ida import IDA_FLAGS, IDA_ROOT_RETURN, IDASolver
+from . import integrator as integrators
+from .ida import IDASolver  # noqa: F401 (registers "ida")
+from .integrator import ROOT_RETURN as IDA_ROOT_RETURN
 from .initialization import impulse_jump, initial_values, reinitialize
 from .result import EventRecord, Result, Segment, state_dict
 
@@ -85,7 +87,8 @@ def _integer(name, value) -> int:
 
 class _Run:
     def __init__(self, model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
-                 linear_solver, chatter, max_steps, max_wall_time, progress):
+                 linear_solver, chatter, max_steps, max_wall_time, progress,
+                 integrator=IDASolver):
         from ..assembly.model import Model
         if not isinstance(model, Model):
             hint = " (assemble it first: model = vibrolib.assemble(system))" \
@@ -143,6 +146,7 @@ class _Run:
             raise ParameterError(f"progress must be a callable progress(t, t_end), got "
                                  f"{progress!r}")
         self.progress = progress
+        self.integrator = integrator
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
@@ -154,10 +158,10 @@ class _Run:
         self.within_band: dict = {}
 
     # -- helpers ------------------------------------------------------------------
-    def new_solver(self, mode, first_step=0.0) -> IDASolver:
-        """An IDA instance for ``mode`` with this run's tolerances and options."""
-        return IDASolver(mode, self.p, self.rtol, np.full(mode.n, self.atol),
-                         self.linear_solver, self.max_step, first_step=first_step)
+    def new_solver(self, mode, first_step=0.0):
+        """An integrator for ``mode`` with this run's tolerances and options."""
+        return self.integrator(mode, self.p, self.rtol, np.full(mode.n, self.atol),
+                               self.linear_solver, self.max_step, first_step=first_step)
 
     def solver(self, mode):
         """The IDA instance of ``mode`` for this run (created once)."""
@@ -559,7 +563,7 @@ class _Run:
                     continue
                 raise SimulationError(self._diagnose(
                     mode, float(r.t), r.y, r.yp,
-                    IDA_FLAGS.get(r.status, r.message), h_last), res)
+                    solver.describe_status(r.status, r.message), h_last), res)
             steps_since_start += 1
             t_new = float(r.t)
             if t_new > t:
@@ -745,15 +749,9 @@ class _Run:
                 solver.offsets[k] = 0.0
         return bool(np.any(solver.offsets))
 
-    def _roots(self, solver, r):
-        fn = solver.eventsfn
-        info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
-        if fn is not None:
-            for lst in (fn._i, fn._t, fn._y, fn._yp):
-                lst.clear()
-        if info is None:
-            return np.zeros(len(solver.mode.guards))
-        return np.asarray(info)
+    @staticmethod
+    def _roots(solver, r):
+        return solver.root_flags(r)
 
     @staticmethod
     def _tol(t):
@@ -940,9 +938,6 @@ class _Run:
         return "; ".join(out[:5]) or "none found"
 
 
-SOLVERS = ("ida",)
-
-
 def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, atol=1e-10,
              t_eval=None, max_step=0.0, linear_solver="auto", chatter=(100, None),
              max_steps=None, max_wall_time=None, on_failure="raise", progress=None,
@@ -976,13 +971,14 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
     solver : {"ida"}
         The integrator (SUNDIALS IDA; the name leaves room for others).
     """
-    if solver not in SOLVERS:
+    if solver not in integrators.names():
         raise ParameterError(f"unknown solver {solver!r}; valid solvers: "
-                             + ", ".join(SOLVERS))
+                             + ", ".join(integrators.names()))
     if on_failure not in ("raise", "return"):
         raise ParameterError(f"on_failure must be 'raise' or 'return', not {on_failure!r}")
     run = _Run(model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
-               linear_solver, chatter, max_steps, max_wall_time, progress)
+               linear_solver, chatter, max_steps, max_wall_time, progress,
+               integrators.integrator_class(solver))
     res = run.run()
     if not res.success and on_failure == "raise":
         raise res.error

@@ -16,7 +16,9 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
-IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = 0, 1, 2
+from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, register
+
+IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
 LINEAR_FAST_PATH_MIN_SIZE = 64
 """Linear modes with at least this many unknowns evaluate their residual as sparse
@@ -55,17 +57,16 @@ def choose_linear_solver(mode, requested: str = "auto") -> str:
     return "sparse"
 
 
-class IDASolver:
+class IDASolver(Integrator):
     """One IDA instance for one compiled mode; reinitialised at every restart."""
+
+    name = "ida"
+    needs_extremum_check = True
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
-        self.mode = mode
-        self.p = p
+        super().__init__(mode, p, rtol, atol, linear_solver, max_step, first_step)
         self.n = mode.n
-        self.offsets = np.zeros(len(mode.guards))
-        self.nres = 0
-        self.njac = 0
         self.linsolver = choose_linear_solver(mode, linear_solver)
         residual, jacobian, guard_fn = mode.residual, mode.jacobian, mode.guard_fn
         offsets = self.offsets
@@ -118,7 +119,6 @@ class IDASolver:
 
         options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
                        max_step=max_step, max_num_steps=100000, first_step=first_step)
-        self.first_step_retries = 0
         alg = np.flatnonzero(~mode.differential)
         if alg.size:
             options["algebraic_idx"] = alg
@@ -163,7 +163,6 @@ class IDASolver:
             warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
             self.ida = IDA(resfn, **options)
         self.t = None
-        self.nonfinite_guard_t = None
 
     def start(self, t0, y0, yp0):
         if self.linear:
@@ -186,4 +185,23 @@ class IDASolver:
         """Solution at ``t`` inside the last step (no stepping).  Valid after an
         ordinary return only: behind a root just returned IDA reports the root."""
         return self.ida.step(float(t), method="normal")
+
+    def root_flags(self, r):
+        """Root flags of the last root return (and the event lists emptied: they
+        would otherwise grow with every root of a long run)."""
+        fn = self.eventsfn
+        info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
+        if fn is not None:
+            for lst in (fn._i, fn._t, fn._y, fn._yp):
+                lst.clear()
+        if info is None:
+            return np.zeros(len(self.mode.guards))
+        return np.asarray(info)
+
+    @staticmethod
+    def describe_status(status, message=""):
+        return IDA_FLAGS.get(status, message)
+
+
+register("ida", IDASolver)
 

@@ -1,0 +1,112 @@
+"""The integrator interface: what the hybrid loop asks of an integrator.
+
+The hybrid loop (:mod:`vibrolib.solvers.hybrid`) owns everything discrete:
+time events, guards and their restart offsets, mode switches, resets,
+impulses, re-initialisation, output instants and diagnostics.  An integrator
+owns one thing: advancing the continuous state of **one compiled mode** from a
+consistent state, and reporting the first root of that mode's guards.
+
+An integrator class is constructed once per (run, mode) and restarted at every
+event::
+
+    solver = cls(mode, p, rtol, atol, linear_solver, max_step, first_step=0.0)
+    solver.offsets[:] = offsets      # guard shifts at the restart (see hybrid.py)
+    solver.start(t, y, yp)           # a consistent state of ``mode``
+    r = solver.step(t_stop)          # advance; never past t_stop
+    r.t, r.y, r.yp, r.status         # status: SUCCESS, TSTOP_RETURN, ROOT_RETURN or < 0
+    solver.root_flags(r)             # after ROOT_RETURN: one entry per root function
+    solver.interpolate(t)            # the state at t inside the last advance
+
+``root_flags`` returns one entry per root function: first the mode's guards
+(``mode.guards``, nonzero where that guard fired), then optional extra roots
+(IDA's guard extrema, ``mode.rate_index``), which only ask the loop to check
+for a crossing that returned within one step.  An integrator that isolates
+every crossing itself (the exact solver) reports guard entries only.
+
+Register a new integrator with :func:`register`; ``simulate(..., solver=NAME)``
+then uses it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SUCCESS, TSTOP_RETURN, ROOT_RETURN = 0, 1, 2
+
+
+@dataclass
+class StepResult:
+    """What :meth:`Integrator.step` and :meth:`Integrator.interpolate` return."""
+
+    t: float
+    y: np.ndarray
+    yp: np.ndarray
+    status: int = SUCCESS
+    message: str = ""
+    roots: np.ndarray | None = None
+
+
+class Integrator:
+    """Base class of the integrators (see the module docstring for the contract).
+
+    Attributes every integrator keeps: ``mode`` (the compiled mode), ``offsets``
+    (guard shifts, set by the loop before ``start``), ``nres``/``njac``
+    (function evaluations, for the statistics), ``first_step_retries`` (how
+    often the loop restarted it with a smaller first step) and
+    ``nonfinite_guard_t`` (the time a guard evaluated to NaN, or ``None``).
+    """
+
+    name = "integrator"
+    #: whether the loop must look for crossings that return within one step
+    #: (IDA checks guard signs only at step ends; an exact solver does not need it)
+    needs_extremum_check = True
+
+    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
+                 first_step=0.0):
+        self.mode = mode
+        self.p = p
+        self.offsets = np.zeros(len(mode.guards))
+        self.nres = 0
+        self.njac = 0
+        self.first_step_retries = 0
+        self.nonfinite_guard_t = None
+
+    def start(self, t0, y0, yp0):
+        raise NotImplementedError
+
+    def step(self, tstop) -> StepResult:
+        raise NotImplementedError
+
+    def interpolate(self, t) -> StepResult:
+        raise NotImplementedError
+
+    def root_flags(self, r) -> np.ndarray:
+        """Flags of the root functions for a ROOT_RETURN result ``r``."""
+        if r.roots is None:
+            return np.zeros(len(self.mode.guards))
+        return np.asarray(r.roots)
+
+    @staticmethod
+    def describe_status(status: int, message: str = "") -> str:
+        """A sentence for a negative status."""
+        return message or f"the integrator failed (status {status})"
+
+
+_REGISTRY: dict[str, type] = {}
+
+
+def register(name: str, cls: type) -> None:
+    """Make ``cls`` available as ``simulate(..., solver=name)``."""
+    _REGISTRY[name] = cls
+
+
+def integrator_class(name: str) -> type:
+    """The integrator registered under ``name`` (KeyError if none)."""
+    return _REGISTRY[name]
+
+
+def names() -> tuple[str, ...]:
+    """Names of the registered integrators."""
+    return tuple(_REGISTRY)
