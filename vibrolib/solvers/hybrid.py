@@ -552,7 +552,9 @@ class _Run:
             except KeyError as exc:      # scikit-sundae has no message for some flags
                 raise SimulationError(self._diagnose(
                     mode, t, y, yp, f"IDA returned the undocumented flag {exc}", h_last), res)
-            res.stats.steps += 1
+            steps = solver.steps
+            res.stats.steps += steps - solver.counted_steps
+            solver.counted_steps = steps
             if r.status < 0:
                 if steps_since_start == 0 and solver.first_step_retries < 3:
                     # IDA's first step after a (re)start is chosen from the distance to
@@ -578,14 +580,10 @@ class _Run:
                     pending.append(self.t_eval[eval_k])
                     eval_k += 1
                 inside = [te for te in pending if te < t_new]
-                if inside and r.status == IDA_ROOT_RETURN:
-                    for te, yo, ypo in self._outputs_before_root(
+                if inside:
+                    for te, yo, ypo in self._outputs_inside(
                             mode, solver, (t_before, y_before, yp_before), inside):
                         seg.add(te, yo, ypo)
-                else:
-                    for te in inside:
-                        ri = solver.interpolate(te)
-                        seg.add(te, ri.y, ri.yp)
                 # the grid, plus the instants of events (stored below) and of t_end
                 if (pending and pending[-1] == t_new or t_new >= t_stop) and \
                         r.status != IDA_ROOT_RETURN:
@@ -659,12 +657,30 @@ class _Run:
         if self.progress is not None:
             self.progress(self.t_end, self.t_end)
 
-    def _outputs_before_root(self, mode, solver, before, times):
-        """Output instants between the last step end and a root just returned.
+    def _outputs_inside(self, mode, solver, before, times):
+        """Output instants inside the last advance of ``solver`` (before its return).
 
-        A fresh IDA instance integrates from the step's start, stopping at each
-        instant (its own roots are ignored: the event is the caller's); the values
-        agree with the main run to the tolerance.
+        Taken from the integrator's interpolant where it has one that is valid
+        anywhere in the last step (IDA through IDAGetDky, the exact solver): the
+        state stored under an instant is always the state *at* that instant.
+        Otherwise (:meth:`_outputs_by_integration`) a second instance integrates
+        from the step's start with stops at the instants.
+        """
+        if getattr(solver, "dense_output", False):
+            out = []
+            for te in times:
+                ri = solver.interpolate(te)
+                if ri is None:
+                    return out + self._outputs_by_integration(mode, solver, before,
+                                                              times[len(out):])
+                out.append((te, ri.y, ri.yp))
+            return out
+        return self._outputs_by_integration(mode, solver, before, times)
+
+    def _outputs_by_integration(self, mode, solver, before, times):
+        """Output instants by a fresh integration from the step's start (``before``),
+        stopping at each instant (its own roots are ignored: the event is the
+        caller's); the values agree with the main run to the tolerance.
         """
         t0, y0, yp0 = before
         aux = self.aux_solvers.get(mode.key)

@@ -16,7 +16,8 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
-from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, register
+from . import sundials
+from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
 
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
@@ -163,6 +164,23 @@ class IDASolver(Integrator):
             warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
             self.ida = IDA(resfn, **options)
         self.t = None
+        self.native = None            # sundials.NativeIDA once the memory exists
+        self._native_failed = not sundials.available()
+        self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
+        self._steps_fallback = 0
+
+    @property
+    def dense_output(self) -> bool:
+        """Whether :meth:`interpolate` works anywhere inside the last step, even behind
+        a root just returned (IDAGetDky); otherwise the loop re-integrates."""
+        return self.native is not None
+
+    @property
+    def steps(self) -> int:
+        """IDA's internal steps so far (all segments of this instance)."""
+        if self.native is not None:
+            return self._steps_before + self.native.num_steps()
+        return self._steps_fallback
 
     def start(self, t0, y0, yp0):
         if self.linear:
@@ -174,17 +192,35 @@ class IDASolver(Integrator):
             self._B = csr_matrix((self._jyp, (m.jac_rows, m.jac_cols)), shape=shape)
             if m.offset_index.size:
                 m.offset_fn(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p, self._c)
+        if self.native is not None:
+            self._steps_before += self.native.num_steps()
         self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
+        if self.native is None and not self._native_failed:
+            try:
+                native = sundials.NativeIDA(self.ida, self.n)
+                native.verify(t0)
+                self.native = native
+            except OSError:
+                self._native_failed = True
         self.t = float(t0)
 
     def step(self, tstop):
         """One internal step towards ``tstop`` (never past it)."""
-        return self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
+        r = self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
+        if self.native is None and r.status != IDA_ROOT_RETURN:
+            self._steps_fallback += 1
+        return r
 
     def interpolate(self, t):
-        """Solution at ``t`` inside the last step (no stepping).  Valid after an
-        ordinary return only: behind a root just returned IDA reports the root."""
-        return self.ida.step(float(t), method="normal")
+        """Solution at ``t`` inside the last internal step, from IDA's interpolating
+        polynomial (IDAGetDky): no stepping, no root reports, IDA's state untouched.
+        ``None`` where that is not available (the loop then re-integrates)."""
+        if self.native is None:
+            return None
+        y = self.native.dky(t, 0)
+        if y is None:
+            return None
+        return StepResult(float(t), y, self.native.dky(t, 1), SUCCESS)
 
     def root_flags(self, r):
         """Root flags of the last root return (and the event lists emptied: they

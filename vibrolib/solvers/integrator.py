@@ -72,6 +72,15 @@ class Integrator:
         self.njac = 0
         self.first_step_retries = 0
         self.nonfinite_guard_t = None
+        self.counted_steps = 0        # steps already added to the run's statistics
+
+    #: whether :meth:`interpolate` is valid anywhere inside the last advance
+    dense_output = True
+
+    @property
+    def steps(self) -> int:
+        """Internal steps taken so far by this instance (0 for a step-free solver)."""
+        return 0
 
     def start(self, t0, y0, yp0):
         raise NotImplementedError

@@ -1,0 +1,172 @@
+"""Direct calls into the SUNDIALS IDA library that scikit-sundae has loaded.
+
+scikit-sundae 1.2 wraps ``IDASolve`` and the set-up calls, but exposes neither
+``IDAGetDky`` (the solution anywhere inside the last step) nor the step
+counters.  Both are needed to be exact: an output instant behind a root that
+IDA has just returned can only be interpolated with ``IDAGetDky`` (asking
+``IDASolve`` for it in normal mode returns the root again, and its state would
+be stored under the wrong time), and the statistics must count real steps.
+
+This module finds IDA's memory block through the solver object of
+scikit-sundae (``sksundae._cy_ida.IDA``, whose first C fields are ``void* mem``
+and ``SUNContext ctx``) and calls the C functions of the same shared library
+with :mod:`ctypes`.  The layout is *verified* before any use: the first field of
+IDA's memory record is its ``SUNContext``, which must equal the object's
+``ctx`` field; and after :meth:`NativeIDA.verify` the current time reported by
+the library must equal the time the solver was started at.  If anything does
+not match (another build of scikit-sundae), :func:`available` is false and the
+integrator falls back to scikit-sundae's own calls (see ``ida.py``).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import os
+
+import numpy as np
+
+_LIB = None
+_NVEC = None
+_FAILED = None
+
+
+def _load():
+    """Load libsundials_ida and libsundials_nvecserial from scikit-sundae's copy."""
+    global _LIB, _NVEC, _FAILED
+    if _LIB is not None or _FAILED is not None:
+        return _LIB is not None
+    try:
+        import sksundae
+        root = os.path.dirname(os.path.dirname(sksundae.__file__))
+        pkg = os.path.dirname(sksundae.__file__)
+        candidates = []
+        for folder in (os.path.join(root, "scikit_sundae.libs"), os.path.join(pkg, ".dylibs"),
+                       os.path.join(root, "sksundae.libs"), pkg):
+            candidates += glob.glob(os.path.join(folder, "*sundials_ida*"))
+        nvec = []
+        for folder in (os.path.join(root, "scikit_sundae.libs"), os.path.join(pkg, ".dylibs"),
+                       os.path.join(root, "sksundae.libs"), pkg):
+            nvec += glob.glob(os.path.join(folder, "*sundials_nvecserial*"))
+        if not candidates or not nvec:
+            raise OSError("the SUNDIALS libraries of scikit-sundae were not found")
+        # PyDLL: the GIL is kept during the call (IDASolve calls back into Python)
+        lib = ctypes.PyDLL(candidates[0])
+        nv = ctypes.PyDLL(nvec[0])
+        vp, dp, lp = ctypes.c_void_p, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_long)
+        lib.IDAGetDky.argtypes = [vp, ctypes.c_double, ctypes.c_int, vp]
+        lib.IDAGetDky.restype = ctypes.c_int
+        for name in ("IDAGetCurrentTime", "IDAGetLastStep", "IDAGetCurrentStep"):
+            getattr(lib, name).argtypes = [vp, dp]
+            getattr(lib, name).restype = ctypes.c_int
+        for name in ("IDAGetNumSteps", "IDAGetNumErrTestFails", "IDAGetNumNonlinSolvIters",
+                     "IDAGetNumNonlinSolvConvFails", "IDAGetNumResEvals"):
+            getattr(lib, name).argtypes = [vp, lp]
+            getattr(lib, name).restype = ctypes.c_int
+        lib.IDASetInitStep.argtypes = [vp, ctypes.c_double]
+        lib.IDASetInitStep.restype = ctypes.c_int
+        lib.IDASetNoInactiveRootWarn.argtypes = [vp]
+        lib.IDASetNoInactiveRootWarn.restype = ctypes.c_int
+        nv.N_VNew_Serial.argtypes = [ctypes.c_long, vp]
+        nv.N_VNew_Serial.restype = vp
+        nv.N_VGetArrayPointer_Serial.argtypes = [vp]
+        nv.N_VGetArrayPointer_Serial.restype = dp
+        nv.N_VDestroy_Serial.argtypes = [vp]
+        nv.N_VDestroy_Serial.restype = None
+        _LIB, _NVEC = lib, nv
+        return True
+    except (OSError, AttributeError, ImportError) as exc:
+        _FAILED = str(exc)
+        return False
+
+
+def available() -> bool:
+    """Whether the native calls can be used (library found; layout checked per solver)."""
+    return _load()
+
+
+class NativeIDA:
+    """Native access to one ``sksundae.ida.IDA`` solver (after its ``init_step``)."""
+
+    def __init__(self, solver, n: int):
+        if not _load():
+            raise OSError(_FAILED)
+        inner = getattr(solver, "_IDA__IDA", None)
+        if inner is None:
+            raise OSError("unexpected scikit-sundae solver object")
+        size = type(inner).__basicsize__
+        if size < 5 * ctypes.sizeof(ctypes.c_void_p):
+            raise OSError("unexpected scikit-sundae object layout")
+        words = (ctypes.c_void_p * (size // ctypes.sizeof(ctypes.c_void_p))).from_address(
+            id(inner))
+        mem, ctx = words[3], words[4]
+        if not mem or not ctx or mem % 8 or ctx % 8:
+            raise OSError("scikit-sundae solver memory not found")
+        if ctypes.c_void_p.from_address(mem).value != ctx:
+            raise OSError("scikit-sundae solver layout differs from the one expected")
+        self._owner = solver          # keeps the memory alive
+        self.mem = ctypes.c_void_p(mem)
+        self.n = n
+        self._vec = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
+        if not self._vec:
+            raise OSError("N_VNew_Serial failed")
+        self._data = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._vec),
+                                           shape=(max(n, 1),))
+        self._d = ctypes.c_double()
+        self._l = ctypes.c_long()
+        _LIB.IDASetNoInactiveRootWarn(self.mem)
+
+    def verify(self, t0: float) -> None:
+        """Check, right after ``init_step(t0, ...)``, that the library sees ``t0``."""
+        if _LIB.IDAGetCurrentTime(self.mem, ctypes.byref(self._d)) != 0 or \
+                self._d.value != float(t0):
+            raise OSError("the native IDA memory does not answer as expected")
+
+    def __del__(self):
+        vec = getattr(self, "_vec", None)
+        if vec and _NVEC is not None:
+            _NVEC.N_VDestroy_Serial(vec)
+            self._vec = None
+
+    def dky(self, t: float, k: int = 0) -> np.ndarray | None:
+        """The k-th derivative of the interpolant at ``t`` (inside the last step), or
+        ``None`` if ``t`` lies outside it."""
+        if _LIB.IDAGetDky(self.mem, float(t), int(k), self._vec) != 0:
+            return None
+        return self._data[:self.n].copy()
+
+    def _get_double(self, fn) -> float:
+        fn(self.mem, ctypes.byref(self._d))
+        return self._d.value
+
+    def _get_long(self, fn) -> int:
+        fn(self.mem, ctypes.byref(self._l))
+        return int(self._l.value)
+
+    def current_time(self) -> float:
+        """``tn``: the end of IDA's last internal step."""
+        return self._get_double(_LIB.IDAGetCurrentTime)
+
+    def last_step(self) -> float:
+        """``hu``: the size of the last successful step."""
+        return self._get_double(_LIB.IDAGetLastStep)
+
+    def current_step(self) -> float:
+        """The step size IDA will try next."""
+        return self._get_double(_LIB.IDAGetCurrentStep)
+
+    def num_steps(self) -> int:
+        return self._get_long(_LIB.IDAGetNumSteps)
+
+    def num_error_test_fails(self) -> int:
+        return self._get_long(_LIB.IDAGetNumErrTestFails)
+
+    def num_nonlinear_iterations(self) -> int:
+        return self._get_long(_LIB.IDAGetNumNonlinSolvIters)
+
+    def num_convergence_fails(self) -> int:
+        return self._get_long(_LIB.IDAGetNumNonlinSolvConvFails)
+
+    def set_init_step(self, h: float) -> None:
+        """First step size of the next (re)start (0: IDA's own estimate)."""
+        _LIB.IDASetInitStep(self.mem, float(h))
