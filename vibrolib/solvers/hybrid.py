@@ -36,6 +36,7 @@ from .ida import IDASolver  # noqa: F401 (registers "ida")
 from .integrator import ROOT_RETURN as IDA_ROOT_RETURN
 from .initialization import impulse_jump, initial_values, reinitialize
 from .result import EventRecord, Result, Segment, state_dict
+from .timescales import TimeScales
 
 
 class _Schedule:
@@ -137,8 +138,10 @@ class _Run:
                                  "[s] or None)")
         self.chatter_max = _integer("chatter[0] (max_events)", chatter[0])
         window = chatter[1]
-        self.chatter_window = max(1e-12, 1e-5 * (self.t_end - self.t_start)) \
-            if window is None else _number("chatter[1] (window)", window, positive=True)
+        # None: ten of the system's fastest time scales (see timescales.py), known
+        # once the modes are entered; never a fraction of the horizon
+        self.chatter_window = None if window is None else \
+            _number("chatter[1] (window)", window, positive=True)
         self.max_steps = None if max_steps is None else _integer("max_steps", max_steps)
         self.max_wall_time = None if max_wall_time is None else \
             _number("max_wall_time", max_wall_time, positive=True)
@@ -156,6 +159,8 @@ class _Run:
         self.input_k = {s: model.p_index[s] for s in model.inputs}
         self.magnitude: dict = {}
         self.within_band: dict = {}
+        self.scales = TimeScales(self.schedules)
+        self.t_restart = self.t_start     # the instant of the last (re)start
 
     # -- helpers ------------------------------------------------------------------
     def new_solver(self, mode, first_step=0.0):
@@ -257,12 +262,37 @@ class _Run:
             yp_new[idx] = old.evaluator(dsyms, missing=0.0)(t, y, yp, self.p).ravel()
         return y_new, yp_new
 
+    def leaving_now(self, mode, t, y, yp, side, band):
+        """Guards within their band that cross it to the firing side at once.
+
+        A state resting on a switching surface when an impulse or a time event
+        arrives (a bit at rest exactly on the medium, hit by the next blow) leaves
+        the surface at a finite rate: the guard switches now, once, instead of
+        being shifted off zero and found again a rounding error later (which the
+        Zeno check would then count as a switch within the band).
+        """
+        if not mode.rate_index:
+            return []
+        rates = self.guard_rates(mode, t, y, yp)
+        dt = self.instant(t)
+        out = []
+        for k, rate in rates.items():
+            d = mode.directions[k]
+            if abs(side[k]) <= band[k] and d * rate > 0 and \
+                    side[k] + d * rate * dt > band[k]:
+                out.append(mode.guards[k])
+        return out
+
     def check_within_band(self, t, fired, solver):
-        """A guard firing again before it ever left its tolerance band since the last
-        restart switches within tolerance: three times in a row is Zeno behaviour (a
-        bouncing mass coming to rest) or sliding along the switching surface."""
+        """A guard firing again, a negligible time after the last restart and before it
+        ever left its tolerance band, switches within tolerance: three times in a row
+        is Zeno behaviour (a bouncing mass coming to rest) or sliding along the
+        switching surface.  (A guard that starts on its surface and moves off at a
+        finite pace, such as a bit at rest on the medium pushed by a pulse, crosses
+        once, later than negligible: that is a real switch.)"""
+        quick = t - self.t_restart <= self.instant(t)
         for gi in fired:
-            if solver.offsets[gi.index] != 0.0:
+            if solver.offsets[gi.index] != 0.0 and quick:
                 n = self.within_band.get(gi.label, 0) + 1
                 self.within_band[gi.label] = n
                 if n >= 3:
@@ -276,16 +306,32 @@ class _Run:
             else:
                 self.within_band[gi.label] = 0
 
+    def window(self, t) -> float:
+        """The chattering window [s]: the user's, or ten of the fastest time scales
+        of the system (its modes' eigenvalues, its time events)."""
+        if self.chatter_window is not None:
+            return self.chatter_window
+        fastest = self.scales.fastest
+        return 10.0 * fastest if math.isfinite(fastest) else self._tol(t)
+
+    def instant(self, t) -> float:
+        """A duration that is negligible for this system: 1e-6 of its fastest time
+        scale (rounding of ``t`` for a system without any)."""
+        fastest = self.scales.fastest
+        return max(1e-6 * fastest, self._tol(t)) if math.isfinite(fastest) else self._tol(t)
+
     def check_chatter(self, t, label):
         self.recent.append((t, label))
-        while self.recent and self.recent[0][0] < t - self.chatter_window:
+        window = self.window(t)
+        while self.recent and self.recent[0][0] < t - window:
             self.recent.popleft()
         if len(self.recent) > self.chatter_max:
             counts = Counter(lbl for _, lbl in self.recent)
             worst, n = counts.most_common(1)[0]
             raise ChatteringError(
                 f"chattering at t = {t:.12g} s: {len(self.recent)} mode switches within "
-                f"{self.chatter_window:.3g} s, most by {worst} ({n} times). The model "
+                f"{window:.3g} s (ten of the system's fastest time scales), most by {worst} "
+                f"({n} times). The model "
                 "switches faster than it can move (Zeno behaviour or a guard that holds on "
                 "both sides); check that guard, or raise chatter=(max_events, window)")
 
@@ -361,10 +407,12 @@ class _Run:
                                            kind="time"))
             first = False
             cur, y_cur, yp_cur = new, y_new, yp_new
+            self.scales.enter(cur, t, y_cur, yp_cur, self.p)
             g = self.guard_values(cur, t, y_cur, yp_cur)
             band = self.bands(cur, t, y_cur, yp_cur)
             side = np.array(cur.directions) * g
             pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
+            pending += self.leaving_now(cur, t, y_cur, yp_cur, side, band)
             if not pending:
                 offsets = np.zeros(len(cur.guards))
                 near = (side >= 0) & (side <= band)
@@ -520,7 +568,7 @@ class _Run:
         last_progress = _time.perf_counter()
         h_last = 0.0
         stall = deque(maxlen=2000)
-        span = self.t_end - self.t_start
+        self.scales.enter(mode, t, y, yp, self.p)
         offsets_live = bool(np.any(solver.offsets))
         forced = math.inf           # a stop imposed to resolve a shallow crossing
         retries = 0
@@ -561,7 +609,8 @@ class _Run:
                     # the stop time; too large for fast dynamics, it fails the error test
                     # ten times: retry from the same state with a small first step
                     solver = self.start_solver(mode, t, y, yp, solver.offsets,
-                                               smaller_first_step=(t_stop - t))
+                                               smaller_first_step=min(
+                                                   t_stop - t, self.scales.fastest))
                     continue
                 raise SimulationError(self._diagnose(
                     mode, float(r.t), r.y, r.yp,
@@ -595,7 +644,7 @@ class _Run:
                 raise SimulationError(self._diagnose(mode, t, y, yp, "the solution diverges "
                                                      "(it is not finite or beyond 1e150)"), res)
             stall.append(t)
-            if len(stall) == stall.maxlen and stall[-1] - stall[0] < 1e-9 * span:
+            if len(stall) == stall.maxlen and stall[-1] - stall[0] < self.instant(t):
                 raise SimulationError(self._diagnose(
                     mode, t, y, yp, f"the step size has collapsed ({stall.maxlen} steps advanced "
                     f"only {stall[-1] - stall[0]:.3g} s): the solution blows up, or a "
@@ -763,6 +812,8 @@ class _Run:
         for k in live:
             if mode.directions[k] * g[k] < -2.0 * abs(solver.offsets[k]):
                 solver.offsets[k] = 0.0
+                # it left its band: the next firing is a new crossing, not Zeno
+                self.within_band[mode.guards[k].label] = 0
         return bool(np.any(solver.offsets))
 
     @staticmethod
@@ -853,6 +904,7 @@ class _Run:
         solver = self.solver(mode)
         solver.offsets[:] = offsets
         solver.start(t, y, yp)
+        self.t_restart = t
         return mode, y, yp, solver, seg
 
     def _diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False) -> str:

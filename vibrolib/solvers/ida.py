@@ -25,21 +25,33 @@ LINEAR_FAST_PATH_MIN_SIZE = 64
 """Linear modes with at least this many unknowns evaluate their residual as sparse
 products (below it the generated Python function is as fast)."""
 
-IDA_FLAGS = {
-    -1: "too much work (IDA_TOO_MUCH_WORK)",
-    -2: "the requested accuracy could not be met (IDA_TOO_MUCH_ACC)",
-    -3: "repeated error-test failures, or the minimum step was reached (IDA_ERR_FAIL)",
-    -4: "repeated convergence failures of the corrector (IDA_CONV_FAIL)",
-    -5: "the linear solver's setup failed (IDA_LINIT_FAIL)",
-    -6: "the linear solver's setup failed unrecoverably (IDA_LSETUP_FAIL)",
-    -7: "the linear solver's solve failed unrecoverably (IDA_LSOLVE_FAIL)",
-    -8: "the residual function failed unrecoverably (IDA_RES_FAIL)",
-    -9: "the residual function failed repeatedly (IDA_REP_RES_ERR)",
-    -10: "the residual function failed recoverably at the first call (IDA_RTFUNC_FAIL)",
-    -11: "the step size became too small: a singularity or a discontinuity "
-         "(IDA_CONSTR_FAIL or too small a step)",
-    -12: "the rootfinding function failed (IDA_RTFUNC_FAIL)",
+_FLAG_NAMES = {
+    -1: "IDA_TOO_MUCH_WORK", -2: "IDA_TOO_MUCH_ACC", -3: "IDA_ERR_FAIL", -4: "IDA_CONV_FAIL",
+    -5: "IDA_LINIT_FAIL", -6: "IDA_LSETUP_FAIL", -7: "IDA_LSOLVE_FAIL", -8: "IDA_RES_FAIL",
+    -9: "IDA_REP_RES_ERR", -10: "IDA_RTFUNC_FAIL", -11: "IDA_CONSTR_FAIL",
+    -12: "IDA_FIRST_RES_FAIL", -13: "IDA_LINESEARCH_FAIL", -14: "IDA_NO_RECOVERY",
+    -15: "IDA_NLS_INIT_FAIL", -16: "IDA_NLS_SETUP_FAIL", -17: "IDA_NLS_FAIL",
 }
+
+
+def _flag_messages() -> dict:
+    """IDA's return flags with scikit-sundae's own messages and SUNDIALS' names."""
+    try:
+        from sksundae._cy_ida import IDAMESSAGES as messages
+    except ImportError:      # pragma: no cover - a scikit-sundae without the table
+        messages = {}
+    out = {}
+    for flag in set(messages) | set(_FLAG_NAMES):
+        if flag >= 0:
+            continue
+        text = str(messages.get(flag, "IDA failed")).rstrip(".")
+        name = _FLAG_NAMES.get(flag)
+        out[flag] = f"{text} ({name})" if name else text
+    return out
+
+
+IDA_FLAGS = _flag_messages()
+"""IDA's negative return flags -> message (scikit-sundae's text, SUNDIALS' name)."""
 
 
 def choose_linear_solver(mode, requested: str = "auto") -> str:

@@ -1,0 +1,112 @@
+"""Issue 8: no silent wrong value, no false failure inside the paper's parameter range.
+
+Each test reproduces a defect found by trying the library as a user would, and
+checks the corrected behaviour against an independent reference or a closed form.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import vibrolib as vl
+from vibrolib.scenes import penetration, run
+from vibrolib.solvers.ida import IDA_FLAGS
+
+from scenes_reference import SceneA, impulse_train, pulse_edges
+
+ZETAS = (0.0, 0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 1.5, 3.0, 10.0)
+BLOWS = 4
+
+
+def scene_a_case(excitation, zeta, f):
+    """Scene A at W = 0 (the paper's Eq. 1): ``BLOWS`` blows, model and reference."""
+    t_end = (BLOWS + 0.5) / f
+    if excitation == "impulse":
+        model = penetration("impulse", I=600.0, f=f, zeta=zeta, D=1.4e5)
+        kw = dict(impulses=impulse_train(600.0, f, t_end))
+    else:
+        model = penetration("pulse", F0=3e5, tau=0.002, f=f, zeta=zeta, D=1.4e5)
+        kw = dict(edges=pulse_edges(3e5, 0.002, f, t_end))
+    ref = SceneA(10.0, 5e6, 1.4e5, zeta, 0.0).run(t_end, **kw)
+    return model, ref, t_end
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f", (5.0, 10.0, 25.0))
+@pytest.mark.parametrize("excitation", ("impulse", "pulse"))
+@pytest.mark.parametrize("zeta", ZETAS)
+def test_scene_a_across_damping_against_the_reference(zeta, excitation, f):
+    """Critical damping included: the bit creeps to rest exactly on the medium's
+    surface (gap 0, rate 0) and the next blow must switch the contact once, not be
+    read as chattering.  Final x3, x4 to 1e-7 relative and every slip's start and
+    end to 1e-8 s against the event-driven DOP853 reference (rtol 1e-12)."""
+    model, ref, t_end = scene_a_case(excitation, zeta, f)
+    res = run(model, t_end, rtol=1e-10, atol=1e-13)
+    assert res.success, res.message
+    x3, _, x4 = ref.final
+    scale = max(abs(x3), 1e-3)
+    assert res.final("bit.s") == pytest.approx(x3, abs=1e-7 * scale)
+    assert res.final("medium.plug.s") == pytest.approx(x4, abs=1e-7 * scale)
+    for guard in ("yield", "arrest"):
+        got = np.array([e.t for e in res.events if e.component == "medium.plug"
+                        and e.guard == guard])
+        want = ref.times(guard)
+        assert got.size == want.size, f"{guard}: {got} vs {want}"
+        assert np.allclose(got, want, rtol=0, atol=1e-8)
+
+
+def test_critical_damping_blow_on_a_bit_resting_on_the_surface():
+    """``vibrolib simulate penetration --set zeta=1`` used to stop at the second blow
+    with a ChatteringError: the contact switches exactly once per blow, at the blow."""
+    model = penetration("impulse", zeta=1.0)
+    res = run(model, 0.55)
+    assert res.success, res.message
+    touches = [e.t for e in res.events if e.guard == "touch"]
+    blows = [e.t for e in res.events if e.guard == "impulse"]
+    assert len(blows) == 5
+    # a blow that finds the bit resting on the surface (critical damping: it creeps back
+    # to gap 0 and separates only by rounding) closes the contact at once, exactly once
+    assert 3 <= len(touches) <= len(blows)
+    assert all(np.min(np.abs(np.array(blows) - tt)) < 1e-12 for tt in touches)
+
+
+# -- item 3: diagnostics scaled by the system, not by the horizon ----------------------
+def test_long_horizon_ends_on_the_step_budget_not_as_chattering():
+    """A 3e5 s run of a 10 Hz hammer switches ~50 times a second: that is not
+    chattering; the run must end on its step budget."""
+    model = penetration("impulse")
+    res = run(model, 3e5, max_steps=3000, on_failure="return")
+    assert res.status == "failed"
+    assert isinstance(res.error, vl.BudgetExceededError), res.message
+    assert "step budget of 3000 steps" in res.message
+
+
+def test_huge_horizon_is_not_a_step_size_collapse():
+    model = penetration("impulse")
+    res = run(model, 1e9, max_steps=3000, on_failure="return")
+    assert isinstance(res.error, vl.BudgetExceededError), res.message
+    assert res.t[-1] > 0.15          # several blows integrated normally
+
+
+def test_chattering_window_is_ten_fastest_time_scales():
+    """The default window: 10 / max|lambda| of the modes entered (the bit on the
+    medium: omega_n sqrt(1 - zeta^2) ~ its fastest rate, 707 rad/s at the default)."""
+    model = penetration("impulse")
+    res = run(model, 0.12, chatter=(1, None), on_failure="return")   # one switch allowed
+    assert isinstance(res.error, vl.ChatteringError)
+    window = float(res.message.split("within ")[1].split(" s")[0])
+    omega = math.sqrt(5e6 / 10.0)
+    # the fastest eigenvalue of the modes seen: |lambda| = omega for zeta <= 1 (stuck),
+    # c/m = 2 zeta omega for the slipping mode
+    assert window == pytest.approx(10.0 / omega, rel=1e-3)      # printed with 3 digits
+
+
+# -- item 10: IDA's flags ------------------------------------------------------------
+def test_ida_flags_are_named_as_in_sundials():
+    assert "IDA_RTFUNC_FAIL" in IDA_FLAGS[-10]
+    assert "IDA_CONSTR_FAIL" in IDA_FLAGS[-11]
+    assert "IDA_FIRST_RES_FAIL" in IDA_FLAGS[-12]
+    assert "first call" in IDA_FLAGS[-12]
