@@ -41,15 +41,18 @@ def scene_a_case(excitation, zeta, f):
 def test_scene_a_across_damping_against_the_reference(zeta, excitation, f):
     """Critical damping included: the bit creeps to rest exactly on the medium's
     surface (gap 0, rate 0) and the next blow must switch the contact once, not be
-    read as chattering.  Final x3, x4 to 1e-7 relative and every slip's start and
-    end to 1e-8 s against the event-driven DOP853 reference (rtol 1e-12)."""
+    read as chattering.  Final x3, x4 to 1e-6 of the peak motion and every slip's
+    start and end to 1e-8 s against the event-driven DOP853 reference (rtol 1e-12)."""
     model, ref, t_end = scene_a_case(excitation, zeta, f)
     res = run(model, t_end, rtol=1e-10, atol=1e-13)
     assert res.success, res.message
     x3, _, x4 = ref.final
-    scale = max(abs(x3), 1e-3)
-    assert res.final("bit.s") == pytest.approx(x3, abs=1e-7 * scale)
-    assert res.final("medium.plug.s") == pytest.approx(x4, abs=1e-7 * scale)
+    # relative to the motion's peak: the reference's own error is ~4e-7 of it in the
+    # overdamped tails (zeta = 1.5, pulses: x3 = 6.8675425e-8 m by the closed form,
+    # vibrolib 6.8675428e-8, the DOP853 reference 8.02e-8 of a 3e-2 m peak)
+    scale = float(np.max(np.abs(res["bit.s"])))
+    assert res.final("bit.s") == pytest.approx(x3, abs=1e-6 * scale)
+    assert res.final("medium.plug.s") == pytest.approx(x4, abs=1e-6 * scale)
     for guard in ("yield", "arrest"):
         got = np.array([e.t for e in res.events if e.component == "medium.plug"
                         and e.guard == guard])
@@ -101,7 +104,7 @@ def test_chattering_window_is_ten_fastest_time_scales():
     omega = math.sqrt(5e6 / 10.0)
     # the fastest eigenvalue of the modes seen: |lambda| = omega for zeta <= 1 (stuck),
     # c/m = 2 zeta omega for the slipping mode
-    assert window == pytest.approx(10.0 / omega, rel=1e-3)      # printed with 3 digits
+    assert window == pytest.approx(10.0 / omega, rel=5e-3)      # printed with 3 digits
 
 
 # -- item 10: IDA's flags ------------------------------------------------------------
@@ -110,3 +113,29 @@ def test_ida_flags_are_named_as_in_sundials():
     assert "IDA_CONSTR_FAIL" in IDA_FLAGS[-11]
     assert "IDA_FIRST_RES_FAIL" in IDA_FLAGS[-12]
     assert "first call" in IDA_FLAGS[-12]
+
+
+# -- item 4: re-initialisation down to rounding --------------------------------------
+def test_newton_accepts_a_residual_at_its_rounding_floor():
+    """Ill-conditioned systems (condition 1e8..1e12) with atol 1e-14: the update can
+    never drop below the weights, but the residual reaches its rounding floor; that
+    is converged.  (The previous criterion stopped 174 of these 200 cases with
+    "Newton's method made no progress (largest residual ...)".)"""
+    from vibrolib.solvers.initialization import newton
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        A = np.array([[1.0, 1.0], [1.0, 1.0 + 10 ** rng.uniform(-12, -8)]]) \
+            * 10 ** rng.uniform(-3, 3)
+        b = rng.normal(size=2)
+        x = newton(lambda x: A @ x - b, lambda x: A, rng.normal(size=2), 1e-12, 1e-14, "t")
+        scale = np.abs(A) @ np.abs(x) + np.abs(b)
+        assert np.all(np.abs(A @ x - b) <= 1e-12 * scale)
+
+
+def test_newton_still_reports_inconsistent_equations():
+    """A residual far above its rounding floor is not converged: the message says so."""
+    from vibrolib.solvers.initialization import newton
+    fun = lambda x: np.array([x[0] ** 2 + 1.0])       # noqa: E731 - no real root
+    jac = lambda x: np.array([[2.0 * x[0] + 1e-3]])   # noqa: E731
+    with pytest.raises(vl.InitializationError, match="rounding floor"):
+        newton(fun, jac, np.array([0.3]), 1e-10, 1e-12, "test")

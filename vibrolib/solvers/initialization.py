@@ -18,21 +18,40 @@ from ..errors import InitializationError
 from ..assembly.structure import augment_path, maximum_matching
 
 
+DENSE_MAX = 64
+"""Systems up to this size are solved with dense numpy/LAPACK (faster than sparse
+factorisations below it, and exact pivoting)."""
+
+
 class JacobianParts:
-    """``dF/dy`` and ``dF/dy'`` of a compiled mode as sparse matrices."""
+    """``dF/dy`` and ``dF/dy'`` of a compiled mode: dense arrays for small systems
+    (``n <= DENSE_MAX``), sparse matrices otherwise."""
 
     def __init__(self, mode):
         self.mode = mode
         self.jy = np.zeros(mode.nnz)
         self.jyp = np.zeros(mode.nnz)
+        self.dense = mode.n <= DENSE_MAX
 
     def __call__(self, t, y, yp, p):
         m = self.mode
         m.jacobian_parts(t, y, yp, p, self.jy, self.jyp)
         shape = (m.n, m.n)
+        if self.dense:
+            Jy, Jyp = np.zeros(shape), np.zeros(shape)
+            np.add.at(Jy, (m.jac_rows, m.jac_cols), self.jy)
+            np.add.at(Jyp, (m.jac_rows, m.jac_cols), self.jyp)
+            return Jy, Jyp
         Jy = sps.csc_matrix((self.jy, (m.jac_rows, m.jac_cols)), shape=shape)
         Jyp = sps.csc_matrix((self.jyp, (m.jac_rows, m.jac_cols)), shape=shape)
         return Jy, Jyp
+
+
+def _columns(*blocks):
+    """Columns side by side, dense or sparse like the blocks."""
+    if all(isinstance(b, np.ndarray) for b in blocks):
+        return np.hstack(blocks)
+    return sps.hstack([sps.csc_matrix(b) for b in blocks]).tocsc()
 
 
 def _factor(A):
@@ -81,7 +100,11 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
     smaller than the step (Deuflhard's natural monotonicity test), which does
     not depend on how the equations are scaled (a force of 1e6 N beside a
     position of 1 m).  Converged when the update is below 1e-3 of IDA's error
-    weights ``rtol * |x| + atol``.
+    weights ``rtol * |x| + atol``, or when every residual is down to the
+    rounding error of evaluating its equation (:func:`rounding_floor`): with a
+    tight ``atol`` (1e-12 m beside forces of 1e3 N) the update of an
+    ill-conditioned system can stay above the weights although nothing better
+    can be computed in double precision.
     """
     x = np.array(x0, dtype=float)
     if x.size == 0:
@@ -91,6 +114,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
     if f is None or not np.all(np.isfinite(f)):
         raise InitializationError(f"{what}: the residual is not finite at the start values "
                                   "(check the parameters and initial values)")
+    f0, floor = np.abs(f), None
     for _ in range(max_iter):
         try:
             J = jac(x)
@@ -101,6 +125,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
         except (np.linalg.LinAlgError, RuntimeError) as exc:
             raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
                                       "values leave some unknowns undetermined or conflict")
+        floor = rounding_floor(J, x, x0, f0)
         weights = rtol * np.abs(x) + atol
         if np.max(np.abs(dx) / weights) < 1e-3:
             return x + dx
@@ -116,16 +141,36 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
             lam *= 0.5
         else:
             # no decrease: at round-off level the correction is within tolerance
-            if np.max(np.abs(dx) / weights) < 1.0:
+            if np.max(np.abs(dx) / weights) < 1.0 or np.all(np.abs(f) <= floor):
                 return x
-            raise InitializationError(f"{what}: Newton's method made no progress (largest "
-                                      f"residual {np.max(np.abs(f)):.3g})")
+            worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
+            raise InitializationError(
+                f"{what}: Newton's method made no progress (largest residual "
+                f"{np.max(np.abs(f)):.3g}, {np.abs(f[worst]) / max(floor[worst], 1e-300):.3g} "
+                "times its rounding floor); the equations may be inconsistent here, or "
+                "too badly scaled for double precision: loosen atol for the smallest "
+                "variables, or rescale the parameters")
         x, f = xn, fn
         weights = rtol * np.abs(x) + atol
-        if np.max(np.abs(lam * dx) / weights) < 1e-3 or not np.any(f):
+        if np.max(np.abs(lam * dx) / weights) < 1e-3 or not np.any(f) or \
+                np.all(np.abs(f) <= floor):
             return x
+    if floor is not None and np.all(np.abs(f) <= floor):
+        return x
     raise InitializationError(f"{what}: Newton's method did not converge in {max_iter} "
                               f"iterations (largest residual {np.max(np.abs(f)):.3g})")
+
+
+def rounding_floor(J, x, x0, f0):
+    """What each residual is off by when evaluated in double precision near ``x``.
+
+    A residual row is a sum of terms of the size ``|J_ij| |x_j|`` (plus a
+    constant, at most ``|f(x0)| + |J| |x0|``); its rounding error is some
+    hundreds of ulps of the largest of them.
+    """
+    absJ = abs(J) if sps.issparse(J) else np.abs(J)
+    size = absJ @ (np.abs(x) + np.abs(np.asarray(x0, float))) + f0
+    return 1e3 * np.finfo(float).eps * np.asarray(size).ravel()
 
 
 def algebraic_rates(mode, t, y, yp, p):
@@ -144,7 +189,7 @@ def algebraic_rates(mode, t, y, yp, p):
     ft = np.zeros(mode.n)
     mode.dFdt(t, y, yp, p, ft)
     rhs = -(ft + Jy[:, dif] @ yp[dif])
-    A = sps.hstack([Jy[:, alg], Jyp[:, dif]]).tocsc()
+    A = _columns(Jy[:, alg], Jyp[:, dif])
     try:
         x = _solve(A, rhs)
     except (np.linalg.LinAlgError, RuntimeError):
@@ -183,7 +228,7 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
     def jac(x):
         yy, ypp = unpack(x)
         Jy, Jyp = parts(t, yy, ypp, p)
-        return sps.hstack([Jy[:, alg], Jyp[:, dif]]).tocsc()
+        return _columns(Jy[:, alg], Jyp[:, dif])
 
     x0 = np.concatenate([y[alg], yp[dif]])
     x = newton(fun, jac, x0, rtol, atol, f"re-initialisation at t = {t:.17g} s in "
@@ -208,7 +253,7 @@ def impulse_jump(mode, t, y, yp, p, impulses):
     Jy, Jyp = JacobianParts(mode)(t, y, yp, p)
     dif = np.flatnonzero(mode.differential)
     alg = np.flatnonzero(~mode.differential)
-    A = sps.hstack([Jyp[:, dif], Jy[:, alg]]).tocsc()
+    A = _columns(Jyp[:, dif], Jy[:, alg])
     try:
         x = _solve(A, rhs)
     except (np.linalg.LinAlgError, RuntimeError):
@@ -322,7 +367,7 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
     def jac(x):
         yy, ypp = unpack(x)
         Jy, Jyp = parts(t0, yy, ypp, p)
-        top = sps.hstack([Jy, Jyp[:, dif]])
+        top = _columns(Jy, Jyp[:, dif])
         extra = []
         for cols, fn in grad_fns:
             row = np.zeros(n_cols)
@@ -333,6 +378,8 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
             row = np.zeros(n_cols)
             row[i] = 1.0
             extra.append(row)
+        if isinstance(top, np.ndarray):
+            return np.vstack([top] + ([np.array(extra)] if extra else []))
         mats = [top] + ([sps.csr_matrix(np.array(extra))] if extra else [])
         return sps.vstack(mats).tocsc()
 
