@@ -139,3 +139,28 @@ def test_newton_still_reports_inconsistent_equations():
     jac = lambda x: np.array([[2.0 * x[0] + 1e-3]])   # noqa: E731
     with pytest.raises(vl.InitializationError, match="rounding floor"):
         newton(fun, jac, np.array([0.3]), 1e-10, 1e-12, "test")
+
+
+# -- item 5: tight tolerances -----------------------------------------------------------
+@pytest.mark.parametrize("rtol,atol", [(1e-11, 1e-13), (1e-12, 1e-14)])
+def test_tight_tolerances_reach_the_end_with_the_floor_reported(rtol, atol):
+    """zeta = 0.01: at the end of the first slip the bit's velocity (58 m/s at the
+    blow) falls to 0, where an atol of 1e-13 is below the rounding error of the
+    solution history (IDA_ERR_FAIL before).  The run completes, agrees with the
+    reference, and says which tolerance it raised and why."""
+    model = penetration("impulse", zeta=0.01, D=1e5)
+    t_end = 0.25
+    with pytest.warns(vl.PrecisionWarning, match="bit.v from"):
+        res = run(model, t_end, rtol=rtol, atol=atol)
+    assert res.success, res.message
+    assert any("rounding floor" in w and "bit.v" in w for w in res.warnings)
+    ref = SceneA(10.0, 5e6, 1e5, 0.01, 0.0).run(t_end, impulses=impulse_train(600.0, 10.0,
+                                                                               t_end))
+    scale = float(np.max(np.abs(res["bit.s"])))
+    assert res.final("medium.plug.s") == pytest.approx(ref.final[2], abs=1e-7 * scale)
+    assert res.final("bit.s") == pytest.approx(ref.final[0], abs=1e-7 * scale)
+
+
+def test_no_floor_message_at_ordinary_tolerances():
+    res = run(penetration("impulse"), 0.15, rtol=1e-8, atol=1e-10)
+    assert res.success and res.warnings == []

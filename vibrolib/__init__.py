@@ -18,7 +18,7 @@ from .assembly import Model, assemble
 from .components import *  # noqa: F401,F403
 from .components import __all__ as _components_all
 from .errors import (BudgetExceededError, ChatteringError, InitializationError,
-                     OverDeterminedError, ParameterError, PortError, SimulationError,
+                     OverDeterminedError, ParameterError, PortError, PrecisionWarning, SimulationError,
                      SimulationInterrupted, SingularError, StructuralError, UnderDeterminedError,
                      VibrolibError)
 from .solvers import EventRecord, Result, simulate
@@ -27,7 +27,7 @@ __version__ = "0.1.0"
 
 __all__ = list(_components_all) + [
     "assemble", "Model", "simulate", "Result", "EventRecord", "VibrolibError",
-    "ParameterError", "PortError", "StructuralError", "OverDeterminedError",
+    "ParameterError", "PortError", "PrecisionWarning", "StructuralError", "OverDeterminedError",
     "UnderDeterminedError", "SingularError", "InitializationError", "SimulationError",
     "ChatteringError", "BudgetExceededError", "SimulationInterrupted",
 ]

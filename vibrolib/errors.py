@@ -64,6 +64,10 @@ class SimulationInterrupted(SimulationError):
     """The run was interrupted (Ctrl-C)."""
 
 
+class PrecisionWarning(UserWarning):
+    """A tolerance was raised to what double precision can deliver (see the message)."""
+
+
 def did_you_mean(name: str, valid) -> str:
     """Return ``" (did you mean 'x'?)"`` for the closest valid name, or ``""``.
 

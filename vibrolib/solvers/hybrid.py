@@ -23,6 +23,7 @@ from __future__ import annotations
 import itertools
 import math
 import time as _time
+import warnings
 from collections import Counter, deque
 
 import numpy as np
@@ -30,7 +31,8 @@ import sympy as sp
 
 from ..components.base import InputSym, ParamSym, path_of
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
-                      ParameterError, SimulationError, SimulationInterrupted, StructuralError)
+                      ParameterError, PrecisionWarning, SimulationError, SimulationInterrupted,
+                      StructuralError)
 from . import integrator as integrators
 from .ida import IDASolver  # noqa: F401 (registers "ida")
 from .integrator import ROOT_RETURN as IDA_ROOT_RETURN
@@ -174,6 +176,10 @@ class _Run:
         if s is None:
             s = self.solvers[mode.key] = self.new_solver(mode)
         return s
+
+    def scale_of(self, mode) -> np.ndarray:
+        """The largest |value| seen so far of each unknown of ``mode``."""
+        return np.array([self.magnitude.get(s, 0.0) for s in mode.y_syms])
 
     def mode_names(self, mode) -> str:
         return ", ".join(f"{c.path}={m}" for c, m in zip(self.model.hybrid, mode.key)) \
@@ -455,7 +461,25 @@ class _Run:
             st.modes_compiled = len(model._modes) - compiled0
             st.compile_time_s = sum(m.compile_time for m in model._modes.values()) - compile0
             st.runtime_s = _time.perf_counter() - wall0
+            self.report_tolerance_floors()
         return res
+
+    def report_tolerance_floors(self):
+        """Say where the rounding floor raised the user's atol (a limit, not a fault)."""
+        raised = {}
+        for s in self.solvers.values():
+            for i, (user, floor) in getattr(s, "raised", {}).items():
+                name = s.mode.names[i]
+                if floor > raised.get(name, (0.0, 0.0))[1]:
+                    raised[name] = (user, floor)
+        if not raised:
+            return
+        text = ("atol below the rounding floor of double precision was raised: "
+                + ", ".join(f"{n} from {u:.3g} to {f:.3g}" for n, (u, f) in sorted(raised.items()))
+                + " (100 ulps of the largest value of each; IDA's error test cannot pass "
+                "below it)")
+        self.result.warnings.append(text)
+        warnings.warn(text, PrecisionWarning, stacklevel=4)
 
     def initialize(self):
         model = self.model
@@ -614,7 +638,8 @@ class _Run:
                     continue
                 raise SimulationError(self._diagnose(
                     mode, float(r.t), r.y, r.yp,
-                    solver.describe_status(r.status, r.message), h_last), res)
+                    solver.describe_status(r.status, r.message), h_last,
+                    precision=self._precision_hint(mode, solver, r)), res)
             steps_since_start += 1
             t_new = float(r.t)
             if t_new > t:
@@ -676,7 +701,7 @@ class _Run:
                             while eval_k > 0 and self.t_eval[eval_k - 1] > t_before:
                                 eval_k -= 1
                         t, y, yp = t_before, y_before, yp_before
-                        solver.start(t, y, yp)
+                        solver.start(t, y, yp, self.scale_of(mode))
                         steps_since_start = 0
                         forced = t_cross
                         continue
@@ -758,7 +783,7 @@ class _Run:
             solver.first_step_retries = retries
             self.solvers[mode.key] = solver
         solver.offsets[:] = offsets
-        solver.start(t, y, yp)
+        solver.start(t, y, yp, self.scale_of(mode))
         return solver
 
     def _nonfinite_guards(self, mode, t, y, yp):
@@ -903,11 +928,35 @@ class _Run:
         seg.add(t, y, yp)
         solver = self.solver(mode)
         solver.offsets[:] = offsets
-        solver.start(t, y, yp)
+        solver.start(t, y, yp, self.scale_of(mode))
         self.t_restart = t
         return mode, y, yp, solver, seg
 
-    def _diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False) -> str:
+    def _precision_hint(self, mode, solver, r):
+        """For an error-test failure: the unknown whose local error failed, and whether
+        the tolerances are at the limit of double precision."""
+        native = getattr(solver, "native", None)
+        if r.status not in (-3, -4) or native is None:
+            return None
+        errs = native.weighted_local_errors()
+        if errs is None or not errs.size:
+            return None
+        i = int(np.argmax(errs))
+        name = mode.names[i]
+        scale = max(abs(float(r.y[i])), self.magnitude.get(mode.y_syms[i], 0.0))
+        atol = float(solver.atol_now[i])
+        tight = self.rtol <= 1e-11 or atol <= 1e3 * np.finfo(float).eps * scale
+        lines = [f"  The local error of {name} failed IDA's error test ({errs[i]:.3g} times "
+                 f"its weight; |{name}| up to {scale:.3g}, atol {atol:.3g})."]
+        if tight:
+            lines.append(f"  This is the precision limit: rtol = {self.rtol:g} with atol = "
+                         f"{atol:.3g} asks for {name} to within a few hundred ulps of its "
+                         f"largest value. Use rtol >= 1e-10, or give {name} a larger "
+                         f"absolute tolerance (atol={{'{name}': {max(atol * 10, 1e3 * 2.2e-16 * scale):.1g}}}).")
+        return "\n".join(lines)
+
+    def _diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False,
+                  precision=None) -> str:
         lines = [f"IDA failed at t = {t:.12g} s: {what}."]
         lines.append(f"  Modes: {self.mode_names(mode)}.")
         lines.append(f"  Last step size: {h:.3g} s." if h else
@@ -959,8 +1008,11 @@ class _Run:
         if not np.all(np.isfinite(y)):
             bad = [mode.names[i] for i in np.flatnonzero(~np.isfinite(np.asarray(y)))[:5]]
             lines.append("  Non-finite values of: " + ", ".join(bad) + ".")
-        lines.append("  Try a smaller rtol/atol or max_step, or check the parameters of the "
-                     "components named above.")
+        if precision:
+            lines.append(precision)
+        else:
+            lines.append("  Try a smaller max_step or a looser rtol/atol, or check the "
+                         "parameters of the components named above.")
         return "\n".join(lines)
 
     def _raising_guards(self, mode, t, y, yp, step):

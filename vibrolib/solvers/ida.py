@@ -21,6 +21,14 @@ from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResu
 
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
+ROUNDING_FLOOR = 100.0
+"""No absolute tolerance below ``ROUNDING_FLOOR * eps * |y|max``: IDA's error test
+compares differences of the solution history, whose rounding error is some tens of
+ulps of the largest value the variable had; below that the test can never pass
+(zeta = 0.01, rtol 1e-11, atol 1e-13: a velocity of 58 m/s falling to 0 during a
+slip failed with IDA_ERR_FAIL; the floor 1.3e-12 lets it pass).  Where the floor
+raises a user's atol, the run says so in ``result.warnings``."""
+
 LINEAR_FAST_PATH_MIN_SIZE = 64
 """Linear modes with at least this many unknowns evaluate their residual as sparse
 products (below it the generated Python function is as fast)."""
@@ -80,6 +88,10 @@ class IDASolver(Integrator):
                  first_step=0.0):
         super().__init__(mode, p, rtol, atol, linear_solver, max_step, first_step)
         self.n = mode.n
+        self.rtol = float(rtol)
+        self.atol = np.array(atol, dtype=float)
+        self.atol_now = self.atol.copy()
+        self.raised: dict = {}        # index -> (user atol, floor) where the floor won
         self.linsolver = choose_linear_solver(mode, linear_solver)
         residual, jacobian, guard_fn = mode.residual, mode.jacobian, mode.guard_fn
         offsets = self.offsets
@@ -194,7 +206,9 @@ class IDASolver(Integrator):
             return self._steps_before + self.native.num_steps()
         return self._steps_fallback
 
-    def start(self, t0, y0, yp0):
+    def start(self, t0, y0, yp0, scale=None):
+        """Restart at a consistent state; ``scale`` (largest |y| seen) sets the
+        rounding floor of the absolute tolerances (:data:`ROUNDING_FLOOR`)."""
         if self.linear:
             m = self.mode
             m.jacobian_parts(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p,
@@ -214,6 +228,17 @@ class IDASolver(Integrator):
                 self.native = native
             except OSError:
                 self._native_failed = True
+        if self.native is not None and self.n:
+            size = np.abs(np.asarray(y0, float))
+            if scale is not None:
+                size = np.maximum(size, scale)
+            floor = ROUNDING_FLOOR * np.finfo(float).eps * size
+            atol = np.maximum(self.atol, floor)
+            if np.any(atol != self.atol_now):
+                self.native.set_tolerances(self.rtol, atol)
+                self.atol_now = atol
+                for i in np.flatnonzero(floor > self.atol):
+                    self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
         self.t = float(t0)
 
     def step(self, tstop):

@@ -82,7 +82,9 @@ class Integrator:
         """Internal steps taken so far by this instance (0 for a step-free solver)."""
         return 0
 
-    def start(self, t0, y0, yp0):
+    def start(self, t0, y0, yp0, scale=None):
+        """Restart at a consistent state; ``scale`` is the largest |y| seen so far
+        per unknown (for tolerance floors), or ``None``."""
         raise NotImplementedError
 
     def step(self, tstop) -> StepResult:

@@ -90,6 +90,7 @@ class Result:
         self.status = "ok"
         self.message = "the run reached t_end"
         self.error = None
+        self.warnings: list[str] = []     # limits met (e.g. tolerances raised to a floor)
         self._cache: dict = {}
 
     # -- time axis ----------------------------------------------------------------

@@ -63,6 +63,12 @@ def _load():
                      "IDAGetNumNonlinSolvConvFails", "IDAGetNumResEvals"):
             getattr(lib, name).argtypes = [vp, lp]
             getattr(lib, name).restype = ctypes.c_int
+        lib.IDASVtolerances.argtypes = [vp, ctypes.c_double, vp]
+        lib.IDASVtolerances.restype = ctypes.c_int
+        lib.IDAGetErrWeights.argtypes = [vp, vp]
+        lib.IDAGetErrWeights.restype = ctypes.c_int
+        lib.IDAGetEstLocalErrors.argtypes = [vp, vp]
+        lib.IDAGetEstLocalErrors.restype = ctypes.c_int
         lib.IDASetInitStep.argtypes = [vp, ctypes.c_double]
         lib.IDASetInitStep.restype = ctypes.c_int
         lib.IDASetNoInactiveRootWarn.argtypes = [vp]
@@ -112,6 +118,11 @@ class NativeIDA:
             raise OSError("N_VNew_Serial failed")
         self._data = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._vec),
                                            shape=(max(n, 1),))
+        self._tol = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
+        if not self._tol:
+            raise OSError("N_VNew_Serial failed")
+        self._tol_data = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._tol),
+                                               shape=(max(n, 1),))
         self._d = ctypes.c_double()
         self._l = ctypes.c_long()
         _LIB.IDASetNoInactiveRootWarn(self.mem)
@@ -123,10 +134,27 @@ class NativeIDA:
             raise OSError("the native IDA memory does not answer as expected")
 
     def __del__(self):
-        vec = getattr(self, "_vec", None)
-        if vec and _NVEC is not None:
-            _NVEC.N_VDestroy_Serial(vec)
-            self._vec = None
+        for name in ("_vec", "_tol"):
+            vec = getattr(self, name, None)
+            if vec and _NVEC is not None:
+                _NVEC.N_VDestroy_Serial(vec)
+                setattr(self, name, None)
+
+    def set_tolerances(self, rtol: float, atol) -> None:
+        """Relative tolerance and the vector of absolute tolerances (IDASVtolerances)."""
+        self._tol_data[:self.n] = atol
+        if _LIB.IDASVtolerances(self.mem, float(rtol), self._tol) != 0:
+            raise ValueError("IDASVtolerances refused the tolerances")
+
+    def weighted_local_errors(self) -> np.ndarray | None:
+        """IDA's estimated local errors of the last step attempt times the error
+        weights ``1 / (rtol |y| + atol)``: entries above 1 failed the error test."""
+        if _LIB.IDAGetEstLocalErrors(self.mem, self._vec) != 0:
+            return None
+        err = self._data[:self.n].copy()
+        if _LIB.IDAGetErrWeights(self.mem, self._vec) != 0:
+            return None
+        return np.abs(err) * self._data[:self.n]
 
     def dky(self, t: float, k: int = 0) -> np.ndarray | None:
         """The k-th derivative of the interpolant at ``t`` (inside the last step), or
