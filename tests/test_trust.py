@@ -164,3 +164,44 @@ def test_tight_tolerances_reach_the_end_with_the_floor_reported(rtol, atol):
 def test_no_floor_message_at_ordinary_tolerances():
     res = run(penetration("impulse"), 0.15, rtol=1e-8, atol=1e-10)
     assert res.success and res.warnings == []
+
+
+# -- item 6: tolerances that fit the variables -------------------------------------
+def test_motion_below_atol_is_reported():
+    """Impulses of 1e-6 N s move the bit by ~4e-10 m: with atol 1e-10 the run used to
+    'succeed' silently, missing most contacts."""
+    model = penetration("impulse", I=1e-6)
+    with pytest.warns(vl.PrecisionWarning, match="bit.s reaches only"):
+        res = run(model, 0.35, atol=1e-10)
+    assert any("below the absolute tolerance" in w for w in res.warnings)
+
+
+def test_atol_by_name_resolves_small_motion():
+    """Per-variable atol: the same tiny blows resolved, every blow touches the medium
+    and the bit's largest excursion matches the linear closed form I/(m1 omega_d)
+    exp(-zeta atan(sqrt(1-z^2)/z) / sqrt(1-z^2)) of a damped oscillator from rest."""
+    model = penetration("impulse", I=1e-6)
+    res = run(model, 0.35, rtol=1e-10, atol={"bit.s": 1e-20, "bit.v": 1e-16,
+                                             "medium.plug.s": 1e-20})
+    assert res.success
+    assert not any("bit.s" in w for w in res.warnings)
+    touches = [e for e in res.events if e.guard == "touch"]
+    assert len(touches) == 3
+    z, w = 0.5, math.sqrt(5e6 / 10.0)
+    wd = w * math.sqrt(1 - z * z)
+    peak = 1e-6 / (10.0 * wd) * math.exp(-z * w * math.atan(wd / (z * w)) / wd) * wd / w
+    assert float(np.max(res["bit.s"])) == pytest.approx(peak, rel=1e-6)
+
+
+def test_atol_array_and_bad_atol_messages():
+    model = penetration("impulse")
+    names = model.variable_names()
+    res = run(model, 0.05, atol=np.full(len(names), 1e-10))
+    assert res.success
+    with pytest.raises(vl.ParameterError, match="one value per variable"):
+        run(model, 0.05, atol=[1e-10, 1e-10])
+    with pytest.raises(vl.ParameterError, match=r"atol: no variable or parameter named "
+                                                r"'bit\.x'"):
+        run(model, 0.05, atol={"bit.x": 1e-9})
+    with pytest.raises(vl.ParameterError, match=r"atol\['bit.s'\]"):
+        run(model, 0.05, atol={"bit.s": -1.0})

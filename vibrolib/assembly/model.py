@@ -471,6 +471,11 @@ class Model:
         for comp in self.flat.composites + self.flat.leaves:
             comp.validate(comp.value_getter(sym_value))
 
+    def variable_names(self) -> list[str]:
+        """Hierarchical names of every variable of the network, in a fixed order
+        (the order of an ``atol`` array)."""
+        return [path_of(v) for v in self.flat.variables]
+
     def parameter_names(self):
         return {path_of(s): s for s in self.params}
 

@@ -82,6 +82,38 @@ def _number(name, value, positive=False, nonnegative=False, what=None) -> float:
     return value
 
 
+def _absolute_tolerances(model, atol):
+    """``atol`` as (default, {symbol: value}).
+
+    A number applies to every unknown; a dict maps variable names to their own
+    tolerance (the others get 1e-10); an array is aligned with
+    ``model.variable_names()``.
+    """
+    default = 1e-10
+    if isinstance(atol, dict):
+        out = {}
+        for name, value in atol.items():
+            try:
+                sym = model.flat.lookup(name)
+            except ParameterError as exc:
+                raise ParameterError(f"atol: {exc}") from None
+            out[sym] = _number(f"atol['{name}']", value, positive=True,
+                               what="a positive number")
+        return default, out
+    if isinstance(atol, (list, tuple, np.ndarray)):
+        arr = np.asarray(atol, dtype=float)
+        names = model.variable_names()
+        if arr.shape != (len(names),):
+            raise ParameterError(f"atol as an array needs one value per variable of "
+                                 f"model.variable_names() ({len(names)}), got shape "
+                                 f"{arr.shape}; or give a dict {{name: atol}}")
+        if not np.all(np.isfinite(arr) & (arr > 0)):
+            raise ParameterError("atol: every entry must be a positive number")
+        return default, {model.flat.lookup(n): float(v) for n, v in zip(names, arr)}
+    return _number("atol", atol, positive=True, what="a positive number, a dict "
+                   "{name: atol} or an array aligned with model.variable_names()"), {}
+
+
 def _integer(name, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ParameterError(f"{name} = {value!r} must be a whole number >= 1")
@@ -104,7 +136,7 @@ class _Run:
                                  f"{t_start:g} s")
         t_end = float(t_end)
         rtol = _number("rtol", rtol, positive=True, what="a positive number")
-        atol = _number("atol", atol, positive=True, what="a positive number")
+        atol_default, self.atol_map = _absolute_tolerances(model, atol)
         if rtol < 1e-14 or rtol > 1e-1:
             raise ParameterError(f"rtol = {rtol:g} is outside the useful range [1e-14, 0.1]")
         if params is not None and not isinstance(params, dict):
@@ -116,7 +148,12 @@ class _Run:
         self.p = model.parameter_vector(params)
         self.zeros = model.zero_set(self.p)
         self.init = dict(init or {})
-        self.rtol, self.atol = rtol, atol
+        self.rtol = rtol
+        # the scalar: the default for unknowns without their own atol; Newton's
+        # iterations use the smallest of all
+        self.atol = min([atol_default, *self.atol_map.values()])
+        self.atol_default = atol_default
+        self._atol_vectors: dict = {}
         if t_eval is None:
             self.t_eval = None
         else:
@@ -167,7 +204,7 @@ class _Run:
     # -- helpers ------------------------------------------------------------------
     def new_solver(self, mode, first_step=0.0):
         """An integrator for ``mode`` with this run's tolerances and options."""
-        return self.integrator(mode, self.p, self.rtol, np.full(mode.n, self.atol),
+        return self.integrator(mode, self.p, self.rtol, self.atol_vector(mode),
                                self.linear_solver, self.max_step, first_step=first_step)
 
     def solver(self, mode):
@@ -176,6 +213,14 @@ class _Run:
         if s is None:
             s = self.solvers[mode.key] = self.new_solver(mode)
         return s
+
+    def atol_vector(self, mode) -> np.ndarray:
+        """The absolute tolerance of each unknown of ``mode``."""
+        vec = self._atol_vectors.get(mode.key)
+        if vec is None:
+            vec = np.array([self.atol_map.get(s, self.atol_default) for s in mode.y_syms])
+            self._atol_vectors[mode.key] = vec
+        return vec
 
     def scale_of(self, mode) -> np.ndarray:
         """The largest |value| seen so far of each unknown of ``mode``."""
@@ -198,9 +243,10 @@ class _Run:
             return band
         grads = np.zeros(len(mode.guard_grad_index))
         mode.guard_grad_fn(t, y, yp, self.p, grads)
+        atol = self.atol_vector(mode)
         for (k, j), gval in zip(mode.guard_grad_index, grads):
             scale = max(abs(y[j]), self.magnitude.get(mode.y_syms[j], 0.0))
-            band[k] += abs(gval) * (self.rtol * scale + self.atol)
+            band[k] += abs(gval) * (self.rtol * scale + atol[j])
         return 10.0 * band
 
     def project(self, mode, t, y, yp, fired):
@@ -212,7 +258,8 @@ class _Run:
         guard zero; algebraic variables are re-solved afterwards anyway.
         """
         dif = mode.differential & ~mode.pinned
-        weights = np.array([self.rtol * max(abs(y[j]), self.magnitude.get(s, 0.0)) + self.atol
+        atol = self.atol_vector(mode)
+        weights = np.array([self.rtol * max(abs(y[j]), self.magnitude.get(s, 0.0)) + atol[j]
                             for j, s in enumerate(mode.y_syms)])
         for _ in range(2):
             g = self.guard_values(mode, t, y, yp)
@@ -462,7 +509,37 @@ class _Run:
             st.compile_time_s = sum(m.compile_time for m in model._modes.values()) - compile0
             st.runtime_s = _time.perf_counter() - wall0
             self.report_tolerance_floors()
+            self.report_unresolved_motion()
         return res
+
+    def report_unresolved_motion(self):
+        """Warn where a state never got above 100 times its absolute tolerance: its
+        motion is not resolved (impulses of 1e-6 N s with atol 1e-10 m missed 18 of
+        27 contacts; atol = 1 m reported a plug advance of 0 for 0.27 m)."""
+        if self.result.segments:
+            self.remember_magnitudes(self.result.segments[-1])
+        small = []
+        for seg_mode in {id(s.mode): s.mode for s in self.result.segments}.values():
+            atol = self.atol_vector(seg_mode)
+            for j, sym in enumerate(seg_mode.y_syms):
+                if not seg_mode.differential[j]:
+                    continue
+                peak = self.magnitude.get(sym, 0.0)
+                # (below 1e-6 atol it is rounding noise of a state at rest)
+                if 1e-6 * atol[j] < peak < 100.0 * atol[j]:
+                    small.append((seg_mode.names[j], peak, atol[j]))
+        if not small:
+            return
+        seen = {}
+        for name, peak, atol in small:
+            seen[name] = (peak, atol)
+        text = ("the motion is below the absolute tolerance: " + ", ".join(
+            f"{n} reaches only {pk:.3g} with atol {a:.3g}" for n, (pk, a) in sorted(seen.items()))
+            + "; its values and the switches it causes are not resolved. Give these "
+            "variables a smaller absolute tolerance (atol={name: value}, about 1e-6 of "
+            "their scale)")
+        self.result.warnings.append(text)
+        warnings.warn(text, PrecisionWarning, stacklevel=4)
 
     def report_tolerance_floors(self):
         """Say where the rounding floor raised the user's atol (a limit, not a fault)."""
@@ -1073,8 +1150,15 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
     init : dict, optional
         Initial values by name (``{"bit.v": 1.0}``); the rest are solved, with the
         states left free held at their start values (0 unless declared).
-    rtol, atol : float
-        IDA's relative and absolute tolerances.
+    rtol : float
+        IDA's relative tolerance.
+    atol : float, dict or array
+        Absolute tolerance: one number for every unknown, a dict by variable name
+        (``{"bit.s": 1e-12, "bit.v": 1e-9}``; the others get 1e-10), or an array
+        aligned with ``model.variable_names()``.  A value below the rounding floor
+        of a variable (100 ulps of its largest value) is raised to it, and a
+        state whose motion stays below 100 times its atol is reported
+        (``result.warnings``, :class:`~vibrolib.PrecisionWarning`).
     t_eval : array, optional
         Output times; by default every internal step.  Event instants are always
         stored (twice: before and after).
