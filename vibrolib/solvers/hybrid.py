@@ -120,6 +120,38 @@ def _integer(name, value) -> int:
     return int(value)
 
 
+class _InterruptFlag:
+    """Ctrl-C during a run as a flag that the loop checks after every return of the
+    integrator, instead of a KeyboardInterrupt raised wherever Python happens to be
+    (inside a callback of IDA, a compile, a numpy call).  The run then stops at a
+    clean point with everything computed so far.  A second Ctrl-C raises at once.
+    Installed only in the main thread and only over Python's default handler (a
+    program with its own SIGINT handler keeps it)."""
+
+    def __init__(self):
+        self.set = False
+        self._saved = None
+
+    def __enter__(self):
+        import signal
+        import threading
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self._saved = signal.signal(signal.SIGINT, self._handler)
+        return self
+
+    def _handler(self, signum, frame):
+        if self.set:
+            raise KeyboardInterrupt
+        self.set = True
+
+    def __exit__(self, *exc):
+        if self._saved is not None:
+            import signal
+            signal.signal(signal.SIGINT, self._saved)
+        return False
+
+
 class _Run:
     def __init__(self, model, t_end, t_start, params, init, rtol, atol, t_eval, max_step,
                  linear_solver, chatter, max_steps, max_wall_time, progress,
@@ -189,6 +221,7 @@ class _Run:
                                  f"{progress!r}")
         self.progress = progress
         self.integrator = integrator
+        self.interrupt = _InterruptFlag()
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
@@ -488,8 +521,10 @@ class _Run:
         compiled0 = len(model._modes)
         compile0 = sum(m.compile_time for m in model._modes.values())
         try:
-            mode, y, yp = self.initialize()
-            self.loop(mode, y, yp, wall0)
+            with _InterruptFlag() as flag:
+                self.interrupt = flag
+                mode, y, yp = self.initialize()
+                self.loop(mode, y, yp, wall0)
         except KeyboardInterrupt:
             res.success, res.status = False, "interrupted"
             res.message = "interrupted by the user (Ctrl-C)"
@@ -756,7 +791,7 @@ class _Run:
             if solver.nonfinite_guard_t is not None:
                 self._nonfinite_guards(mode, t, y, yp)
             if self.progress is not None and _time.perf_counter() - last_progress > 0.2:
-                self.progress(t, self.t_end)
+                self.call_progress(t)
                 last_progress = _time.perf_counter()
             self._budgets(wall0, t)
             if r.status == IDA_ROOT_RETURN:
@@ -806,7 +841,7 @@ class _Run:
                     offsets_live = bool(np.any(solver.offsets))
                     steps_since_start = 0
         if self.progress is not None:
-            self.progress(self.t_end, self.t_end)
+            self.call_progress(self.t_end)
 
     def _outputs_inside(self, mode, solver, before, times):
         """Output instants inside the last advance of ``solver`` (before its return).
@@ -875,8 +910,20 @@ class _Run:
                                 if gi.label in bad}))
             + " are not finite; no switch could be detected"), self.result)
 
+    def call_progress(self, t):
+        """The user's progress callback; if it raises, the run stops as failed with
+        everything computed so far (not with the callback's exception and nothing)."""
+        try:
+            self.progress(t, self.t_end)
+        except Exception as exc:  # noqa: BLE001 - any error of user code
+            raise SimulationError(f"the progress callback raised {type(exc).__name__}: "
+                                  f"{exc} (at t = {t:.6g} s); the run stopped there",
+                                  self.result) from exc
+
     def _budgets(self, wall0, t):
         res = self.result
+        if self.interrupt.set:
+            raise KeyboardInterrupt
         if self.max_steps is not None and res.stats.steps >= self.max_steps:
             raise BudgetExceededError(f"step budget of {self.max_steps} steps used up at "
                                       f"t = {t:.6g} s (t_end = {self.t_end:g} s)", res)
