@@ -205,3 +205,52 @@ def test_atol_array_and_bad_atol_messages():
         run(model, 0.05, atol={"bit.x": 1e-9})
     with pytest.raises(vl.ParameterError, match=r"atol\['bit.s'\]"):
         run(model, 0.05, atol={"bit.s": -1.0})
+
+
+# -- item 9: API edges ---------------------------------------------------------------
+def test_tiny_wall_budget_is_a_budget_error():
+    res = vl.simulate(penetration("impulse"), 1.0, max_wall_time=1e-9, on_failure="return")
+    assert isinstance(res.error, vl.BudgetExceededError)
+    assert "wall-clock budget of 1e-09 s" in res.message
+
+
+def test_duplicate_output_instants_are_refused():
+    with pytest.raises(vl.ParameterError, match=r"t_eval lists 0\.1.* more than once"):
+        vl.simulate(penetration("impulse"), 0.2, t_eval=[0.0, 0.1, 0.1, 0.2])
+
+
+@pytest.mark.parametrize("jump", [lambda t: __import__("sympy").Heaviside(t - 0.5),
+                                  lambda t: __import__("sympy").sign(t - 0.5)])
+def test_jump_in_time_inside_a_prescribed_force_is_refused(jump):
+    with pytest.raises(vl.ParameterError, match=r"PrescribedForce 'f': force: .* jumps at "
+                                                r"an instant of time.*PulseTrain"):
+        vl.PrescribedForce("f", force=jump(vl.t))
+
+
+def test_sign_of_a_velocity_is_compiled():
+    """sign(v) of a state has a Jacobian (its derivative, 0 away from v = 0): a mass
+    sliding against a constant friction force 2 sign(v) stops at t = v0 m / F."""
+    import sympy as sp
+    mass = vl.Mass("mass", m=2.0)
+    friction = vl.PrescribedForce("friction", force=-2.0 * sp.sign(mass.flange_a.v))
+    system = vl.System("s", components=[mass, friction],
+                       connections=[vl.connect(friction.flange, mass.flange_a)])
+    res = vl.simulate(vl.assemble(system), 0.9, init={"mass.v": 1.0}, rtol=1e-10,
+                      atol=1e-12)
+    assert res.final("mass.v") == pytest.approx(1.0 - 0.9, abs=1e-8)
+
+
+def test_progress_callback_that_raises_keeps_the_partial_run():
+    def progress(t, t_end):
+        raise RuntimeError("display gone")
+    res = vl.simulate(penetration("impulse"), 5.0, progress=progress, on_failure="return",
+                      max_step=1e-4)
+    assert res.status == "failed" and res.t.size > 1
+    assert "progress callback raised RuntimeError: display gone" in res.message
+
+
+@pytest.mark.parametrize("name,value", [("k3", 1e300), ("m1", 1e-300)])
+def test_absurd_parameters_are_named(name, value):
+    res = run(penetration("impulse"), 0.2, params={name: value}, on_failure="return")
+    assert not res.success
+    assert f"{name} = {value:g}" in res.message and "fastest time scale" in res.message

@@ -39,6 +39,11 @@ class _RefsMixin:
     def _print_Float(self, expr):
         return repr(float(expr))
 
+    def _print_DiracDelta(self, expr):
+        # the derivative of sign() or Heaviside() (in a Jacobian or a time derivative)
+        # is zero wherever it is defined; the jump itself needs an event
+        return "0.0"
+
 
 class _ScalarPrinter(_RefsMixin, PythonCodePrinter):
     def __init__(self, refs):

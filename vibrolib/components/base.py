@@ -574,4 +574,15 @@ def check_expression(expr, where: str) -> sp.Expr:
             "vibrolib.t nor a parameter or variable of a component")
     if expr.is_number and not math.isfinite(float(expr)):
         raise ParameterError(f"{where} = {expr} is not finite")
+    jumps = [f for f in expr.atoms(sp.Function)
+             if isinstance(f, (sp.Heaviside, sp.sign, sp.Piecewise, sp.floor, sp.ceiling))
+             and t in f.free_symbols
+             and not any(isinstance(s, VarSym) or isinstance(s, DerSym)
+                         for s in f.free_symbols)]
+    if jumps:
+        raise ParameterError(
+            f"{where}: {jumps[0]} jumps at an instant of time, which the integrator would "
+            "step over without an event (and a jump in a prescribed position is an "
+            "infinite velocity); use a source whose edges are time events: PulseTrain "
+            "(rectangular pulses), ImpulseTrain, or a Force switched by a PulseTrain")
     return expr

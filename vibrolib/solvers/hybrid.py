@@ -197,6 +197,12 @@ class _Run:
             if self.t_eval.ndim != 1 or not np.all(np.isfinite(self.t_eval)) \
                     or np.any(np.diff(self.t_eval) < 0):
                 raise ParameterError("t_eval must be a 1-D increasing array of finite times")
+            same = np.flatnonzero(np.diff(self.t_eval) == 0)
+            if same.size:
+                raise ParameterError(
+                    f"t_eval lists {self.t_eval[same[0]]:.17g} s more than once ({same.size} "
+                    "duplicate instant(s)); give each output instant once, e.g. "
+                    "numpy.unique(t_eval)")
             if self.t_eval.size and (self.t_eval[0] < t_start or self.t_eval[-1] > t_end):
                 raise ParameterError(f"t_eval must lie within [{t_start:g}, {t_end:g}] s")
         self.max_step = _number("max_step", max_step, nonnegative=True)
@@ -678,6 +684,10 @@ class _Run:
             except (InitializationError, StructuralError) as exc:
                 if first_error is None:
                     first_error = exc
+        if first_error is None:
+            raise BudgetExceededError(
+                f"wall-clock budget of {self.max_wall_time:g} s used up while looking for "
+                "consistent initial values (before the first step)", self.result)
         raise first_error
 
     def loop(self, mode, y, yp, wall0):
@@ -705,6 +715,7 @@ class _Run:
         h_last = 0.0
         stall = deque(maxlen=2000)
         self.scales.enter(mode, t, y, yp, self.p)
+        self.check_time_scale(mode)
         offsets_live = bool(np.any(solver.offsets))
         forced = math.inf           # a stop imposed to resolve a shallow crossing
         retries = 0
@@ -909,6 +920,27 @@ class _Run:
             + ", ".join(sorted({gi.component.describe() for gi in mode.guards
                                 if gi.label in bad}))
             + " are not finite; no switch could be detected"), self.result)
+
+    def check_time_scale(self, mode):
+        """Refuse a run whose fastest time scale is absurdly short for its length
+        (k3 = 1e300 N/m: 1e-150 s against 0.2 s): it could only end in a step-size
+        collapse; name the parameters with extreme values."""
+        fastest = self.scales.fastest
+        span = self.t_end - self.t_start
+        if not (math.isfinite(fastest) and span / fastest > 1e13):
+            return
+        extreme = [f"{name} = {self.p[self.model.p_index[sym]]:g}"
+                   for name, sym in self.model.parameter_names().items()
+                   if not 1e-30 <= abs(self.p[self.model.p_index[sym]]) <= 1e30
+                   and self.p[self.model.p_index[sym]] != 0]
+        raise SimulationError(
+            f"the fastest time scale of {self.model.mode_label(mode.key)} is {fastest:.3g} s "
+            f"(from the eigenvalues of its linearisation): {span:g} s would take more than "
+            f"{span / fastest:.1e} steps. "
+            + ("Parameters at extreme values: " + ", ".join(extreme) + "; "
+               if extreme else "")
+            + "check the parameters (valid values give time scales far above 1e-13 of the "
+            "run)", self.result)
 
     def call_progress(self, t):
         """The user's progress callback; if it raises, the run stops as failed with

@@ -143,6 +143,11 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
             # no decrease: at round-off level the correction is within tolerance
             if np.max(np.abs(dx) / weights) < 1.0 or np.all(np.abs(f) <= floor):
                 return x
+            # a residual with a jump (sign(v) at v = 0) defeats the monotonicity test;
+            # undamped Newton steps settle on the side where the equations hold
+            plain = _plain_newton(fun, jac, x, rtol, atol)
+            if plain is not None:
+                return plain
             worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
             raise InitializationError(
                 f"{what}: Newton's method made no progress (largest residual "
@@ -159,6 +164,23 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
         return x
     raise InitializationError(f"{what}: Newton's method did not converge in {max_iter} "
                               f"iterations (largest residual {np.max(np.abs(f)):.3g})")
+
+
+def _plain_newton(fun, jac, x, rtol, atol, iterations=10):
+    """Undamped Newton iterations; the solution if they converge, else ``None``."""
+    for _ in range(iterations):
+        f = fun(x)
+        J = jac(x)
+        if f is None or J is None or not np.all(np.isfinite(f)):
+            return None
+        try:
+            dx = _factor(J)(-f)
+        except (np.linalg.LinAlgError, RuntimeError):
+            return None
+        x = x + dx
+        if np.max(np.abs(dx) / (rtol * np.abs(x) + atol)) < 1e-3:
+            return x
+    return None
 
 
 def rounding_floor(J, x, x0, f0):

@@ -45,16 +45,25 @@ def fastest_rate(mode, t, y, yp, p) -> float:
         if not (np.all(np.isfinite(Jy)) and np.all(np.isfinite(Jyp))):
             return 0.0
         if mode.n <= DENSE_LIMIT:
-            lam = sla.eigvals(-Jy, Jyp)
+            lam = sla.eigvals(_ode_matrix(mode, Jy, Jyp))
             lam = lam[np.isfinite(lam)]
-            # eigenvalues of the algebraic part come out huge rather than infinite
-            # when Jyp is only nearly singular in floating point: drop them by scale
-            scale = np.max(np.abs(Jy)) / max(np.max(np.abs(Jyp)), 1e-300)
-            lam = lam[np.abs(lam) < 1e12 * max(scale, 1.0)]
             return float(np.max(np.abs(lam))) if lam.size else 0.0
         return _power_estimate(mode, Jy, Jyp)
     except (ValueError, np.linalg.LinAlgError, ArithmeticError):
         return 0.0
+
+
+def _ode_matrix(mode, Jy, Jyp) -> np.ndarray:
+    """The matrix of the differential part's ODE, ``x' = A x`` (index 1: the matrix
+    ``[Jyp[:, dif], Jy[:, alg]]`` of the unknowns ``x', z`` is regular).  Taking
+    the eigenvalues of this explicit form, not of the pencil ``(Jy, Jyp)``, keeps
+    a stiff but finite eigenvalue finite (QZ returns inf for a dashpot of 3e150 N
+    s/m on a 10 kg mass)."""
+    dif = np.flatnonzero(mode.differential)
+    alg = np.flatnonzero(~mode.differential)
+    M = np.hstack([Jyp[:, dif], Jy[:, alg]])
+    sol = np.linalg.solve(M, -Jy[:, dif])
+    return sol[:dif.size]
 
 
 def _power_estimate(mode, Jy, Jyp) -> float:
