@@ -10,15 +10,9 @@ import numpy as np
 import pytest
 
 import vibrolib as vl
+from references import scene_b
+from references.scene_b import TABLE, TABLE_NAMES as NAMES
 from vibrolib.scenes import metrics, run, self_excited, tuned_set
-
-# SCENES.md, the tuned sets (k1, k2, c2, v, v_s, g [mm], k_c, c_c)
-TABLE = {
-    5.0: (1114.49, 278.62, 0.2671, 0.25251, 0.08417, 0.8502, 3.5288e5, 95.05),
-    10.0: (4457.95, 1114.49, 0.5341, 0.126255, 0.042085, 0.2125, 1.41151e6, 190.09),
-    15.0: (10030.4, 2507.60, 0.8012, 0.08417, 0.028057, 0.09446, 3.17591e6, 285.14),
-}
-NAMES = ("k1", "k2", "c2", "v", "v_s", "g", "k_c", "c_c")
 
 
 @pytest.mark.parametrize("f", sorted(TABLE))
@@ -96,7 +90,11 @@ def test_contact_pushes_the_bit_into_the_medium(coupled_run):
     touches = metrics.event_times(res, "contact", "touch", (0, res.t_end))
     assert touches.size >= 4
     F = res["contact.F"]
-    assert F.min() >= -1e-9 * F.max() and F.max() > 50.0   # never pulls (to round-off)
+    assert F.min() >= -1e-9 * F.max()                      # never pulls (to round-off)
+    # its peak is the independent reference's (tests/references/scene_b.py), less what
+    # the output points miss of the top (~2e-5)
+    _, peaks = scene_b.solve(res.t_end, 10.0).peak_contact_forces()
+    assert peaks.max() * (1 - 1e-3) < F.max() < peaks.max() * (1 + 1e-6)
     # while the striker presses, the bit (at rest before) is pushed into the medium
     release = metrics.event_times(res, "contact", "release", (0, res.t_end))
     t0, t1 = touches[0], release[release > touches[0]][0]
