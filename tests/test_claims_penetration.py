@@ -2,7 +2,7 @@
 
 Setting (unless a test says otherwise): the paper's pulses of 2 ms, m1 = 10 kg
 (our assumption), zeta = 0.5, D = 100 kN, W = 0 (Eq. 1).  Independent numbers
-come from ``scenes_reference.py`` (SCENES.md's equations integrated by
+come from ``references/scene_a.py`` (SCENES.md's equations integrated by
 scipy's DOP853, no vibrolib): the no-slip peak medium force ``N_peak`` of a
 pulse, single blows, and the bound ``f I / c3`` on the ROP.  vibrolib runs at
 rtol 1e-8, atol 1e-10 (the scenes' default).
@@ -18,7 +18,7 @@ import pytest
 
 from vibrolib.scenes import metrics, penetration, run
 
-from scenes_reference import SceneA, pulse_edges, pulse_peak_force, slip_band
+from references.scene_a import SceneA, pulse_edges, pulse_peak_force, slip_band
 
 M1, TAU, D = 10.0, 0.002, 1e5
 

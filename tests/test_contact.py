@@ -30,7 +30,7 @@ import pytest
 
 import vibrolib as vl
 
-from hybrid_exact import damped
+from references.scene_a import damped
 
 RTOL, ATOL = 1e-12, 1e-15
 M = 1.0           # kg

@@ -31,12 +31,12 @@ import pytest
 
 import vibrolib as vl
 
+import networks
 import test_friction as tf
-import test_scene_a_exact as ta
 
 RTOL, ATOL = 1e-10, 1e-12
 TOL = 1e-8
-M1, K3, D = ta.M1, ta.K3, ta.D
+M1, K3, D = networks.M1, networks.K3, networks.D
 
 _XG, _WG = np.polynomial.legendre.leggauss(5)
 
@@ -60,19 +60,10 @@ def hermite_quad(t, y, dy, fn):
 
 def build(source=None, zeta=0.5, thrust=None):
     """Scene A; returns (model, components) so that expressions can use the symbols."""
-    bit = vl.Mass("bit", m=M1)
-    medium = vl.PrandtlPlug("medium", k=K3, D=D)
-    rock = vl.Fixed("rock")
-    dashpot = vl.Dashpot("dashpot", c=ta.c3(zeta))
-    comps = [bit, medium, rock, dashpot]
-    node = [bit.flange_b, medium.flange_a, dashpot.flange_a]
-    for extra in (source, thrust):
-        if extra is not None:
-            comps.append(extra)
-            node.append(extra.flange)
-    model = vl.assemble(vl.System("scene_a", components=comps, connections=[
-        vl.connect(*node), vl.connect(medium.flange_b, rock.flange, dashpot.flange_b)]))
-    return model, dict(bit=bit, dashpot=dashpot, source=source)
+    sources = [x for x in (source, thrust) if x is not None]
+    components, connections, parts = networks.scene_a_parts(*sources, zeta=zeta)
+    model = networks.build(components, connections, "scene_a")
+    return model, dict(bit=parts["bit"], dashpot=parts["dashpot"], source=source)
 
 
 def balance(res, c3, input_work):
@@ -110,7 +101,7 @@ def test_impulse_train(zeta):
     res = vl.simulate(model, t_end, rtol=RTOL, atol=ATOL)
     work, n = impulse_work(res, I)
     assert n == 5
-    w_in, residual = balance(res, ta.c3(zeta), work)
+    w_in, residual = balance(res, networks.c3(zeta), work)
     assert abs(residual) <= TOL * w_in
 
 
@@ -120,7 +111,7 @@ def test_pulse_train():
     res = vl.simulate(model, t_end, rtol=RTOL, atol=ATOL)
     gate = res.evaluate(comps["source"].gate)
     assert set(np.unique(gate)) == {0.0, 1.0}
-    w_in, residual = balance(res, ta.c3(0.5), pulse_work(res, F0, gate))
+    w_in, residual = balance(res, networks.c3(0.5), pulse_work(res, F0, gate))
     assert abs(residual) <= TOL * w_in
 
 
@@ -134,7 +125,7 @@ def test_pulse_train_with_thrust():
     x = res["bit.s"]
     assert x[0] == pytest.approx(W / K3, rel=1e-12)
     work = pulse_work(res, F0, res.evaluate(comps["source"].gate)) + W * (x[-1] - x[0])
-    w_in, residual = balance(res, ta.c3(0.5), work)
+    w_in, residual = balance(res, networks.c3(0.5), work)
     assert abs(residual) <= TOL * w_in
 
 
@@ -146,7 +137,7 @@ def test_sine_with_thrust():
     t, v, x = res.t, res["bit.v"], res["bit.s"]
     a = (res["bit.flange_a.f"] + res["bit.flange_b.f"]) / M1
     sine = hermite_quad(t, v, a, lambda tt, vv: F0 * np.sin(2 * math.pi * f * tt) * vv)
-    w_in, residual = balance(res, ta.c3(0.5), sine + W * (x[-1] - x[0]))
+    w_in, residual = balance(res, networks.c3(0.5), sine + W * (x[-1] - x[0]))
     assert abs(residual) <= TOL * w_in
 
 

@@ -8,7 +8,7 @@
   The log's ``state_before`` and ``state_after`` agree on the states both
   modes share.  At an impulse only the velocity jumps, by exactly I / m.
 * Event times are accurate to the tolerance: against exact instants (closed
-  form or :class:`hybrid_exact.SceneAExact`), the error stays below 100 rtol
+  form or :class:`references.scene_a.SceneAExact`), the error stays below 100 rtol
   times the time scale over rtol = 1e-6 ... 1e-10 (measured 1 to 50 rtol), and
   falls with rtol.
 * The log is complete and consistent whatever the output grid: the same events
@@ -29,7 +29,7 @@ import vibrolib as vl
 import test_contact as tc
 import test_friction as tf
 import test_scene_a_exact as ta
-from hybrid_exact import SceneAExact, left_mask
+from references.scene_a import SceneAExact, left_mask
 
 BAND = 50.0          # allowed jump at a switch, in units of (rtol * scale + atol)
 
@@ -117,8 +117,8 @@ def stick_slip_errors(rtol):
     return max(np.abs(br - exact_br).max(), np.abs(st - exact_st).max()) / tf.PERIOD
 
 
-@pytest.mark.parametrize("errors", [scene_a_errors, stick_slip_errors],
-                         ids=["scene_a", "stick_slip"])
+@pytest.mark.parametrize("errors", [pytest.param(scene_a_errors, marks=pytest.mark.slow),
+                                    stick_slip_errors], ids=["scene_a", "stick_slip"])
 def test_event_times_accurate_to_tolerance(errors):
     found = {rtol: errors(rtol) for rtol in (1e-6, 1e-8, 1e-10)}
     for rtol, err in found.items():
@@ -126,6 +126,7 @@ def test_event_times_accurate_to_tolerance(errors):
     assert found[1e-10] < 1e-2 * found[1e-6]
 
 
+@pytest.mark.slow
 def test_log_independent_of_output_grid():
     """A coarse t_eval changes the output, not the events (times, modes and states)."""
     model, t_end = pulse_model(), 0.1

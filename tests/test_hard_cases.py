@@ -1,8 +1,9 @@
 """Hard cases of the hybrid loop (issue 3, item 5): each must give an accurate result or a
 clear vibrolib error, in bounded time, and never crash, hang or silently drop an event.
 
-Every run has ``max_wall_time`` as a hang guard (a hang then fails the test with
-BudgetExceededError instead of blocking the suite); run times are not asserted.
+Every run has a step budget (``max_steps``) as a hang guard (a hang then fails the
+test with BudgetExceededError instead of blocking the suite); no wall-clock budget
+(it would fail on a loaded machine) and no run time is asserted.
 
 * A guard at zero right after a restart: the plug's yield guard after an arrest
   (must not re-fire; the next yield at the exact instant), and a plug held
@@ -18,9 +19,10 @@ BudgetExceededError instead of blocking the suite); run times are not asserted.
 * D near 0 (1e-6 of the impact force) and D = 1e12 (no slip ever, the plug
   stays put); zeta = 0 and zeta = 10; a contact stiffness of 1e10 N/m.
 * A 1 kHz impulse train over 0.5 s: all 500 impulses and every switch logged.
-* Chattering: a relay in sliding mode (a real Zeno/chattering network) and a
-  contradictory guard pair stop with ChatteringError naming the component and
-  guard; with on_failure="return" the partial result is returned.
+* Chattering: a relay in sliding mode (a real Zeno/chattering network) stops
+  with ChatteringError naming the component and guard; with on_failure="return"
+  the partial result is returned.  (Guards that never settle at one instant:
+  test_failures.py, test_mode_selection_that_never_settles.)
 """
 
 import math
@@ -34,18 +36,18 @@ from vibrolib import FALLING, RISING, Guard, Mode, Parameter
 import test_contact as tc
 import test_friction as tf
 import test_scene_a_exact as ta
-from hybrid_exact import SceneAExact, damped, first_crossing, left_mask, single_impulse
+from networks import D, I, K3, M1, build, c3, scene_a, scene_a_parts
+from references.scene_a import SceneAExact, damped, first_crossing, left_mask, single_impulse
 
 RTOL, ATOL = 1e-10, 1e-12
 REL = 1e-8
-WALL = 30.0            # s, hang guard of every run
-M1, K3, D, I = ta.M1, ta.K3, ta.D, ta.I
+STEPS = 200_000        # hang guard of every run (the longest here takes ~20 000 steps)
 
 
 def simulate(model, t_end, **kw):
     kw.setdefault("rtol", RTOL)
     kw.setdefault("atol", ATOL)
-    kw.setdefault("max_wall_time", WALL)
+    kw.setdefault("max_steps", STEPS)
     return vl.simulate(model, t_end, **kw)
 
 
@@ -62,19 +64,11 @@ def test_yield_guard_zero_after_arrest_does_not_refire():
     """After an arrest the spring force is exactly D: the yield guard is born at zero.
     It must not fire again there, and the next blow (during the elastic recovery)
     must yield at the exact instant.  Blows at 10 ms and 13.5 ms."""
-    bit = vl.Mass("bit", m=M1)
-    medium = vl.PrandtlPlug("medium", k=K3, D=D)
-    rock, dashpot = vl.Fixed("rock"), vl.Dashpot("dashpot", c=ta.c3(0.5))
-    first, second = vl.ImpulseTrain("first", I=I, T=0.01), vl.ImpulseTrain("second", I=I,
-                                                                            T=0.0135)
-    model = vl.assemble(vl.System("twice", components=[bit, medium, rock, dashpot, first,
-                                                       second], connections=[
-        vl.connect(bit.flange_b, medium.flange_a, dashpot.flange_a, first.flange,
-                   second.flange),
-        vl.connect(medium.flange_b, rock.flange, dashpot.flange_b)]))
+    model = scene_a(vl.ImpulseTrain("first", I=I, T=0.01),
+                    vl.ImpulseTrain("second", I=I, T=0.0135), name="twice")
     t_end = 0.0195
     res = simulate(model, t_end)
-    ref = SceneAExact(M1, K3, D, ta.c3(0.5)).run(t_end, impulses=[(0.01, I), (0.0135, I)])
+    ref = SceneAExact(M1, K3, D, c3(0.5)).run(t_end, impulses=[(0.01, I), (0.0135, I)])
     want = [(t, n) for t, n in ref.events if n in ("yield", "arrest")]
     assert [n for _, n in want] == ["yield", "arrest", "yield", "arrest"]
     got = plug_log(res)
@@ -89,16 +83,9 @@ def test_yield_guard_zero_at_blow_is_not_lost():
     x3 = D / K3).  A blow then makes the force rise from exactly D: the plug must slip
     at once; with W = D the slip never ends (M1 x'' = -C3 x'), so
     x4(t) = (M1 / C3) v0 (1 - exp(-C3 (t - T0) / M1))."""
-    c = ta.c3(0.5)
-    bit = vl.Mass("bit", m=M1)
-    medium = vl.PrandtlPlug("medium", k=K3, D=D)
-    rock, dashpot = vl.Fixed("rock"), vl.Dashpot("dashpot", c=c)
-    thrust, blow = vl.Force("thrust", F=D), vl.ImpulseTrain("blow", I=I, T=0.01)
-    model = vl.assemble(vl.System("at_threshold", components=[bit, medium, rock, dashpot,
-                                                              thrust, blow], connections=[
-        vl.connect(bit.flange_b, medium.flange_a, dashpot.flange_a, thrust.flange,
-                   blow.flange),
-        vl.connect(medium.flange_b, rock.flange, dashpot.flange_b)]))
+    c = c3(0.5)
+    model = scene_a(vl.Force("thrust", F=D), vl.ImpulseTrain("blow", I=I, T=0.01),
+                    name="at_threshold")
     t_end = 0.0195
     res = simulate(model, t_end, init={"bit.s": D / K3})
     log = plug_log(res)
@@ -118,17 +105,12 @@ def test_two_identical_networks_switch_at_the_same_instant():
     switch of one coincides with the same switch of the other, both logged."""
     comps, conns = [], []
     for side in ("left", "right"):
-        bit = vl.Mass(f"bit_{side}", m=M1)
-        medium = vl.PrandtlPlug(f"medium_{side}", k=K3, D=D)
-        rock, dashpot = vl.Fixed(f"rock_{side}"), vl.Dashpot(f"dashpot_{side}",
-                                                             c=ta.c3(0.5))
-        blow = vl.ImpulseTrain(f"blow_{side}", I=I, T=0.01)
-        comps += [bit, medium, rock, dashpot, blow]
-        conns += [vl.connect(bit.flange_b, medium.flange_a, dashpot.flange_a, blow.flange),
-                  vl.connect(medium.flange_b, rock.flange, dashpot.flange_b)]
-    model = vl.assemble(vl.System("pair", components=comps, connections=conns))
+        parts = scene_a_parts(vl.ImpulseTrain(f"blow_{side}", I=I, T=0.01), suffix=f"_{side}")
+        comps += parts[0]
+        conns += parts[1]
+    model = build(comps, conns, "pair")
     res = simulate(model, 0.0195)
-    t1, t2, dx4, _ = single_impulse(M1, K3, D, ta.c3(0.5), I)
+    t1, t2, dx4, _ = single_impulse(M1, K3, D, c3(0.5), I)
     for guard, exact in (("yield", 0.01 + t1), ("arrest", 0.01 + t2)):
         times = {side: [e.t for e in res.events
                         if e.component == f"medium_{side}.plug" and e.guard == guard]
@@ -145,14 +127,8 @@ def test_two_identical_networks_switch_at_the_same_instant():
 def test_two_media_in_parallel_switch_together():
     """Two identical media under one bit yield and arrest at the same instant and
     behave as one medium of stiffness 2 K3 and threshold 2 D."""
-    c = ta.c3(0.5)
-    bit, rock, dashpot = vl.Mass("bit", m=M1), vl.Fixed("rock"), vl.Dashpot("dashpot", c=c)
-    m1, m2 = vl.PrandtlPlug("medium1", k=K3, D=D), vl.PrandtlPlug("medium2", k=K3, D=D)
-    blow = vl.ImpulseTrain("blow", I=2 * I, T=0.01)
-    model = vl.assemble(vl.System("parallel", components=[bit, rock, dashpot, m1, m2, blow],
-                                  connections=[
-        vl.connect(bit.flange_b, m1.flange_a, m2.flange_a, dashpot.flange_a, blow.flange),
-        vl.connect(m1.flange_b, m2.flange_b, rock.flange, dashpot.flange_b)]))
+    c = c3(0.5)
+    model = scene_a(vl.ImpulseTrain("blow", I=2 * I, T=0.01), media=2, name="parallel")
     res = simulate(model, 0.0195)
     t1, t2, dx4, _ = single_impulse(M1, 2 * K3, 2 * D, c, 2 * I)
     for name in ("medium1.plug", "medium2.plug"):
@@ -303,10 +279,10 @@ def test_tiny_threshold():
     the plug yields 1e-9 s after touch and slips for ~0.08 s; one blow against the
     closed form, then nine more against the event-driven exact solution."""
     d = 1e-6 * 2.3e5
-    t1, t2, dx4, _ = single_impulse(M1, K3, d, ta.c3(0.5), I)
+    t1, t2, dx4, _ = single_impulse(M1, K3, d, c3(0.5), I)
     t_end = 0.0999
     res = simulate(ta.build(blows(), d=d), t_end)
-    ref = SceneAExact(M1, K3, d, ta.c3(0.5)).run(
+    ref = SceneAExact(M1, K3, d, c3(0.5)).run(
         t_end, impulses=[(ta.instant(0.01, n), I) for n in range(1, 10)])
     log = plug_log(res)
     assert log[0][1] == "yield"
@@ -321,7 +297,7 @@ def test_huge_threshold_never_slips():
     the bit follows the exact contact / free-flight solution."""
     d, t_end = 1e12, 0.0999
     res = simulate(ta.build(blows(), d=d), t_end)
-    ref = SceneAExact(M1, K3, d, ta.c3(0.5)).run(
+    ref = SceneAExact(M1, K3, d, c3(0.5)).run(
         t_end, impulses=[(ta.instant(0.01, n), I) for n in range(1, 10)])
     assert plug_log(res) == []
     ta.assert_same_log(res, ref, 0.01)
@@ -337,7 +313,7 @@ def test_huge_threshold_never_slips():
 def test_extreme_damping_scene_a(zeta, d):
     """zeta = 0 (no dashpot: slip ends at t1 + M1 v1 / D, x4 = M1 v1^2 / (2 D)) and
     zeta = 10 (overdamped; the plug still yields, the bit never separates)."""
-    c = ta.c3(zeta)
+    c = c3(zeta)
     t1, t2, dx4, _ = single_impulse(M1, K3, d, c, I)
     t_end = 0.0195
     res = simulate(ta.build(blows(), zeta=zeta, d=d), t_end)
@@ -385,6 +361,7 @@ def test_very_stiff_contact(zeta):
 
 
 # ----------------------------------------------------------------------------- 1 kHz
+@pytest.mark.slow
 def test_impulse_train_1khz():
     """Scene A under 1 kHz blows of 100 N s (mean force = D) for 0.5 s: 500 impulses at
     T + k T, each a jump of I / M1; every yield and arrest as in the exact solution;
@@ -392,7 +369,7 @@ def test_impulse_train_1khz():
     Ii, T, t_end = 100.0, 1e-3, 0.5005
     res = simulate(ta.build(vl.ImpulseTrain("blow", I=Ii, T=T)), t_end, rtol=1e-8,
                    atol=1e-10)
-    ref = SceneAExact(M1, K3, D, ta.c3(0.5)).run(
+    ref = SceneAExact(M1, K3, D, c3(0.5)).run(
         t_end, impulses=[(ta.instant(T, n), Ii) for n in range(1, 501)])
     imps = [e for e in res.events if e.guard == "impulse"]
     assert len(imps) == 500
@@ -444,13 +421,13 @@ def test_chattering_detected_by_default():
     (not run until a budget runs out)."""
     with pytest.raises(vl.ChatteringError, match=r"relay\.cross_(up|down)"):
         vl.simulate(build_sliding_mode(), 2e-3, init=SLIDE_INIT, rtol=1e-8, atol=1e-12,
-                    max_wall_time=5.0)
+                    max_steps=STEPS)
 
 
 def test_chattering_error_names_component_and_guard():
     with pytest.raises(vl.ChatteringError, match=r"relay\.cross_(up|down)") as info:
         vl.simulate(build_sliding_mode(), 2e-3, init=SLIDE_INIT, rtol=1e-8, atol=1e-12,
-                    chatter=(20, 1e-6), max_wall_time=WALL)
+                    chatter=(20, 1e-6), max_steps=STEPS)
     partial = info.value.result
     assert partial is not None and not partial.success
     # stopped by the count limit or, earlier, by three firings within tolerance
@@ -459,7 +436,7 @@ def test_chattering_error_names_component_and_guard():
 
 def test_chattering_returns_partial_result():
     res = vl.simulate(build_sliding_mode(), 2e-3, init=SLIDE_INIT, rtol=1e-8, atol=1e-12,
-                      chatter=(20, 1e-6), on_failure="return", max_wall_time=WALL)
+                      chatter=(20, 1e-6), on_failure="return", max_steps=STEPS)
     assert res.success is False
     assert isinstance(res.error, vl.ChatteringError)
     assert "relay" in res.message
@@ -474,20 +451,3 @@ def test_chattering_returns_partial_result():
                                atol=1e-9)
     assert t[-1] <= first.t + 1e-6
     assert all(e.t <= t[-1] for e in res.events)
-
-
-class Contradiction(vl.PartialOneFlange):
-    """Two modes whose guards are both already past zero: mode selection cannot settle."""
-
-    def modes(self):
-        x = self.flange.s
-        return {"a": Mode([self.flange.f], [Guard("a_to_b", x + 1.0, RISING, "b")]),
-                "b": Mode([self.flange.f], [Guard("b_to_a", x - 1.0, FALLING, "a")])}
-
-
-def test_contradictory_guards_do_not_settle():
-    bit, c = vl.Mass("bit", m=1.0), Contradiction("gadget")
-    model = vl.assemble(vl.System("contradiction", components=[bit, c], connections=[
-        vl.connect(bit.flange_b, c.flange)]))
-    with pytest.raises(vl.ChatteringError, match=r"gadget\.(a_to_b|b_to_a)"):
-        vl.simulate(model, 1.0, init={"bit.v": 0.0}, max_wall_time=WALL)

@@ -10,7 +10,7 @@ thrust W).
   response, ends at t2 = t1 + (M1 / C3) ln(1 + C3 v1 / D), and the plug moves
   by (M1 / C3) v1 - (D / C3)(t2 - t1).  Required to 1e-8 relative (issue 3).
 * Trains of impulses and of rectangular pulses, with and without a thrust,
-  against :class:`hybrid_exact.SceneAExact`, the event-driven closed-form
+  against :class:`references.scene_a.SceneAExact`, the event-driven closed-form
   solution (every switching instant a root of a closed form, to ~1e-16 s).
 
 Tolerances: RTOL = 1e-10, ATOL = 1e-12 (the lead's settings; positions are
@@ -26,35 +26,18 @@ import pytest
 
 import vibrolib as vl
 
-from hybrid_exact import SceneAExact, left_mask, single_impulse
+from networks import D, I, K3, M1, c3, scene_a
+from references.scene_a import SceneAExact, left_mask, single_impulse
 
 RTOL, ATOL = 1e-10, 1e-12
 REL = 1e-8
-M1 = 10.0        # kg (SCENES.md default)
-K3 = 5e6         # N/m
-D = 1e5          # N
-I = 600.0        # N s: v0 = 60 m/s, peak force ~2.3 D
 T0 = 0.01        # s, first impulse
-
-
-def c3(zeta, k3=K3):
-    return 2.0 * zeta * math.sqrt(k3 * M1)
 
 
 def build(source, zeta=0.5, k3=K3, d=D, thrust=None):
     """Scene A with one excitation source on the bit (and optionally the thrust W)."""
-    bit = vl.Mass("bit", m=M1)
-    medium = vl.PrandtlPlug("medium", k=k3, D=d)
-    rock = vl.Fixed("rock")
-    dashpot = vl.Dashpot("dashpot", c=c3(zeta, k3))
-    comps = [bit, medium, rock, dashpot, source]
-    node = [bit.flange_b, medium.flange_a, dashpot.flange_a, source.flange]
-    if thrust is not None:
-        w = vl.Force("thrust", F=thrust)
-        comps.append(w)
-        node.append(w.flange)
-    return vl.assemble(vl.System("scene_a", components=comps, connections=[
-        vl.connect(*node), vl.connect(medium.flange_b, rock.flange, dashpot.flange_b)]))
+    sources = [source] + ([vl.Force("thrust", F=thrust)] if thrust is not None else [])
+    return scene_a(*sources, zeta=zeta, k3=k3, d=d)
 
 
 def instant(T, n, offset=0.0):
@@ -144,6 +127,7 @@ def test_impulse_train_with_thrust():
     assert res.final("medium.plug.s") == pytest.approx(ref.final["x4"], rel=REL)
 
 
+@pytest.mark.slow
 def test_pulse_train():
     """Rectangular pulses F0 = 3 D, tau = 2 ms, T = 20 ms: separation and re-contact
     every period, edges hit exactly."""

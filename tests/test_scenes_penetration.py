@@ -1,5 +1,5 @@
 """Scene A (``vibrolib.scenes.penetration``): its parameters, its wiring, and its
-trajectories against the independent reference of ``scenes_reference.py``
+trajectories against the independent reference of ``references/scene_a.py``
 (SCENES.md's equations integrated by scipy's DOP853 at rtol 1e-12).
 
 Tolerances: the scene runs at RTOL = 1e-10, ATOL = 1e-12; positions within
@@ -15,7 +15,7 @@ import pytest
 import vibrolib as vl
 from vibrolib.scenes import metrics, penetration, run
 
-from scenes_reference import SceneA, impulse_train, pulse_edges
+from references.scene_a import SceneA, impulse_train, pulse_edges
 
 RTOL, ATOL = 1e-10, 1e-12
 REL = 2e-7

@@ -23,27 +23,13 @@ import sympy as sp
 
 import vibrolib as vl
 
+from networks import both, build, oscillator
+
 NAN, INF = math.nan, math.inf
 re_escape = re.escape
 
 
-def both(*parts):
-    """Regex matching a message that contains every one of ``parts`` (any order)."""
-    return "(?s)" + "".join(f"(?=.*{p})" for p in parts)
-
-
 # ----------------------------------------------------------------------------- builders
-def build(components, connections):
-    return vl.assemble(vl.System("net", components=components, connections=connections))
-
-
-def oscillator():
-    """rock | spring | bit: the smallest valid network with a state."""
-    bit, spring, rock = vl.Mass("bit"), vl.Spring("spring"), vl.Fixed("rock")
-    return build([bit, spring, rock], [vl.connect(rock.flange, spring.flange_a),
-                                       vl.connect(spring.flange_b, bit.flange_a)])
-
-
 def every_component_model():
     """A valid network holding one of each component whose parameters are checked
     at run time: bit on a spring-damper, a dashpot, a contact, a friction pad, a
@@ -329,12 +315,20 @@ def test_connect_component_instead_of_flange():
                        match=both("argument 2", "Spring 'spring'",
                                   "its ports are flange_a, flange_b")):
         vl.connect(bit.flange_a, spring)
+    with pytest.raises(vl.PortError,
+                       match=both("argument 1", "Mass 'bit'", "its ports are flange_a, flange_b")):
+        vl.connect(bit, spring.flange_a)
 
 
 def test_connect_variable_instead_of_flange():
     bit, other = vl.Mass("bit"), vl.Mass("other")
     with pytest.raises(vl.PortError, match=both("argument 2", r"other\.s", "not a")):
         vl.connect(bit.flange_a, other.s)
+
+
+def test_connect_needs_two_flanges():
+    with pytest.raises(vl.PortError, match="at least two flanges, got 1"):
+        vl.connect(vl.Mass("bit").flange_a)
 
 
 def test_connect_a_list_of_flanges():
