@@ -12,7 +12,8 @@ the plug follows it at x - D / k.
 What to expect (printed): yield at t* = 0.990008264 s in the simulation and in
 the closed form (agreement ~1e-10 s), the spring force at yield = 100 N, the
 plug still (within 1e-12 m) before t*, and afterwards the plug displacement
-equal to the closed-form cubic (2.370 mm at t* + 0.05 s, 14.52 mm at t* + 0.1 s).  The
+equal to the closed-form cubic (1.314043 mm at t* + 0.05 s, 12.630152 mm at
+t* + 0.1 s, to ~1e-9 mm).  The
 force-displacement curve is a straight line of slope k up to D, then flat.
 
 Run:  python examples/prandtl_plug_ramp.py [--out DIR]
@@ -46,11 +47,7 @@ def main():
         vl.connect(push.flange, bit.flange_b, medium.flange_a),
         vl.connect(medium.flange_b, rock.flange)])
 
-    # 2. assemble and simulate 0.1 s past the yield
-    model = vl.assemble(system)
-    res = vl.simulate(model, 1.1, rtol=1e-12, atol=1e-14)
-
-    # 3. the exact yield instant and post-yield motion
+    # 2. the exact yield instant and post-yield motion (closed form)
     w = math.sqrt(K / M)
     t_star = brentq(lambda t: R * (t - math.sin(w * t) / w) - D, 0.9, 1.1, xtol=1e-15)
     x_star = R / K * (t_star - math.sin(w * t_star) / w)
@@ -60,6 +57,12 @@ def main():
         s = t - t_star
         return (x_star + v_star * s + (R * t_star - D) * s ** 2 / (2 * M)
                 + R * s ** 3 / (6 * M) - D / K)
+
+    # 3. assemble and simulate 0.1 s past the yield, with outputs every ms and at
+    #    t* + 0.05 s and t* + 0.1 s (between its steps IDA interpolates)
+    model = vl.assemble(system)
+    t_eval = np.sort(np.r_[np.linspace(0.0, 1.1, 1101), t_star + 0.05, t_star + 0.1])
+    res = vl.simulate(model, 1.1, rtol=1e-12, atol=1e-14, t_eval=t_eval)
 
     yield_event = next(e for e in res.events if e.guard == "yield")
     t, x4 = res.t, res["medium.plug.s"]
