@@ -219,10 +219,9 @@ def eliminate(equations: list[Equation], unknowns, context: str = "",
                 label = c.describe() if hasattr(c, "describe") else str(c)
                 if label not in comps:
                     comps.append(label)
-            free = [o for o in eq.origins if o.label.startswith("unconnected flange")]
+            free = [o for o in eq.origins if o.kind == "unconnected"]
             if free:
-                names = ", ".join(sorted({f"{o.component.path}.{o.label.split()[2].rstrip(':')}"
-                                          for o in free}))
+                names = ", ".join(sorted({o.flange.path for o in free}))
                 raise SingularError(
                     f"Structurally singular network{where}: the force through "
                     f"{', '.join(comps)} is fixed twice (zero at the free flange(s) {names}, "

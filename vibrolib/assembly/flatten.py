@@ -21,11 +21,22 @@ from ..errors import ParameterError, PortError
 
 @dataclass(frozen=True)
 class Origin:
-    """Where an equation comes from: a component (or a connection) and a label."""
+    """Where an equation comes from, for error messages and for the stages that need
+    to know what an equation is.
+
+    ``kind`` says what built it: ``"equation"`` (a component's own equation, the
+    default), ``"mode"`` (an equation of a hybrid component's mode),
+    ``"unconnected"`` (``f = 0`` at a free flange; ``flange`` is that
+    :class:`~vibrolib.components.ports.Flange`) or ``"connection"`` (a
+    connection set; ``component`` is then the text ``connect(a, b, ...)``).
+    Code tests ``kind`` and ``flange``; ``label`` is text for people only.
+    """
 
     component: object
     label: str
     expr: object = None
+    kind: str = "equation"
+    flange: object = None
 
     def describe(self) -> str:
         where = self.component.describe() if isinstance(self.component, Component) \
@@ -149,14 +160,17 @@ class FlatModel:
             if len(members) == 1:
                 fl = members[0]
                 self.static.append(Equation(fl.f, (Origin(fl.owner, f"unconnected flange "
-                                                          f"{fl.name}: f = 0"),)))
+                                                          f"{fl.name}: f = 0",
+                                                          kind="unconnected", flange=fl),)))
                 continue
             label = "connect(" + ", ".join(m.path for m in members) + ")"
             ref = members[0]
             for fl in members[1:]:
-                self.static.append(Equation(fl.s - ref.s, (Origin(label, "equal positions"),)))
+                self.static.append(Equation(fl.s - ref.s, (Origin(label, "equal positions",
+                                                                  kind="connection"),)))
             self.static.append(Equation(sp.Add(*[fl.f for fl in members]),
-                                        (Origin(label, "forces sum to zero"),)))
+                                        (Origin(label, "forces sum to zero",
+                                                kind="connection"),)))
 
     # -- checks -------------------------------------------------------------------
     def _check_modes(self, comp, modes):
@@ -178,7 +192,8 @@ class FlatModel:
         for comp, modes in self.mode_tables.items():
             for mname, mode in modes.items():
                 for e in mode.equations:
-                    eqs.append(Equation(sp.sympify(e), (Origin(comp, f"mode {mname}:"),)))
+                    eqs.append(Equation(sp.sympify(e), (Origin(comp, f"mode {mname}:",
+                                                               kind="mode"),)))
         for eq in eqs:
             for s in eq.expr.free_symbols:
                 base = s.base if isinstance(s, DerSym) else s
@@ -202,7 +217,7 @@ class FlatModel:
                 if isinstance(e, sp.Equality):
                     expr = e.lhs - e.rhs
                 out.append(Equation(expr, (Origin(comp, f"mode '{mname}' equation {i + 1}:",
-                                                  expr),)))
+                                                  expr, kind="mode"),)))
         if zeros:
             fold = {z: sp.S.Zero for z in zeros}
             out = [Equation(eq.expr.xreplace(fold), eq.origins) for eq in out]

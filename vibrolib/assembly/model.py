@@ -434,7 +434,7 @@ class Model:
     def _modal_components(self, exc) -> set:
         """Hybrid components whose mode equations an elimination error was built from."""
         return {o.component for o in getattr(exc, "origins", ())
-                if o.component in self.flat.mode_tables and o.label.startswith("mode")}
+                if o.component in self.flat.mode_tables and o.kind == "mode"}
 
     def _with_hints(self, exc, key):
         """The error with the hints of the hybrid components it involves prepended."""

@@ -400,6 +400,17 @@ class Component:
 
     _declarations: dict = {}
 
+    default_mode: str | None = None
+    """Hybrid components: the mode :meth:`initial_mode` falls back to (and the mode a
+    model is first compiled in).  ``None`` means the first key of :meth:`modes`;
+    set it whenever the first mode is not the natural rest state."""
+
+    singular_hint: Callable[[str], str] | None = None
+    """Hybrid components, optional: a method ``singular_hint(mode) -> str`` giving
+    the advice prepended to a :class:`~vibrolib.errors.SingularError` whose
+    equations come from this component's mode ``mode`` (e.g. "put a Spring
+    between the drive and the friction element").  ``None``: no advice."""
+
     def __init__(self, name: str, *args, **values):
         kind = type(self).__name__
         if args:
@@ -544,9 +555,25 @@ class Component:
         return None
 
     def initial_mode(self, value: Callable[[Any], float]) -> str:
-        """Pick the initial mode; ``value(expr)`` evaluates an expression at t0."""
+        """Pick the initial mode; ``value(expr)`` evaluates an expression at t0.
+
+        The default is :meth:`default_mode_name`; hybrid components override it
+        with their rule (a contact starts ``closed`` if it already penetrates).
+        """
+        return self.default_mode_name()
+
+    def default_mode_name(self) -> str:
+        """:attr:`default_mode`, or the first mode of :meth:`modes` if it is ``None``
+        ("" for a component without modes)."""
         modes = self.modes()
-        return next(iter(modes)) if modes else ""
+        if not modes:
+            return ""
+        if self.default_mode is None:
+            return next(iter(modes))
+        if self.default_mode not in modes:
+            raise ParameterError(f"{self.describe()}: default_mode = {self.default_mode!r} "
+                                 "is not one of its modes: " + ", ".join(modes))
+        return self.default_mode
 
     def time_events(self) -> list[TimeEvent]:
         """Time events (impulses, pulse edges) of this component."""
