@@ -73,6 +73,7 @@ def test_unknown_run_parameter_is_named():
         vl.simulate(model, 0.1, params={"sd.k": -1.0})
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [60, 150])
 def test_long_chain_uses_band_and_matches_dense(n):
     """A long chain is banded (bandwidth independent of n); band, sparse and dense agree."""
@@ -168,6 +169,7 @@ def forced_chain(n):
                                              shaker.flange)])
 
 
+@pytest.mark.slow
 def test_linear_fast_path_matches_generated_residual(monkeypatch):
     """Large linear modes use A y + B y' + c(t) by sparse products: the same solution
     as the generated residual (forced, damped chain of 80 segments)."""

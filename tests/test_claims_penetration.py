@@ -20,6 +20,8 @@ from vibrolib.scenes import metrics, penetration, run
 
 from references.scene_a import SceneA, pulse_edges, pulse_peak_force, slip_band
 
+pytestmark = pytest.mark.slow          # each claim: 20-100 s on two loaded cores
+
 M1, TAU, D = 10.0, 0.002, 1e5
 
 

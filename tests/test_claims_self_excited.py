@@ -116,7 +116,7 @@ def test_B3_the_plug_moves_stepwise_only_at_the_impacts(runs, references, f):
     """Coupled: one slip episode per impact; each starts while the striker is in
     contact and ends shortly after the striker leaves, at the reference's instants
     (to 3e-7 s); it lasts under 1.2 % of the cycle (reference: 0.8-1.0 %); in
-    between x4 does not move (< 1e-12 m) and each step is the reference's (1e-5)."""
+    between x4 does not move (< 1e-12 m) and after each step it is the reference's (1e-5)."""
     model, res = runs["coupled", f]
     ref = references["coupled", f]
     touch = events(res, "contact", "touch")
@@ -127,9 +127,9 @@ def test_B3_the_plug_moves_stepwise_only_at_the_impacts(runs, references, f):
     for mine, guard in ((start, "yield"), (stop, "arrest")):
         np.testing.assert_allclose(mine, ref.event_times("medium.plug", guard), rtol=0,
                                    atol=INSTANT)
-    steps = np.diff(np.r_[0.0, [ref.plug(t) for t in stop]])
+    # x4 after each step (at each arrest): the reference's, to 1e-5
     np.testing.assert_allclose([metrics.value_at(res, "medium.plug.s", t) for t in stop],
-                               np.cumsum(steps), rtol=1e-5)
+                               [ref.plug(t) for t in stop], rtol=1e-5)
     k = np.searchsorted(touch, start) - 1                   # the impact of each episode
     assert np.all(k == np.arange(touch.size))
     assert np.all(start < leave[k])                          # slip begins during contact

@@ -172,6 +172,7 @@ def test_two_sided_plug_mirror_ramp():
     assert res.final("medium.plug.s") == pytest.approx(-travel, rel=POS_TOL)
 
 
+@pytest.mark.slow
 def test_one_sided_plug_never_slips_backwards():
     """The paper's one-sided plug pulled in -x through a bilateral spring: the spring
     force passes -D (here -3 D) but the plug never moves."""

@@ -98,6 +98,7 @@ CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("excitation, params, t_end", CASES)
 def test_trajectory_matches_the_reference(excitation, params, t_end):
     model = penetration(excitation, **params)
@@ -151,6 +152,7 @@ def test_thrust_starts_in_static_equilibrium():
     assert np.all(res["medium.plug.s"] == 0.0)
 
 
+@pytest.mark.slow
 def test_a_blow_at_t_end_is_not_applied():
     """Ten periods of 1/f end exactly on the tenth blow: the final state is its left limit."""
     model = penetration("impulse", f=15.0, W=2e4)
