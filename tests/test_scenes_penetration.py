@@ -1,5 +1,5 @@
 """Scene A (``vibrolib.scenes.penetration``): its parameters, its wiring, and its
-trajectories against the independent reference of ``scenes_reference.py``
+trajectories against the independent reference of ``references/scene_a.py``
 (SCENES.md's equations integrated by scipy's DOP853 at rtol 1e-12).
 
 Tolerances: the scene runs at RTOL = 1e-10, ATOL = 1e-12; positions within
@@ -15,7 +15,7 @@ import pytest
 import vibrolib as vl
 from vibrolib.scenes import metrics, penetration, run
 
-from scenes_reference import SceneA, impulse_train, pulse_edges
+from references.scene_a import SceneA, impulse_train, pulse_edges
 
 RTOL, ATOL = 1e-10, 1e-12
 REL = 2e-7
@@ -98,6 +98,7 @@ CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("excitation, params, t_end", CASES)
 def test_trajectory_matches_the_reference(excitation, params, t_end):
     model = penetration(excitation, **params)
@@ -151,6 +152,7 @@ def test_thrust_starts_in_static_equilibrium():
     assert np.all(res["medium.plug.s"] == 0.0)
 
 
+@pytest.mark.slow
 def test_a_blow_at_t_end_is_not_applied():
     """Ten periods of 1/f end exactly on the tenth blow: the final state is its left limit."""
     model = penetration("impulse", f=15.0, W=2e4)

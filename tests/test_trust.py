@@ -15,7 +15,7 @@ import vibrolib as vl
 from vibrolib.scenes import penetration, run
 from vibrolib.solvers.ida import IDA_FLAGS
 
-from scenes_reference import SceneA, impulse_train, pulse_edges
+from references.scene_a import SceneA, impulse_train, pulse_edges
 
 ZETAS = (0.0, 0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 1.5, 3.0, 10.0)
 BLOWS = 4
