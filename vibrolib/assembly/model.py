@@ -338,7 +338,7 @@ class Model:
                     self.impulse_inputs.append(u)
         self.hybrid = flat.hybrid
         self._modes: dict[tuple, CompiledMode] = {}
-        self.default_key = tuple(next(iter(flat.mode_tables[c])) for c in self.hybrid)
+        self.default_key = tuple(c.default_mode_name() for c in self.hybrid)
         self.coefficient_params = self._coefficient_params()
         self.default_zeros = self.zero_set(self.defaults)
         if precheck and self.hybrid:

@@ -665,7 +665,8 @@ class _Run:
         # the closest combinations first: one component changed, then two
         for changes in (1, 2):
             for idx in itertools.combinations(range(len(tables)), changes):
-                for alt in itertools.product(*[tables[i][1:] for i in idx]):
+                for alt in itertools.product(*[[m for m in tables[i] if m != model.default_key[i]]
+                                               for i in idx]):
                     key = list(model.default_key)
                     for i, m in zip(idx, alt):
                         key[i] = m
