@@ -37,12 +37,17 @@ class KelvinVoigtContact(PartialCompliantWithVelocity):
     c : float
         Contact damping [N s/m], c >= 0.
     g : float
-        Gap at ``flange_a.s - flange_b.s = 0`` [m], g >= 0.
+        Gap at ``flange_a.s - flange_b.s = 0`` [m], any finite value.  ``g < 0``
+        is a preloaded contact: at ``flange_a.s = flange_b.s`` the contact is
+        already compressed by ``-g`` and pushes with ``-k g``.  Modelica's
+        ElastoGap (contact while ``s_rel < s_rel0``, ``s_rel = flange_b.s -
+        flange_a.s``, stiffness ``c``, damping ``d``) is this contact with
+        ``g = -s_rel0``, ``k = c``, ``c = d`` and ``law="elastogap"``.
     """
 
     k = Parameter(1e6, "N/m", "contact stiffness", min=0.0, min_open=True)
     c = Parameter(0.0, "N s/m", "contact damping", min=0.0)
-    g = Parameter(0.0, "m", "gap", min=0.0)
+    g = Parameter(0.0, "m", "gap (negative: preload)")
     law = Option("elastogap", "force law", choices=("elastogap", "max", "linear"))
     delta = Variable("m", "penetration flange_a.s - flange_b.s - g")
     F = Variable("N", "contact force, compression positive")
