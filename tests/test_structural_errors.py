@@ -79,14 +79,6 @@ def test_lever_without_supports():
 
 
 # ----------------------------------------------------------------------------- ports
-def test_flange_connected_twice():
-    """A flange in two connect() calls: PortError naming the flange and both connects."""
-    bit, spring, rock = vl.Mass("bit"), vl.Spring("spring"), vl.Fixed("rock")
-    with pytest.raises(vl.PortError, match=r"spring\.flange_a is connected twice"):
-        build([bit, spring, rock], [vl.connect(bit.flange_b, spring.flange_a),
-                                    vl.connect(spring.flange_a, rock.flange)])
-
-
 def test_connect_flange_to_itself():
     """connect(x, x): PortError naming the flange."""
     bit = vl.Mass("bit")

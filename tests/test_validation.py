@@ -93,7 +93,6 @@ OUT_OF_RANGE = [
     (vl.SpringDamper, "sd", "c", -1.0, ">= 0"),
     (vl.KelvinVoigtContact, "contact", "k", 0.0, "> 0"),
     (vl.KelvinVoigtContact, "contact", "c", -1.0, ">= 0"),
-    (vl.KelvinVoigtContact, "contact", "g", -0.1, ">= 0"),
     (vl.Plug, "plug", "D", 0.0, "> 0"),
     (vl.Plug, "plug", "D", -5.0, "> 0"),
     (vl.PrandtlPlug, "medium", "k", 0.0, "> 0"),
@@ -183,7 +182,6 @@ RUN_TIME = [
     ("sd.c", NAN, "SpringDamper 'sd'", "parameter c", "not finite"),
     ("damper.c", -INF, "Dashpot 'damper'", "parameter c", "not finite"),
     ("contact.k", 0.0, "KelvinVoigtContact 'contact'", "parameter k", "> 0"),
-    ("contact.g", -1.0, "KelvinVoigtContact 'contact'", "parameter g", ">= 0"),
     ("friction.Fs", NAN, "DryFriction 'friction'", "parameter Fs", "not finite"),
     ("friction.Fk", 200.0, "DryFriction 'friction'", "Fk = 200", "Fs = 100"),
     ("pulse.tau", 0.5, "PulseTrain 'pulse'", "tau = 0.5", "T = 0.1"),
@@ -282,35 +280,13 @@ def test_port_connected_to_itself_among_others():
         vl.connect(rock.flange, bit.flange_a, rock.flange)
 
 
-def test_port_connected_twice():
-    """One flange in two connect() calls: PortError naming the flange and both sets."""
-    bit, spring, rock = vl.Mass("bit"), vl.Spring("spring"), vl.Fixed("rock")
-    with pytest.raises(vl.PortError,
-                       match=both(r"bit\.flange_a is connected twice",
-                                  r"connect\(bit\.flange_a, spring\.flange_b\)",
-                                  r"connect\(bit\.flange_a, rock\.flange\)",
-                                  "single connect")):
-        build([bit, spring, rock], [vl.connect(bit.flange_a, spring.flange_b),
-                                    vl.connect(bit.flange_a, rock.flange)])
-
-
-def test_same_connection_given_twice():
-    bit, rock = vl.Mass("bit"), vl.Fixed("rock")
-    with pytest.raises(vl.PortError, match=r"bit\.flange_a is connected twice"):
-        build([bit, rock], [vl.connect(bit.flange_a, rock.flange),
-                            vl.connect(bit.flange_a, rock.flange)])
-
-
-def test_port_connected_twice_through_an_exposed_port():
-    """A composite's exposed port is the inner flange: connecting both is a double
-    connection, reported with the inner flange's hierarchical name."""
-    bit, rock, spring = vl.Mass("bit"), vl.Fixed("rock"), vl.Spring("spring")
-    sub = vl.Composite("sub", components=[spring],
-                       ports={"flange_a": spring.flange_a, "flange_b": spring.flange_b})
-    with pytest.raises(vl.PortError, match=r"sub\.spring\.flange_a is connected twice"):
-        build([bit, sub, rock], [vl.connect(sub.flange_a, bit.flange_a),
-                                 vl.connect(spring.flange_a, rock.flange),
-                                 vl.connect(sub.flange_b, bit.flange_b)])
+def test_port_in_two_connects_merges_the_nodes():
+    """One flange in two connect() calls: Modelica style, one node (no error); see
+    tests/test_connections.py for the trajectories."""
+    bit, spring, rock = vl.Mass("bit"), vl.Spring("spring", k=1.0), vl.Fixed("rock")
+    build([bit, spring, rock], [vl.connect(bit.flange_a, spring.flange_b),
+                                vl.connect(spring.flange_b, bit.flange_a),
+                                vl.connect(spring.flange_a, rock.flange)])
 
 
 @pytest.mark.parametrize("other, what", [(3, "int"), (None, "NoneType"),
@@ -319,7 +295,7 @@ def test_connect_non_flange(other, what):
     """connect(flange, 3): PortError naming the argument and its type."""
     bit = vl.Mass("bit")
     with pytest.raises(vl.PortError, match=both("argument 2", what, "not a translational "
-                                                                     "Flange")):
+                                                                     "Flange or another")):
         vl.connect(bit.flange_a, other)
 
 

@@ -15,7 +15,7 @@ import sympy as sp
 from ..components.base import (Component, DerSym, InputSym, ParamSym, VarSym, VibSymbol,
                                path_of, t)
 from ..components.composite import Composite
-from ..components.ports import Flange
+from ..components.ports import Connector, incompatible_message
 from ..errors import ParameterError, PortError
 
 
@@ -105,15 +105,20 @@ class FlatModel:
                 self.static.append(Equation(expr, (Origin(comp, f"equation {i + 1}:", expr),)))
             for pname, fl in comp.ports().items():
                 if comp.path:  # exposed port names are aliases: medium.flange_a.s
-                    self.names.setdefault(f"{comp.path}.{pname}.s", fl.s)
-                    self.names.setdefault(f"{comp.path}.{pname}.f", fl.f)
+                    for attr in fl.across + fl.flow:
+                        self.names.setdefault(f"{comp.path}.{pname}.{attr}", getattr(fl, attr))
         self._connection_equations()
         self._check_symbols()
 
     # -- connections ------------------------------------------------------------
     def _connection_equations(self):
+        """Connection sets by union-find over every connect() of every composite:
+        ``connect(a, b)`` and ``connect(b, c)`` make one node, exactly as
+        ``connect(a, b, c)`` (the equations do not depend on how it was written).
+        Each set equates its across variables and sums its flow variables to zero,
+        for any connector class; an unconnected port gets ``flow = 0``."""
         parent: dict[int, int] = {}
-        flanges: dict[int, Flange] = {}
+        flanges: dict[int, Connector] = {}
 
         def find(i):
             while parent[i] != i:
@@ -126,37 +131,33 @@ class FlatModel:
                 parent[id(fl)] = id(fl)
                 flanges[id(fl)] = fl
         for comp in self.composites:
-            where: dict[int, object] = {}
             for conn in comp.connections:
-                kinds = {type(fl) for fl in conn.flanges}
-                if len(kinds) > 1:
-                    raise PortError(f"{conn} joins incompatible ports: "
-                                    + ", ".join(sorted(k.__name__ for k in kinds)))
-                for fl in conn.flanges:
-                    if id(fl) in where:
-                        raise PortError(
-                            f"flange {fl.path} is connected twice in {comp.describe()}: in "
-                            f"{where[id(fl)]} and in {conn}; list all flanges of one node in "
-                            "a single connect(a, b, c)")
-                    where[id(fl)] = conn
                 first = conn.flanges[0]
                 for fl in conn.flanges[1:]:
                     parent[find(id(fl))] = find(id(first))
-        sets: dict[int, list[Flange]] = {}
+        sets: dict[int, list[Connector]] = {}
         for key in parent:
             sets.setdefault(find(key), []).append(flanges[key])
         for members in sets.values():
+            if len({type(fl) for fl in members}) > 1:
+                # each connect() is of one class, so only merging can mix them
+                raise PortError(incompatible_message(members))
             if len(members) == 1:
                 fl = members[0]
-                self.static.append(Equation(fl.f, (Origin(fl.owner, f"unconnected flange "
-                                                          f"{fl.name}: f = 0"),)))
+                for f in fl.flow:
+                    self.static.append(Equation(getattr(fl, f), (Origin(
+                        fl.owner, f"unconnected flange {fl.name}: {f} = 0"),)))
                 continue
             label = "connect(" + ", ".join(m.path for m in members) + ")"
             ref = members[0]
-            for fl in members[1:]:
-                self.static.append(Equation(fl.s - ref.s, (Origin(label, "equal positions"),)))
-            self.static.append(Equation(sp.Add(*[fl.f for fl in members]),
-                                        (Origin(label, "forces sum to zero"),)))
+            for a_name, f_name in zip(ref.across, ref.flow):
+                what = "positions" if a_name == "s" else f"{a_name}"
+                for fl in members[1:]:
+                    self.static.append(Equation(getattr(fl, a_name) - getattr(ref, a_name),
+                                                (Origin(label, f"equal {what}"),)))
+                self.static.append(Equation(sp.Add(*[getattr(fl, f_name) for fl in members]),
+                                            (Origin(label, "forces sum to zero" if f_name == "f"
+                                                    else f"{f_name} sum to zero"),)))
 
     # -- checks -------------------------------------------------------------------
     def _check_modes(self, comp, modes):

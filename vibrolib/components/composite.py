@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..errors import ParameterError, PortError
 from .base import Component
-from .ports import Connection, Flange
+from .ports import Connection, Connector
 
 
 class Composite(Component):
@@ -69,9 +69,9 @@ class Composite(Component):
                                     "components=[...]")
             self.connections.append(conn)
         for pname, fl in exposed.items():
-            if not isinstance(fl, Flange):
+            if not isinstance(fl, Connector):
                 raise PortError(f"{self.describe()}: exposed port '{pname}' is {fl!r}, "
-                                "not a Flange")
+                                "not a flange (a Connector)")
             if not self._contains(fl.owner):
                 raise PortError(f"{self.describe()}: exposed port '{pname}' is flange "
                                 f"{fl.path}, which is not inside this composite")

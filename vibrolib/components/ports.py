@@ -20,12 +20,49 @@ from ..errors import PortError
 from .base import Component, Port, Variable, VarSym, der
 
 
-class Flange:
-    """Translational connector: position ``s`` [m] (across), cut force ``f`` [N] (flow)."""
+class Connector:
+    """Base of every connector: ``across`` variables equal in a connection set,
+    ``flow`` variables summing to zero there (and zero at an unconnected port).
+
+    A subclass names its variables in ``across`` and ``flow`` (attribute names
+    of the instance, in matching order) and its ``domain`` (for messages).
+    """
+
+    across: tuple = ()
+    flow: tuple = ()
+    domain = "connector"
 
     def __init__(self, owner, name: str):
         self.owner = owner
         self.name = name
+
+    def across_vars(self) -> list[VarSym]:
+        return [getattr(self, a) for a in self.across]
+
+    def flow_vars(self) -> list[VarSym]:
+        return [getattr(self, f) for f in self.flow]
+
+    def variables(self) -> list[VarSym]:
+        return self.across_vars() + self.flow_vars()
+
+    @property
+    def path(self) -> str:
+        prefix = self.owner.path
+        return f"{prefix}.{self.name}" if prefix else self.name
+
+    def __repr__(self):
+        return f"<{type(self).__name__} {self.path} of {self.owner.describe()}>"
+
+
+class Flange(Connector):
+    """Translational connector: position ``s`` [m] (across), cut force ``f`` [N] (flow)."""
+
+    across = ("s",)
+    flow = ("f",)
+    domain = "translational"
+
+    def __init__(self, owner, name: str):
+        super().__init__(owner, name)
         self.s = VarSym(f"{name}.s", owner=owner, unit="m", description="position")
         self.f = VarSym(f"{name}.f", owner=owner, unit="N",
                         description="cut force into the flange", flow=True)
@@ -34,17 +71,6 @@ class Flange:
     def v(self):
         """Velocity ``der(s)`` [m/s] of the flange (an expression, not a new unknown)."""
         return der(self.s)
-
-    def variables(self) -> list[VarSym]:
-        return [self.s, self.f]
-
-    @property
-    def path(self) -> str:
-        prefix = self.owner.path
-        return f"{prefix}.{self.name}" if prefix else self.name
-
-    def __repr__(self):
-        return f"<Flange {self.path} of {self.owner.describe()}>"
 
 
 class Connection:
@@ -60,25 +86,39 @@ class Connection:
 def connect(*flanges) -> Connection:
     """Join flanges into one connection set: equal ``s``, forces summing to zero.
 
-    List every flange of one node in a single call: ``connect(a, b, c)``.
+    A node may be one call, ``connect(a, b, c)``, or several as a Modelica user
+    writes them, ``connect(a, b)``, ``connect(b, c)``: sets sharing a flange are
+    merged.  Any connector class works (translational :class:`Flange`, the
+    rotational flange); only flanges of one class can be joined.
     """
     if len(flanges) < 2:
         raise PortError(f"connect() needs at least two flanges, got {len(flanges)}")
     seen = []
     for i, fl in enumerate(flanges):
-        if not isinstance(fl, Flange):
+        if not isinstance(fl, Connector):
             what = (f"component {fl.describe()}" if isinstance(fl, Component)
                     else f"{type(fl).__name__} {fl!r}")
             hint = ""
             if isinstance(fl, Component) and fl.ports():
                 hint = "; its ports are " + ", ".join(fl.ports())
             raise PortError(f"connect(): argument {i + 1} is {what}, not a translational "
-                            f"Flange{hint}")
+                            f"Flange or another connector (a rotational flange){hint}")
         if any(fl is other for other in seen):
             raise PortError(f"connect(): flange {fl.path} appears twice; a port cannot be "
-                            "connected to itself")
+                            "connected to itself (connect it to other flanges only)")
         seen.append(fl)
+    kinds = {type(fl) for fl in flanges}
+    if len(kinds) > 1:
+        raise PortError(incompatible_message(flanges))
     return Connection(flanges)
+
+
+def incompatible_message(flanges) -> str:
+    """Message for a connection set mixing connector classes."""
+    parts = ", ".join(f"{fl.path} ({type(fl).__name__}, {fl.domain})" for fl in flanges)
+    return (f"connect({', '.join(fl.path for fl in flanges)}) joins incompatible ports: "
+            f"{parts}; only flanges of one domain can be joined: couple a rotational "
+            "and a translational flange through a component such as IdealGearR2T")
 
 
 # ----------------------------------------------------------------------------
