@@ -40,7 +40,7 @@ def stick_slip(law, t_end):
     drive = vl.ConstantVelocityDrive("drive", v=V)
     spring = vl.Spring("spring", k=K)
     block = vl.Mass("block", m=M)
-    friction = vl.DryFriction("friction", Fs=FS, Fk=FK, law=law)
+    friction = vl.DryFriction("friction", Fs=FS, Fk=FK, v_s=0.01, law=law)
     ground = vl.Fixed("ground")
     system = vl.System("stick_slip", components=[drive, spring, block, friction, ground],
                        connections=[vl.connect(drive.flange, spring.flange_b),

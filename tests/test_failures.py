@@ -234,7 +234,7 @@ def test_square_root_failure_returned():
 def test_logarithm_of_negative_argument_names_the_component():
     """log(s) for s <= 0 fails inside the residual at a trial point; the message must
     still name the component whose equation failed (today: "equations: none found")."""
-    bit = vl.Mass("bit")
+    bit = vl.Mass("bit", m=1.0)
     push = vl.PrescribedForce("push", force=sp.log(bit.s))
     model = build([bit, push], [vl.connect(bit.flange_a, push.flange)])
     with pytest.raises(vl.SimulationError, match=both(r"t = [0-9.]+ s", "Modes:",
@@ -246,7 +246,7 @@ def test_logarithm_of_negative_argument_names_the_component():
 def test_fractional_power_of_negative_argument():
     """s**1.5 for s < 0 is complex in Python: the residual cannot be stored, which
     must be a SimulationError naming the component -- today it escapes as TypeError."""
-    bit = vl.Mass("bit")
+    bit = vl.Mass("bit", m=1.0)
     push = vl.PrescribedForce("push", force=bit.s ** 1.5)
     model = build([bit, push], [vl.connect(bit.flange_a, push.flange)])
     with pytest.raises(vl.SimulationError, match=both("Modes:", "push")) as info:
@@ -308,7 +308,7 @@ def test_t_end_a_rounding_error_after_an_impulse():
     ("tout too close to t0", flag -60, unknown to scikit-sundae: KeyError -60 escaped
     simulate()).  The run must end normally at t_end, the blow at t_end (within
     rounding) not applied, like any event at t_end."""
-    bit, spring, rock = vl.Mass("bit"), vl.Spring("spring", k=100.0), vl.Fixed("rock")
+    bit, spring, rock = vl.Mass("bit", m=1.0), vl.Spring("spring", k=100.0), vl.Fixed("rock")
     blow = vl.ImpulseTrain("blow", I=1.0, T=0.01)
     model = build([bit, spring, rock, blow], [vl.connect(rock.flange, spring.flange_a),
                                               vl.connect(spring.flange_b, bit.flange_a,
@@ -372,8 +372,8 @@ def test_zeno_ball_before_the_accumulation_point_is_correct():
 def shaken_friction():
     """A 1 kg block on a dry-friction pad (Fs = 1 N) shaken by 2 N at 50 Hz: stick-slip
     with four switches per period (stop, breakaway, stop, breakaway_neg)."""
-    bit, rock = vl.Mass("bit"), vl.Fixed("rock")
-    friction = vl.DryFriction("friction", Fs=1.0, Fk=0.8)
+    bit, rock = vl.Mass("bit", m=1.0), vl.Fixed("rock")
+    friction = vl.DryFriction("friction", Fs=1.0, Fk=0.8, v_s=0.01)
     shaker = vl.Sine("shaker", F0=2.0, f=50.0)
     return build([bit, rock, friction, shaker],
                  [vl.connect(shaker.flange, bit.flange_a, friction.flange_a),
@@ -427,7 +427,7 @@ class Flipper(PartialOneFlange):
 
 
 def test_mode_selection_that_never_settles():
-    bit, flipper = vl.Mass("bit"), Flipper("flipper")
+    bit, flipper = vl.Mass("bit", m=1.0), Flipper("flipper")
     model = build([bit, flipper], [vl.connect(bit.flange_a, flipper.flange)])
     with pytest.raises(vl.ChatteringError, match=both(r"t = 0 s", "does not settle",
                                                       r"flipper\.go_")):
@@ -454,7 +454,7 @@ class Probe(PartialOneFlange):
 
 
 def probe_model(fn, level=-1.0):
-    bit, probe = vl.Mass("bit"), Probe("probe", fn, level=level)
+    bit, probe = vl.Mass("bit", m=1.0), Probe("probe", fn, level=level)
     return build([bit, probe], [vl.connect(bit.flange_a, probe.flange)])
 
 
@@ -504,7 +504,7 @@ def test_singular_mode_reached_mid_run_returns_the_partial_run():
     reports it, naming both plugs, or the run stops there with a SimulationError
     (partial result kept) -- today an OverDeterminedError escapes simulate() even with
     on_failure="return", and the 0.5 s computed are lost."""
-    bit, rock = vl.Mass("bit"), vl.Fixed("rock")
+    bit, rock = vl.Mass("bit", m=1.0), vl.Fixed("rock")
     p1, p2 = vl.Plug("plug1", D=1.0), vl.Plug("plug2", D=1.0)
     push = vl.PrescribedForce("push", force=2 * vl.t)
     try:

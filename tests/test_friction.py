@@ -37,7 +37,7 @@ def build(v=V, law="coulomb"):
     drive = vl.ConstantVelocityDrive("drive", v=v)
     spring = vl.Spring("spring", k=K)
     block = vl.Mass("block", m=M)
-    friction = vl.DryFriction("friction", Fs=FS, Fk=FK, law=law)
+    friction = vl.DryFriction("friction", Fs=FS, Fk=FK, v_s=0.01, law=law)
     ground = vl.Fixed("ground")
     return vl.assemble(vl.System(
         "stick_slip", components=[drive, spring, block, friction, ground],

@@ -247,10 +247,10 @@ def build_case(case):
         elif kind == "number":
             connections.append(vl.connect(first, 1.0))
         elif kind == "outsider":
-            stranger = vl.Spring("stranger")
+            stranger = vl.Spring("stranger", k=1.0)
             connections.append(vl.connect(first, stranger.flange_a))
         elif kind == "duplicate_name":
-            components.append(vl.Mass(obj.name))
+            components.append(vl.Mass(obj.name, m=1.0))
     return vl.System("fuzz", components=components, connections=connections)
 
 
@@ -521,12 +521,12 @@ def test_over_specified_start_with_many_hybrid_components_is_quick():
     rock = vl.Fixed("rock")
     comps, conns, prev = [rock], [], rock.flange
     for i in range(4):
-        contact, mass = vl.KelvinVoigtContact(f"contact{i}", k=1e4, c=1.0), vl.Mass(f"m{i}")
+        contact, mass = vl.KelvinVoigtContact(f"contact{i}", k=1e4, c=1.0), vl.Mass(f"m{i}", m=1.0)
         comps += [contact, mass]
         conns += [vl.connect(prev, contact.flange_b), vl.connect(contact.flange_a,
                                                                  mass.flange_a)]
         prev = mass.flange_b
-    lever, out, g1, g2 = vl.Lever("lever", lam=2.0), vl.Mass("out"), vl.Fixed("g1"), \
+    lever, out, g1, g2 = vl.Lever("lever", lam=2.0), vl.Mass("out", m=1.0), vl.Fixed("g1"), \
         vl.Fixed("g2")
     comps += [lever, out, g1, g2]
     conns += [vl.connect(prev, lever.flange_a), vl.connect(lever.flange_b, out.flange_a),

@@ -6,6 +6,10 @@ import pytest
 
 import vibrolib as vl
 
+# these tests build networks for their errors only; the law parameters they leave at
+# their defaults do not matter (tests/test_default_parameters.py checks the warning)
+pytestmark = pytest.mark.filterwarnings("ignore::vibrolib.DefaultParameterWarning")
+
 
 def both(*names):
     """Regex matching a message that contains every one of ``names`` (any order)."""

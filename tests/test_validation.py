@@ -23,6 +23,10 @@ import sympy as sp
 
 import vibrolib as vl
 
+# these tests build networks for their errors only; the law parameters they leave at
+# their defaults do not matter (tests/test_default_parameters.py checks the warning)
+pytestmark = pytest.mark.filterwarnings("ignore::vibrolib.DefaultParameterWarning")
+
 NAN, INF = math.nan, math.inf
 re_escape = re.escape
 

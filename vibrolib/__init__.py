@@ -17,7 +17,8 @@ Build a network of components, assemble it into a DAE, simulate::
 from .assembly import Model, assemble
 from .components import *  # noqa: F401,F403
 from .components import __all__ as _components_all
-from .errors import (BudgetExceededError, ChatteringError, InitializationError,
+from .errors import (BudgetExceededError, ChatteringError, DefaultParameterWarning,
+                     InitializationError,
                      OverDeterminedError, ParameterError, PortError, SimulationError,
                      SimulationInterrupted, SingularError, StructuralError, UnderDeterminedError,
                      VibrolibError)
@@ -30,4 +31,5 @@ __all__ = list(_components_all) + [
     "ParameterError", "PortError", "StructuralError", "OverDeterminedError",
     "UnderDeterminedError", "SingularError", "InitializationError", "SimulationError",
     "ChatteringError", "BudgetExceededError", "SimulationInterrupted",
+    "DefaultParameterWarning",
 ]

@@ -16,6 +16,13 @@ class VibrolibError(Exception):
     """Base class of every error raised by vibrolib on purpose."""
 
 
+class DefaultParameterWarning(UserWarning):
+    """A component's law parameter (stiffness, damping, mass, threshold) was not
+    given and its default was used.  Pass the parameter to silence it; turn it into
+    an error with ``warnings.simplefilter("error", vibrolib.DefaultParameterWarning)``
+    (or ``python -W error::vibrolib.DefaultParameterWarning``)."""
+
+
 class ParameterError(VibrolibError, ValueError):
     """A parameter or option has an unknown name or an invalid value."""
 

@@ -25,13 +25,16 @@ the symbol ``t``.
 from __future__ import annotations
 
 import math
+import os
 import re
+import sys
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import sympy as sp
 
-from ..errors import ParameterError, did_you_mean
+from ..errors import DefaultParameterWarning, ParameterError, did_you_mean
 
 t = sp.Symbol("t", real=True)
 """Time [s], the independent variable of every model."""
@@ -197,12 +200,17 @@ class Parameter(Declaration):
         One line on what it is.
     min, max : float, optional
         Bounds; ``min_open``/``max_open`` make them strict.
+    law : bool
+        A parameter of the component's law (stiffness, damping, mass,
+        threshold): left out, its default is used with a
+        :class:`~vibrolib.errors.DefaultParameterWarning`.
     """
 
     def __init__(self, default: float, unit: str = "", description: str = "",
                  min: float | None = None, max: float | None = None,
-                 min_open: bool = False, max_open: bool = False):
+                 min_open: bool = False, max_open: bool = False, law: bool = False):
         self.default = default
+        self.law = law
         self.unit = unit
         self.description = description
         self.min, self.max = min, max
@@ -428,9 +436,10 @@ class Component:
         for key in values:
             if key not in settable:
                 valid = ", ".join(sorted(settable)) or "none"
+                hint = f"; {self.modelica_hint}" if self.modelica_hint else ""
                 raise ParameterError(
                     f"{kind} '{name}': unknown parameter '{key}'{did_you_mean(key, settable)}; "
-                    f"valid parameters: {valid}")
+                    f"valid parameters: {valid}{hint}")
         for key, decl in self._declarations.items():
             where = f"{kind} '{name}': parameter {key}"
             if isinstance(decl, Parameter):
@@ -461,6 +470,29 @@ class Component:
                 sym.initial = decl.initial
                 self._inputs[key] = sym
         self.validate(self.value)
+        self._warn_defaults(values)
+
+    def law_parameters(self) -> list[str]:
+        """Names of the parameters the law of this instance needs (those declared
+        with ``law=True``; a subclass may narrow them by its options)."""
+        return [k for k, d in self._declarations.items()
+                if isinstance(d, Parameter) and d.law]
+
+    modelica_hint = ""
+    """Appended to the default-parameter warning and to unknown-parameter errors:
+    how Modelica's names map onto this component's."""
+
+    def _warn_defaults(self, values):
+        for key in self.law_parameters():
+            if key in values:
+                continue
+            decl = self._declarations[key]
+            unit = f" {decl.unit}" if decl.unit else ""
+            warnings.warn(
+                f"{self.describe()}: law parameter {key} ({decl.description}) not given; "
+                f"using the default {key} = {decl.default:g}{unit}. Pass {key}=... to set "
+                f"it{'; ' + self.modelica_hint if self.modelica_hint else ''}",
+                DefaultParameterWarning, stacklevel=_user_stacklevel())
 
     # -- naming ---------------------------------------------------------------
     @property
@@ -551,6 +583,20 @@ class Component:
     def time_events(self) -> list[TimeEvent]:
         """Time events (impulses, pulse edges) of this component."""
         return []
+
+
+_COMPONENTS_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def _user_stacklevel() -> int:
+    """Stack level of the first caller outside vibrolib/components (the user's line
+    that created the component), for ``warnings.warn``."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and os.path.dirname(
+            os.path.abspath(frame.f_code.co_filename)).startswith(_COMPONENTS_DIR):
+        frame = frame.f_back
+        level += 1
+    return level
 
 
 def to_residual(eq) -> sp.Expr:

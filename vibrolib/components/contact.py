@@ -45,8 +45,11 @@ class KelvinVoigtContact(PartialCompliantWithVelocity):
         ``g = -s_rel0``, ``k = c``, ``c = d`` and ``law="elastogap"``.
     """
 
-    k = Parameter(1e6, "N/m", "contact stiffness", min=0.0, min_open=True)
-    c = Parameter(0.0, "N s/m", "contact damping", min=0.0)
+    modelica_hint = "Modelica's ElastoGap(c, d, s_rel0) is KelvinVoigtContact(k=c, c=d, g=-s_rel0) here"
+
+    k = Parameter(1e6, "N/m", "contact stiffness", min=0.0, min_open=True,
+                  law=True)
+    c = Parameter(0.0, "N s/m", "contact damping", min=0.0, law=True)
     g = Parameter(0.0, "m", "gap (negative: preload)")
     law = Option("elastogap", "force law", choices=("elastogap", "max", "linear"))
     delta = Variable("m", "penetration flange_a.s - flange_b.s - g")

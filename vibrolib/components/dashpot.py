@@ -16,7 +16,9 @@ class Dashpot(PartialCompliantWithVelocity):
     with tension ``f > 0``.
     """
 
-    c = Parameter(1.0, "N s/m", "damping coefficient", min=0.0)
+    modelica_hint = "Modelica's Damper(d=damping) is Dashpot(c=...) here"
+
+    c = Parameter(1.0, "N s/m", "damping coefficient", min=0.0, law=True)
 
     def equations(self):
         return [self.f - self.c * self.v_rel]

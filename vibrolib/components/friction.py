@@ -39,10 +39,11 @@ class DryFriction(PartialTwoFlanges):
         Velocity scale of the falling characteristic [m/s], v_s > 0.
     """
 
-    Fs = Parameter(1.0, "N", "static friction force", min=0.0, min_open=True)
-    Fk = Parameter(0.8, "N", "kinetic friction force", min=0.0)
+    Fs = Parameter(1.0, "N", "static friction force", min=0.0, min_open=True,
+                   law=True)
+    Fk = Parameter(0.8, "N", "kinetic friction force", min=0.0, law=True)
     v_s = Parameter(0.01, "m/s", "velocity scale of the falling characteristic",
-                    min=0.0, min_open=True)
+                    min=0.0, min_open=True, law=True)
     law = Option("exponential", "sliding force law", choices=("exponential", "coulomb"))
     s = Variable("m", "sliding displacement flange_a.s - flange_b.s")
     v = Variable("m/s", "sliding velocity der(s)")
@@ -56,6 +57,10 @@ class DryFriction(PartialTwoFlanges):
                 raise ParameterError(f"DryFriction '{name}': {label} = {mu!r} must be a "
                                      "positive number")
         return cls(name, Fs=mu_s * normal_force, Fk=mu_k * normal_force, **values)
+
+    def law_parameters(self):
+        needed = ["Fs", "Fk"]
+        return needed + ["v_s"] if self.law == "exponential" else needed
 
     def validate(self, value):
         if value("Fk") > value("Fs"):

@@ -17,7 +17,7 @@ class Mass(PartialRigid):
     a positive force on either flange accelerates the mass in +x.
     """
 
-    m = Parameter(1.0, "kg", "mass", min=0.0, min_open=True)
+    m = Parameter(1.0, "kg", "mass", min=0.0, min_open=True, law=True)
     v = Variable("m/s", "velocity", priority=2)
 
     def equations(self):

@@ -38,7 +38,7 @@ class Plug(PartialTwoFlanges):
         Slip in both directions (default: only in +x, as in the paper).
     """
 
-    D = Parameter(1.0, "N", "threshold force", min=0.0, min_open=True)
+    D = Parameter(1.0, "N", "threshold force", min=0.0, min_open=True, law=True)
     two_sided = Option(False, "slip in -x as well")
     # priority 1: while stuck the plug's position is a state of its own (der = 0
     # holds it exactly), not rebuilt from the positions around it
@@ -100,8 +100,9 @@ class PrandtlPlug(Composite):
     displacement x4; ``medium.spring`` carries the contact force).
     """
 
-    k = Parameter(1e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
-    D = Parameter(1e5, "N", "threshold force", min=0.0, min_open=True)
+    k = Parameter(1e6, "N/m", "stiffness of the medium", min=0.0, min_open=True,
+                  law=True)
+    D = Parameter(1e5, "N", "threshold force", min=0.0, min_open=True, law=True)
     unilateral = Option(True, "the spring cannot pull")
     two_sided = Option(False, "the plug slips both ways")
 

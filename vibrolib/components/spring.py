@@ -18,7 +18,9 @@ class Spring(PartialCompliant):
     its two ends together (``f > 0``).
     """
 
-    k = Parameter(1.0, "N/m", "stiffness", min=0.0)
+    modelica_hint = "Modelica's Spring(c=stiffness) is Spring(k=...) here"
+
+    k = Parameter(1.0, "N/m", "stiffness", min=0.0, law=True)
     s_rel0 = Parameter(0.0, "m", "unstretched length")
 
     def equations(self):
