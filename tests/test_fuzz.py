@@ -42,6 +42,9 @@ from scipy.integrate import cumulative_simpson
 
 import vibrolib as vl
 
+# random networks leave law parameters at their defaults on purpose
+pytestmark = pytest.mark.filterwarnings("ignore::vibrolib.DefaultParameterWarning")
+
 MAX_STEPS = 3000      # step budget of every fuzz run
 WALL_BUDGET = 2.0     # max_wall_time of every fuzz run [s]
 WALL_LIMIT = 20.0     # an example (build + assemble + run) must end within this [s]

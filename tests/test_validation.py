@@ -249,7 +249,7 @@ def test_unknown_parameter_name_wrong_case_suggests(cls, name, wrong, right):
 def test_unknown_parameter_lists_valid_names():
     """Mass(mass=...) is too far from 'm' for a suggestion; the valid names are listed."""
     with pytest.raises(vl.ParameterError,
-                       match=r"Mass 'bit': unknown parameter 'mass'.*valid parameters: m$"):
+                       match=r"Mass 'bit': unknown parameter 'mass'.*valid parameters: L, m$"):
         vl.Mass("bit", mass=10.0)
 
 

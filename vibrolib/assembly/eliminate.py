@@ -279,7 +279,14 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
                               if s in derivative_syms or (s in set(y_syms))}
         form = linear_form(eq.expr, unknowns)
         if form is None:
-            continue
+            # an output variable (a heat flow, a power) defined by a law nonlinear in
+            # the other unknowns: solved for alone, so that it never enters the DAE
+            # as an algebraic variable that is a function of derivatives
+            outputs = [x for x in present if getattr(x, "output", False)]
+            form = linear_form(eq.expr, set(outputs)) if len(outputs) == 1 else None
+            if form is None or any(_is_unknown_sym(z) for c in form[0].values()
+                                   for z in c.free_symbols):
+                continue
         coeffs, rest = form
         cands = [x for x in present if x in coeffs and safe_coefficient(coeffs[x], nonzero)]
         if not cands:

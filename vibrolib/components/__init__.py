@@ -10,12 +10,17 @@ from .contact import KelvinVoigtContact
 from .dashpot import Dashpot
 from .fixed import Fixed
 from .friction import DryFriction
+from .forces import (EddyCurrentForce, LinearSpeedDependentForce, QuadraticSpeedDependentForce,
+                     SignForce)
 from .lever import Lever
-from .mass import Mass
+from .mass import Mass, Rod
+from .motion import Accelerate, Move, Speed
 from .plug import Plug, PrandtlPlug
-from .ports import (Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
+from .ports import (Connector, Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
                     PartialRigid, PartialTwoFlanges, connect)
-from .sensors import ForceSensor, PositionSensor, PowerSensor, VelocitySensor
+from .sensors import (AccelerationSensor, ForceSensor, MultiSensor, PositionSensor,
+                      PowerSensor, VelocitySensor)
+from .signals import Pulse, Ramp, Signal, Step, Table, expand_signals
 from .sources import (ConstantVelocityDrive, Force, ImpulseTrain, PrescribedForce,
                       PrescribedPosition, PulseTrain, Sine, SweptSine)
 from .spring import Spring
@@ -31,4 +36,8 @@ __all__ = [
     "SweptSine", "PulseTrain", "ImpulseTrain",
     "Plug", "PrandtlPlug", "KelvinVoigtContact", "DryFriction",
     "PositionSensor", "VelocitySensor", "ForceSensor", "PowerSensor",
+    "Connector", "Rod", "Accelerate", "Speed", "Move", "AccelerationSensor", "MultiSensor",
+    "Signal", "Step", "Ramp", "Pulse", "Table", "expand_signals",
+    "LinearSpeedDependentForce", "QuadraticSpeedDependentForce", "SignForce",
+    "EddyCurrentForce",
 ]

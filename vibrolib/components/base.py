@@ -280,18 +280,21 @@ class Variable(Declaration):
 
     ``priority`` guides state selection in index reduction: variables with a
     higher priority are kept as states (a mass's position and velocity).
+    ``output=True`` marks a result that no other equation needs (a heat flow): it
+    is always solved for and computed on demand, never integrated.
     """
 
     def __init__(self, unit: str = "", description: str = "", start: float = 0.0,
-                 priority: int = 0):
+                 priority: int = 0, output: bool = False):
         self.unit = unit
         self.description = description
         self.start = start
         self.priority = priority
+        self.output = output
 
     def make(self, owner) -> VarSym:
         return VarSym(self.name, owner=owner, unit=self.unit, description=self.description,
-                      start=self.start, priority=self.priority)
+                      start=self.start, priority=self.priority, output=self.output)
 
     def __get__(self, obj, objtype=None):
         if obj is None:

@@ -26,8 +26,13 @@ class DryFriction(PartialTwoFlanges):
         ``f = +-Fkin(|v|)``; back to ``stuck`` when ``v`` returns to zero (the
         mode fixed point then decides whether it sticks or slips back).
 
-    The sliding force is ``Fkin = Fk`` (``law="coulomb"``) or falls with speed,
-    ``Fkin = Fk + (Fs - Fk) exp(-|v| / v_s)`` (``law="exponential"``, default).
+    The sliding force is ``Fkin = Fk`` (``law="coulomb"``), falls with speed,
+    ``Fkin = Fk + (Fs - Fk) exp(-|v| / v_s)`` (``law="exponential"``, default), or
+    is a table of ``(speed, force)`` points with linear interpolation
+    (``law="table"``, ``table=[(0, F0), (v1, F1), ...]``, speeds from 0 strictly
+    increasing, forces >= 0, extrapolated linearly beyond the last two points
+    as Modelica's tables; ``Fs`` is then the breakaway force, >= F0, and ``Fk``,
+    ``v_s`` are unused).  Sticking is the same for every law.
 
     Parameters
     ----------
@@ -44,7 +49,8 @@ class DryFriction(PartialTwoFlanges):
     Fk = Parameter(0.8, "N", "kinetic friction force", min=0.0, law=True)
     v_s = Parameter(0.01, "m/s", "velocity scale of the falling characteristic",
                     min=0.0, min_open=True, law=True)
-    law = Option("exponential", "sliding force law", choices=("exponential", "coulomb"))
+    law = Option("exponential", "sliding force law",
+                 choices=("exponential", "coulomb", "table"))
     s = Variable("m", "sliding displacement flange_a.s - flange_b.s")
     v = Variable("m/s", "sliding velocity der(s)")
     f = Variable("N", "friction force resisting +x sliding")
@@ -58,11 +64,43 @@ class DryFriction(PartialTwoFlanges):
                                      "positive number")
         return cls(name, Fs=mu_s * normal_force, Fk=mu_k * normal_force, **values)
 
+    def __init__(self, name: str, table=None, **values):
+        self.table = None if table is None else self._check_table(name, table)
+        super().__init__(name, **values)
+        if (self.law == "table") != (self.table is not None):
+            raise ParameterError(f"{self.describe()}: a table of (speed, force) points goes "
+                                 "with law='table' and only with it; give both or neither")
+
+    @staticmethod
+    def _check_table(name, table):
+        import numpy as np
+        try:
+            arr = np.asarray(table, dtype=float)
+        except (TypeError, ValueError):
+            arr = np.zeros(0)
+        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2 \
+                or not np.all(np.isfinite(arr)):
+            raise ParameterError(f"DryFriction '{name}': table must be a list of at least two "
+                                 f"finite (speed, force) points, got {table!r}")
+        if arr[0, 0] != 0 or not np.all(np.diff(arr[:, 0]) > 0) or np.any(arr[:, 1] < 0):
+            raise ParameterError(f"DryFriction '{name}': table speeds must start at 0 and "
+                                 "increase strictly, and its forces must be >= 0 [m/s, N]")
+        return arr
+
     def law_parameters(self):
+        if self.law == "table":
+            return ["Fs"]
         needed = ["Fs", "Fk"]
         return needed + ["v_s"] if self.law == "exponential" else needed
 
     def validate(self, value):
+        if self.law == "table":
+            if self.table is not None and self.table[0, 1] > value("Fs"):
+                raise ParameterError(
+                    f"{self.describe()}: parameter Fs = {value('Fs'):g} N is below the "
+                    f"table's force at zero speed, {self.table[0, 1]:g} N; the breakaway "
+                    "force must be >= it")
+            return
         if value("Fk") > value("Fs"):
             raise ParameterError(f"{self.describe()}: parameter Fk = {value('Fk'):g} N exceeds "
                                  f"Fs = {value('Fs'):g} N; the kinetic force must be <= the "
@@ -72,6 +110,17 @@ class DryFriction(PartialTwoFlanges):
         """``Fkin(|v|)`` as an expression of the speed ``|v|``."""
         if self.law == "coulomb":
             return self.Fk + 0 * speed
+        if self.law == "table":
+            V, F = self.table[:, 0], self.table[:, 1]
+            pieces = []
+            for i in range(len(V) - 1):
+                slope = (F[i + 1] - F[i]) / (V[i + 1] - V[i])
+                line = float(F[i]) + float(slope) * (speed - float(V[i]))
+                if i == len(V) - 2:
+                    pieces.append((line, True))          # linear beyond the last point
+                else:
+                    pieces.append((line, speed < float(V[i + 1])))
+            return sp.Piecewise(*pieces)
         return self.Fk + (self.Fs - self.Fk) * sp.exp(-speed / self.v_s)
 
     def equations(self):

@@ -17,7 +17,7 @@ b-end in +x, and the spring pulls whatever is attached there in -x.
 from __future__ import annotations
 
 from ..errors import PortError
-from .base import Component, Port, Variable, VarSym, der
+from .base import Component, Parameter, Port, Variable, VarSym, der
 
 
 class Connector:
@@ -165,9 +165,11 @@ class PartialCompliantWithVelocity(PartialCompliant):
 
 
 class PartialRigid(PartialTwoFlanges):
-    """Rigid element of zero length: both flanges share the position ``s``."""
+    """Rigid element of length ``L`` [m] (default 0) with its centre at ``s``:
+    ``flange_a.s = s - L/2``, ``flange_b.s = s + L/2`` (Modelica's PartialRigid)."""
 
-    s = Variable("m", "position of the element", priority=2)
+    L = Parameter(0.0, "m", "length: flange_a at s - L/2, flange_b at s + L/2", min=0.0)
+    s = Variable("m", "position of the centre of the element", priority=2)
 
     def equations(self):
-        return [self.flange_a.s - self.s, self.flange_b.s - self.s]
+        return [self.flange_a.s - (self.s - self.L / 2), self.flange_b.s - (self.s + self.L / 2)]

@@ -44,3 +44,29 @@ class PowerSensor(PartialTwoFlanges):
     def equations(self):
         return [self.flange_a.s - self.flange_b.s, self.flange_a.f + self.flange_b.f,
                 self.power - self.flange_a.f * der(self.flange_a.s)]
+
+
+class AccelerationSensor(PartialOneFlange):
+    """``a`` [m/s2]: acceleration of the flange it is connected to (``v`` [m/s] its
+    velocity, named on the way)."""
+
+    v = Variable("m/s", "measured velocity")
+    a = Variable("m/s2", "measured acceleration")
+
+    def equations(self):
+        return [self.v - der(self.flange.s), self.a - der(self.v), self.flange.f]
+
+
+class MultiSensor(PartialTwoFlanges):
+    """In line between two flanges: ``f`` [N] the force through it (``flange_a.f``),
+    ``v`` [m/s] the velocity of flange_a and ``power = f v`` [W] flowing in at
+    flange_a (Modelica's MultiSensor)."""
+
+    f = Variable("N", "measured force (flange_a.f)")
+    v = Variable("m/s", "measured velocity der(flange_a.s)")
+    power = Variable("W", "measured power f v", output=True)
+
+    def equations(self):
+        return [self.flange_a.s - self.flange_b.s, self.flange_a.f + self.flange_b.f,
+                self.f - self.flange_a.f, self.v - der(self.flange_a.s),
+                self.power - self.f * self.v]

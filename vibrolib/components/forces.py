@@ -1,0 +1,129 @@
+"""Speed-dependent forces on one flange (support fixed), after Modelica's
+Translational.Sources: linear and quadratic in speed, a regularised Coulomb force
+(SignForce) and an eddy-current brake with its heat output.
+
+Sign convention as for every force source: ``F`` [N] is the force pushing the
+flange in +x (``flange.f = -F``); a braking force has ``F`` opposite to the
+velocity ``v = der(flange.s)`` [m/s].
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .base import FALLING, RISING, Guard, Mode, Option, Parameter, Variable, der
+from .ports import PartialOneFlange
+
+
+class _SpeedForce(PartialOneFlange):
+    v = Variable("m/s", "velocity of the flange der(flange.s)")
+    F = Variable("N", "force on the flange, positive in +x")
+
+    def law(self):
+        raise NotImplementedError
+
+    def equations(self):
+        law = self.law()            # None: the law is per mode
+        return [self.v - der(self.flange.s), self.flange.f + self.F] \
+            + ([] if law is None else [self.F - law])
+
+
+class LinearSpeedDependentForce(_SpeedForce):
+    """``F = f_nominal |v| / v_nominal`` (``force_direction=True``: the same direction
+    both ways) or ``F = f_nominal v / v_nominal`` (``False``).  A negative
+    ``f_nominal`` is a load (Modelica's LinearSpeedDependentForce).
+
+    Parameters: ``f_nominal`` [N], ``v_nominal`` [m/s] > 0.
+    """
+
+    f_nominal = Parameter(1.0, "N", "force at v_nominal (negative: a load)", law=True)
+    v_nominal = Parameter(1.0, "m/s", "nominal speed", min=0.0, min_open=True, law=True)
+    force_direction = Option(True, "the same direction of force both ways")
+
+    def law(self):
+        ratio = self.v / self.v_nominal
+        return self.f_nominal * (sp.Abs(ratio) if self.force_direction else ratio)
+
+
+class QuadraticSpeedDependentForce(_SpeedForce):
+    """``F = f_nominal (v / v_nominal)^2`` (``force_direction=True``) or
+    ``F = f_nominal v |v| / v_nominal^2`` (``False``: it changes sign with v).
+
+    Parameters: ``f_nominal`` [N] (negative: a load), ``v_nominal`` [m/s] > 0.
+    """
+
+    f_nominal = Parameter(1.0, "N", "force at v_nominal (negative: a load)", law=True)
+    v_nominal = Parameter(1.0, "m/s", "nominal speed", min=0.0, min_open=True, law=True)
+    force_direction = Option(True, "the same direction of force both ways")
+
+    def law(self):
+        ratio = self.v / self.v_nominal
+        return self.f_nominal * (ratio ** 2 if self.force_direction else ratio * sp.Abs(ratio))
+
+
+class SignForce(_SpeedForce):
+    """Regularised Coulomb force ``F = f_nominal sgn_reg(v)``: ``f_nominal`` < 0 brakes
+    both ways (a Coulomb friction ``|f_nominal|``), > 0 drives (Modelica's SignForce).
+
+    ``reg`` selects the regularisation of the sign below ``v0``:
+
+    ``"exp"`` (Modelica's default)
+        ``2 / (1 + exp(-v / (0.01 v0))) - 1`` = ``tanh(v / (0.02 v0))``.
+    ``"tanh"``
+        ``tanh(v / v0)``.
+    ``"linear"``
+        ``v / v0`` for ``|v| < v0``, ``sign(v)`` beyond; the corners are mode
+        switches (``ramp``, ``pos``, ``neg``), located exactly.
+
+    Parameters: ``f_nominal`` [N], ``v0`` [m/s] > 0.
+    """
+
+    f_nominal = Parameter(1.0, "N", "force (negative: braking both ways)", law=True)
+    v0 = Parameter(0.1, "m/s", "regularisation speed", min=0.0, min_open=True, law=True)
+    reg = Option("exp", "regularisation", choices=("exp", "tanh", "linear"))
+
+    def law(self):
+        if self.reg == "exp":
+            return self.f_nominal * sp.tanh(self.v / (sp.Rational(1, 50) * self.v0))
+        if self.reg == "tanh":
+            return self.f_nominal * sp.tanh(self.v / self.v0)
+        return None
+
+    def modes(self):
+        if self.reg != "linear":
+            return None
+        fn, v, v0 = self.f_nominal, self.v, self.v0
+        return {
+            "ramp": Mode([self.F - fn * v / v0],
+                         [Guard("saturate", v - v0, RISING, "pos"),
+                          Guard("saturate_neg", v + v0, FALLING, "neg")]),
+            "pos": Mode([self.F - fn], [Guard("enter", v - v0, FALLING, "ramp")]),
+            "neg": Mode([self.F + fn], [Guard("enter", v + v0, RISING, "ramp")]),
+        }
+
+    def initial_mode(self, value):
+        v, v0 = value(self.v), value(self.v0)
+        return "pos" if v > v0 else "neg" if v < -v0 else "ramp"
+
+
+class EddyCurrentForce(_SpeedForce):
+    """Eddy-current brake: ``F = -2 f_nominal r / (1 + r^2)``, ``r = v / v_nominal``
+    (maximum braking force ``f_nominal`` at ``v_nominal``), and the heat it makes,
+    ``lossPower = -F v >= 0`` [W] (Modelica's EddyCurrentForce at its reference
+    temperature, constant excitation 1).
+
+    Parameters: ``f_nominal`` [N] > 0, ``v_nominal`` [m/s] > 0.
+    """
+
+    f_nominal = Parameter(1.0, "N", "maximum braking force", min=0.0, min_open=True,
+                          law=True)
+    v_nominal = Parameter(1.0, "m/s", "speed of the maximum force", min=0.0, min_open=True,
+                          law=True)
+    lossPower = Variable("W", "heat flow generated, -F v", output=True)
+
+    def law(self):
+        r = self.v / self.v_nominal
+        return -2 * self.f_nominal * r / (1 + r ** 2)
+
+    def equations(self):
+        return [self.lossPower + self.F * self.v]
