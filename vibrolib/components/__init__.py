@@ -18,6 +18,10 @@ from .motion import Accelerate, Move, Speed
 from .plug import Plug, PrandtlPlug
 from .ports import (Connector, Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
                     PartialRigid, PartialTwoFlanges, connect)
+from .rotational import (AngleSensor, ConstantSpeed, IdealGear, IdealGearR2T, Inertia,
+                         PartialRotCompliant, PartialRotCompliantWithSpeed, PartialRotOneFlange,
+                         PartialRotTwoFlanges, RotDamper, RotFixed, RotFlange, RotFriction,
+                         RotSpring, SpeedSensor, Torque, TorqueSensor)
 from .sensors import (AccelerationSensor, ForceSensor, MultiSensor, PositionSensor,
                       PowerSensor, VelocitySensor)
 from .signals import Pulse, Ramp, Signal, Step, Table, expand_signals
@@ -40,4 +44,8 @@ __all__ = [
     "Signal", "Step", "Ramp", "Pulse", "Table", "expand_signals",
     "LinearSpeedDependentForce", "QuadraticSpeedDependentForce", "SignForce",
     "EddyCurrentForce",
+    "RotFlange", "PartialRotOneFlange", "PartialRotTwoFlanges", "PartialRotCompliant",
+    "PartialRotCompliantWithSpeed", "Inertia", "RotSpring", "RotDamper", "RotFixed",
+    "Torque", "ConstantSpeed", "IdealGear", "IdealGearR2T", "RotFriction",
+    "AngleSensor", "SpeedSensor", "TorqueSensor",
 ]

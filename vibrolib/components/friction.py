@@ -5,11 +5,119 @@ from __future__ import annotations
 import sympy as sp
 
 from ..errors import ParameterError
-from .base import FALLING, RISING, Guard, Mode, Option, Parameter, Variable, der
+from .base import FALLING, RISING, Component, Guard, Mode, Option, Parameter, Variable, der
 from .ports import PartialTwoFlanges
 
 
-class DryFriction(PartialTwoFlanges):
+class PartialFriction(Component):
+    """Stick-slip friction law and modes, shared by the translational
+    :class:`DryFriction` and the rotational
+    :class:`~vibrolib.components.rotational.RotFriction`.
+
+    A subclass declares its variables and parameters and names them in ``roles``:
+    ``x`` (sliding displacement), ``rate`` (its derivative), ``force`` (the
+    friction force or torque), ``static``, ``kinetic``, ``scale`` (the law's
+    parameters), with ``units`` (force unit, speed unit) for messages.
+    """
+
+    roles = dict(x="s", rate="v", force="f", static="Fs", kinetic="Fk", scale="v_s")
+    units = ("N", "m/s")
+    law = Option("exponential", "sliding force law",
+                 choices=("exponential", "coulomb", "table"))
+
+    def _role(self, key):
+        return getattr(self, self.roles[key])
+
+    def __init__(self, name: str, table=None, **values):
+        self.table = None if table is None else self._check_table(name, table)
+        super().__init__(name, **values)
+        if (self.law == "table") != (self.table is not None):
+            raise ParameterError(f"{self.describe()}: a table of (speed, force) points goes "
+                                 "with law='table' and only with it; give both or neither")
+
+    @classmethod
+    def _check_table(cls, name, table):
+        import numpy as np
+        try:
+            arr = np.asarray(table, dtype=float)
+        except (TypeError, ValueError):
+            arr = np.zeros(0)
+        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2 \
+                or not np.all(np.isfinite(arr)):
+            raise ParameterError(f"{cls.__name__} '{name}': table must be a list of at least "
+                                 f"two finite (speed, force) points, got {table!r}")
+        if arr[0, 0] != 0 or not np.all(np.diff(arr[:, 0]) > 0) or np.any(arr[:, 1] < 0):
+            raise ParameterError(f"{cls.__name__} '{name}': table speeds must start at 0 and "
+                                 "increase strictly, and its forces must be >= 0 "
+                                 f"[{cls.units[1]}, {cls.units[0]}]")
+        return arr
+
+    def law_parameters(self):
+        r = self.roles
+        if self.law == "table":
+            return [r["static"]]
+        needed = [r["static"], r["kinetic"]]
+        return needed + [r["scale"]] if self.law == "exponential" else needed
+
+    def validate(self, value):
+        fs, fk, unit = self.roles["static"], self.roles["kinetic"], self.units[0]
+        if self.law == "table":
+            if self.table is not None and self.table[0, 1] > value(fs):
+                raise ParameterError(
+                    f"{self.describe()}: parameter {fs} = {value(fs):g} {unit} is below the "
+                    f"table's force at zero speed, {self.table[0, 1]:g} {unit}; the breakaway "
+                    "force must be >= it")
+            return
+        if value(fk) > value(fs):
+            raise ParameterError(f"{self.describe()}: parameter {fk} = {value(fk):g} {unit} "
+                                 f"exceeds {fs} = {value(fs):g} {unit}; the kinetic force must "
+                                 "be <= the static force")
+
+    def sliding_force(self, speed):
+        """``Fkin(|v|)`` as an expression of the speed ``|v|``."""
+        Fs, Fk = self._role("static"), self._role("kinetic")
+        if self.law == "coulomb":
+            return Fk + 0 * speed
+        if self.law == "table":
+            V, F = self.table[:, 0], self.table[:, 1]
+            pieces = []
+            for i in range(len(V) - 1):
+                slope = (F[i + 1] - F[i]) / (V[i + 1] - V[i])
+                line = float(F[i]) + float(slope) * (speed - float(V[i]))
+                if i == len(V) - 2:
+                    pieces.append((line, True))          # linear beyond the last point
+                else:
+                    pieces.append((line, speed < float(V[i + 1])))
+            return sp.Piecewise(*pieces)
+        return Fk + (Fs - Fk) * sp.exp(-speed / self._role("scale"))
+
+    def modes(self):
+        v, f, Fs = self._role("rate"), self._role("force"), self._role("static")
+        return {
+            "stuck": Mode([der(v)],
+                          [Guard("breakaway", f - Fs, RISING, "slip_pos"),
+                           Guard("breakaway_neg", f + Fs, FALLING, "slip_neg")]),
+            "slip_pos": Mode([f - self.sliding_force(v)],
+                             [Guard("stop", v, FALLING, "stuck")]),
+            "slip_neg": Mode([f + self.sliding_force(-v)],
+                             [Guard("stop", v, RISING, "stuck")]),
+        }
+
+    def initial_mode(self, value):
+        v = value(self._role("rate"))
+        if v > 0:
+            return "slip_pos"
+        if v < 0:
+            return "slip_neg"
+        return "stuck"
+
+    def singular_hint(self, mode):
+        return ("a prescribed motion drives the friction element directly: the network "
+                "is singular when it sticks (its force is undetermined); put a compliant "
+                "element (Spring) between the drive and the friction element")
+
+
+class DryFriction(PartialFriction, PartialTwoFlanges):
     """Dry friction of a body (``flange_a``) on a support (``flange_b``).
 
     ``s = flange_a.s - flange_b.s`` [m] is the sliding displacement, ``v`` [m/s]
@@ -49,8 +157,6 @@ class DryFriction(PartialTwoFlanges):
     Fk = Parameter(0.8, "N", "kinetic friction force", min=0.0, law=True)
     v_s = Parameter(0.01, "m/s", "velocity scale of the falling characteristic",
                     min=0.0, min_open=True, law=True)
-    law = Option("exponential", "sliding force law",
-                 choices=("exponential", "coulomb", "table"))
     s = Variable("m", "sliding displacement flange_a.s - flange_b.s")
     v = Variable("m/s", "sliding velocity der(s)")
     f = Variable("N", "friction force resisting +x sliding")
@@ -64,89 +170,6 @@ class DryFriction(PartialTwoFlanges):
                                      "positive number")
         return cls(name, Fs=mu_s * normal_force, Fk=mu_k * normal_force, **values)
 
-    def __init__(self, name: str, table=None, **values):
-        self.table = None if table is None else self._check_table(name, table)
-        super().__init__(name, **values)
-        if (self.law == "table") != (self.table is not None):
-            raise ParameterError(f"{self.describe()}: a table of (speed, force) points goes "
-                                 "with law='table' and only with it; give both or neither")
-
-    @staticmethod
-    def _check_table(name, table):
-        import numpy as np
-        try:
-            arr = np.asarray(table, dtype=float)
-        except (TypeError, ValueError):
-            arr = np.zeros(0)
-        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 2 \
-                or not np.all(np.isfinite(arr)):
-            raise ParameterError(f"DryFriction '{name}': table must be a list of at least two "
-                                 f"finite (speed, force) points, got {table!r}")
-        if arr[0, 0] != 0 or not np.all(np.diff(arr[:, 0]) > 0) or np.any(arr[:, 1] < 0):
-            raise ParameterError(f"DryFriction '{name}': table speeds must start at 0 and "
-                                 "increase strictly, and its forces must be >= 0 [m/s, N]")
-        return arr
-
-    def law_parameters(self):
-        if self.law == "table":
-            return ["Fs"]
-        needed = ["Fs", "Fk"]
-        return needed + ["v_s"] if self.law == "exponential" else needed
-
-    def validate(self, value):
-        if self.law == "table":
-            if self.table is not None and self.table[0, 1] > value("Fs"):
-                raise ParameterError(
-                    f"{self.describe()}: parameter Fs = {value('Fs'):g} N is below the "
-                    f"table's force at zero speed, {self.table[0, 1]:g} N; the breakaway "
-                    "force must be >= it")
-            return
-        if value("Fk") > value("Fs"):
-            raise ParameterError(f"{self.describe()}: parameter Fk = {value('Fk'):g} N exceeds "
-                                 f"Fs = {value('Fs'):g} N; the kinetic force must be <= the "
-                                 "static force")
-
-    def sliding_force(self, speed):
-        """``Fkin(|v|)`` as an expression of the speed ``|v|``."""
-        if self.law == "coulomb":
-            return self.Fk + 0 * speed
-        if self.law == "table":
-            V, F = self.table[:, 0], self.table[:, 1]
-            pieces = []
-            for i in range(len(V) - 1):
-                slope = (F[i + 1] - F[i]) / (V[i + 1] - V[i])
-                line = float(F[i]) + float(slope) * (speed - float(V[i]))
-                if i == len(V) - 2:
-                    pieces.append((line, True))          # linear beyond the last point
-                else:
-                    pieces.append((line, speed < float(V[i + 1])))
-            return sp.Piecewise(*pieces)
-        return self.Fk + (self.Fs - self.Fk) * sp.exp(-speed / self.v_s)
-
     def equations(self):
         return [self.s - (self.flange_a.s - self.flange_b.s), self.v - der(self.s),
                 self.flange_a.f - self.f, self.flange_b.f + self.f]
-
-    def modes(self):
-        return {
-            "stuck": Mode([der(self.v)],
-                          [Guard("breakaway", self.f - self.Fs, RISING, "slip_pos"),
-                           Guard("breakaway_neg", self.f + self.Fs, FALLING, "slip_neg")]),
-            "slip_pos": Mode([self.f - self.sliding_force(self.v)],
-                             [Guard("stop", self.v, FALLING, "stuck")]),
-            "slip_neg": Mode([self.f + self.sliding_force(-self.v)],
-                             [Guard("stop", self.v, RISING, "stuck")]),
-        }
-
-    def initial_mode(self, value):
-        v = value(self.v)
-        if v > 0:
-            return "slip_pos"
-        if v < 0:
-            return "slip_neg"
-        return "stuck"
-
-    def singular_hint(self, mode):
-        return ("a prescribed motion drives the friction element directly: the network "
-                "is singular when it sticks (its force is undetermined); put a compliant "
-                "element (Spring) between the drive and the friction element")
