@@ -74,6 +74,8 @@ class Result:
     ``result["bit.s"]`` is the trajectory of any variable of the network over
     ``result.t`` (eliminated variables are computed on demand); at an event the
     instant appears twice, with the values just before and just after.
+    ``result["friction.mode"]`` is the mode of a hybrid component as integer codes
+    (``result.mode_codes("friction")`` maps them to names).
     ``result.events`` is the event log, ``result.stats`` the solver statistics,
     ``result.success`` tells whether the run reached its end; a failed run keeps
     everything computed up to the failure and says why in ``result.message``.
@@ -110,6 +112,9 @@ class Result:
                            f"{did_you_mean(name, self.model.flat.names)}") from None
 
     def __getitem__(self, name) -> np.ndarray:
+        if isinstance(name, str) and name.endswith(".mode") \
+                and self._hybrid_component(name[:-5]) is not None:
+            return self._mode_trajectory(name[:-5])
         sym = self._symbol(name)
         key = sym
         if key not in self._cache:
@@ -124,6 +129,39 @@ class Result:
                 fn = seg.mode.evaluator([sym])
                 parts.append(fn(t, Y, YP, seg.p)[0])
             self._cache[key] = np.concatenate(parts) if parts else np.zeros(0)
+        return self._cache[key]
+
+    # -- modes of the hybrid components ----------------------------------------------
+    def _hybrid_component(self, path):
+        for comp in self.model.flat.hybrid:
+            if comp.path == path:
+                return comp
+        return None
+
+    def mode_codes(self, component) -> dict:
+        """``{code: mode name}`` of a hybrid component (by path, e.g. ``"friction"``):
+        the codes of ``result["friction.mode"]``, in the order of its ``modes()``."""
+        comp = self._hybrid_component(component)
+        if comp is None:
+            hybrid = ", ".join(c.path for c in self.model.flat.hybrid) or "none"
+            raise KeyError(f"'{component}' is not a hybrid component of this model; its "
+                           f"hybrid components are: {hybrid}")
+        return dict(enumerate(self.model.flat.mode_tables[comp]))
+
+    def _mode_trajectory(self, path):
+        """Integer mode codes of one component over ``t`` (each event instant twice:
+        the mode before and the mode after)."""
+        key = ("__mode", path)
+        if key not in self._cache:
+            comp = self._hybrid_component(path)
+            codes = {name: code for code, name in self.mode_codes(path).items()}
+            parts = []
+            for seg in self.segments:
+                if not seg.t:
+                    continue
+                mode = dict(zip(seg.mode.model.hybrid, seg.mode.key))[comp]
+                parts.append(np.full(len(seg.t), codes[mode], dtype=np.int64))
+            self._cache[key] = np.concatenate(parts) if parts else np.zeros(0, np.int64)
         return self._cache[key]
 
     def evaluate(self, expr) -> np.ndarray:
