@@ -144,11 +144,21 @@ def test_table_linear_extrapolation_and_bad_tables():
     np.testing.assert_allclose(res["table.y"], 2 * res.t - 1, rtol=0, atol=1e-12)
     assert guard_times(res) == []         # one straight line: no breakpoint to switch at
     with pytest.raises(vl.ParameterError, match=r"Table 'bad': the times of the table must "
-                                                r"be strictly increasing"):
-        vl.Table("bad", table=[(0, 0), (0, 1)])
+                                                r"be increasing \(a time given twice is a jump"):
+        vl.Table("bad", table=[(0, 0), (1, 1), (1, 2), (1, 3), (2, 0)])
     with pytest.raises(vl.ParameterError, match=r"Table 'bad': table must be a list of at "
                                                 r"least two finite \(t, y\) points"):
         vl.Table("bad", table=[(0, 0)])
+
+
+def test_table_with_a_jump():
+    """(0, 0), (1, 0), (1, 2), (2, 2): a step of 2 N at 1 s given as a repeated time,
+    as Modelica's CombiTimeTable: v = 2 (t - 1) after it; one event at 1 s."""
+    table = vl.Table("table", table=[(0, 0), (1, 0), (1, 2), (2, 2)])
+    res = run(free_mass_under(table), 2.0)
+    assert guard_times(res) == [1.0]
+    assert res.final("mass.v") == pytest.approx(2.0, rel=1e-9)
+    assert float(table.interpolate(1.0)) == 2.0 and float(table.interpolate(0.999)) == 0.0
 
 
 def test_pulse_gives_its_impulse():

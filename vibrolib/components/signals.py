@@ -113,8 +113,9 @@ class Table(Signal):
     Parameters
     ----------
     table : sequence of (t, y)
-        At least two points, times strictly increasing [s] (fixed at construction,
-        not run-time parameters).
+        At least two points, times increasing [s]; a time given twice is a jump
+        (as in Modelica's CombiTimeTable).  Fixed at construction, not run-time
+        parameters.
     extrapolation : {"hold", "linear"}
         Outside the table: hold the first/last value (default) or continue the
         first/last segment (Modelica's CombiTimeTable ``LastTwoPoints``).
@@ -137,9 +138,12 @@ class Table(Signal):
                 or not np.all(np.isfinite(arr)):
             raise ParameterError(f"{self.describe()}: table must be a list of at least two "
                                  f"finite (t, y) points, got {table!r}")
-        if not np.all(np.diff(arr[:, 0]) > 0):
+        dt = np.diff(arr[:, 0])
+        if np.any(dt < 0) or np.any((dt[1:] == 0) & (dt[:-1] == 0)) or dt[0] == 0 \
+                or dt[-1] == 0:
             raise ParameterError(f"{self.describe()}: the times of the table must be "
-                                 f"strictly increasing, got {list(arr[:, 0])}")
+                                 "increasing (a time given twice is a jump; not three times, "
+                                 f"not at either end), got {list(arr[:, 0])}")
         self.table = arr
         self._segments = self._segment_list()
         a0, b0 = self._segment_at(0.0)
@@ -149,9 +153,11 @@ class Table(Signal):
     def _segment_list(self):
         """(from time, intercept, slope) of each piece, the first from -inf."""
         T, Y = self.table[:, 0], self.table[:, 1]
-        slopes = np.diff(Y) / np.diff(T)
         pieces = []
-        for i, slope in enumerate(slopes):
+        for i in range(len(T) - 1):
+            if T[i + 1] == T[i]:
+                continue                      # a jump: the next piece starts there
+            slope = (Y[i + 1] - Y[i]) / (T[i + 1] - T[i])
             pieces.append((T[i], Y[i] - slope * T[i], slope))
         if self.extrapolation == "hold":
             pieces.insert(0, (-math.inf, Y[0], 0.0))
@@ -170,7 +176,9 @@ class Table(Signal):
     def interpolate(self, time):
         """The output at ``time`` [s] (numpy), for references and plots."""
         time = np.asarray(time, float)
-        out = np.interp(time, self.table[:, 0], self.table[:, 1])
+        out = np.interp(time, self.table[:, 0], self.table[:, 1])   # right-continuous
+        for i in np.flatnonzero(np.diff(self.table[:, 0]) == 0):
+            out = np.where(time == self.table[i, 0], self.table[i + 1, 1], out)
         if self.extrapolation == "linear":
             for (t0, a, b), sel in ((self._segments[0], time < self.table[0, 0]),
                                     (self._segments[-1], time > self.table[-1, 0])):
