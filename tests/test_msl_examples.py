@@ -1,0 +1,68 @@
+"""examples/msl: the Modelica Translational examples rebuilt with vibrolib parts; each
+test runs the example's main() in-process and checks the numbers its docstring
+promises ("What to expect"), which come from closed forms computed independently of
+vibrolib (in the example's own closed-form functions or here)."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vibrolib as vl
+
+pytestmark = pytest.mark.filterwarnings("error::vibrolib.DefaultParameterWarning")
+MSL = Path(__file__).resolve().parents[1] / "examples" / "msl"
+
+
+def example(name):
+    spec = importlib.util.spec_from_file_location(f"msl_{name}", MSL / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_preload():
+    out = example("preload").main()
+    exp = out["expected"]
+    assert exp["preload"] == pytest.approx(29.4118, abs=1e-4)
+    assert exp["peak_pos"] == pytest.approx(0.02105, abs=1e-12)
+    assert out["preload"] == pytest.approx(exp["preload"], rel=1e-6)
+    # the quasi-static lag (d / c_spring = 0.125 s) shifts the peaks by ~2.3e-7 m
+    assert out["peak_pos"] == pytest.approx(exp["peak_pos"], abs=5e-7)
+    assert out["peak_neg"] == pytest.approx(exp["peak_neg"], abs=5e-7)
+    assert out["x_at_small_force"] == pytest.approx(0.01475, abs=1e-9)
+    res = out["result"]
+    small = np.abs(150 * np.sin(2 * math.pi * 0.01 * res.t)) < 0.9 * exp["preload"]
+    held = small & (res.t > 1.0)
+    assert np.abs(res["spool.s"][held] - 0.01475).max() < 5e-5   # held by the preload
+
+
+def test_elasto_gap():
+    out = example("elasto_gap").main()
+    exp = out["expected"]
+    assert out["mass1_error"] < 1e-8
+    for key in ("release", "separate", "touch"):
+        assert out[key] == pytest.approx(exp[key], abs=1e-8), key
+    assert out["unclamp"] - out["touch"] == pytest.approx(exp["clamp"], abs=1e-8)
+    res = out["result"]
+    free = (res.t > exp["separate"] + 1e-3) & (res.t < exp["touch"] - 1e-3)
+    np.testing.assert_allclose(res["mass2.v"][free], exp["v_release"], rtol=1e-8)
+    np.testing.assert_allclose(res["elastoGap1.F"][free], 0.0, atol=1e-12)
+    np.testing.assert_allclose(res["elastoGap2.F"][free], 0.0, atol=1e-12)
+
+
+def test_oscillator():
+    out = example("oscillator").main()
+    assert out["err1"] < 1e-8 and out["err2"] < 1e-8
+    assert 4.5e-3 < out["amp1"] <= 5.0e-3 + 1e-9          # envelope t / (2 m w)
+    assert out["amp2"] == pytest.approx(1e-3, rel=0.01)  # 1 / (d w), transient e^-4.5
+
+
+def test_damper():
+    out = example("damper").main()
+    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
+    assert out["final"]["mass1"] == pytest.approx(3.4, abs=1e-9)
+    assert out["final"]["mass2"] == pytest.approx(3.385527, abs=1e-6)
+    assert out["same23"] < 1e-9
