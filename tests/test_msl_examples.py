@@ -23,6 +23,7 @@ def example(name):
     return mod
 
 
+@pytest.mark.slow          # ~25 s: 32 events, a dozen mode combinations compiled
 def test_preload():
     out = example("preload").main()
     exp = out["expected"]
@@ -32,7 +33,7 @@ def test_preload():
     # the quasi-static lag (d / c_spring = 0.125 s) shifts the peaks by ~2.3e-7 m
     assert out["peak_pos"] == pytest.approx(exp["peak_pos"], abs=5e-7)
     assert out["peak_neg"] == pytest.approx(exp["peak_neg"], abs=5e-7)
-    assert out["x_at_small_force"] == pytest.approx(0.01475, abs=1e-9)
+    assert out["x_at_small_force"] == pytest.approx(0.01475, abs=1e-7)   # damper lag 3e-8
     res = out["result"]
     small = np.abs(150 * np.sin(2 * math.pi * 0.01 * res.t)) < 0.9 * exp["preload"]
     held = small & (res.t > 1.0)

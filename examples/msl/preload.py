@@ -18,7 +18,8 @@ d / c_spring = 0.125 s is short against the 100 s force period):
   outer and its inner contact, deflected by d each (F_pre = 2 c d), which lets
   the plates move apart by 2 d: the spring is compressed by 1.5 mm - 2 d, and
   F_pre = c_s 1.5 mm / (1 + c_s / c) = 29.4118 N (t = 50 s, where F = 0).
-* While |F| < F_pre the spool stays at 14.75 mm (exactly at F = 0, by symmetry).
+* While |F| < F_pre the spool stays at 14.75 mm (at F = 0 by symmetry, up to the
+  lag of the damper: 3e-8 m).
 * At the force peaks (t = 25 s and 75 s, F = +-150 N) the spool is at
   21.05 mm and 8.45 mm: one plate lifted off, the spring compressed by
   7.5 mm = 150 N / c_s, both loaded contacts deflected by 150 N / c = 0.15 mm
