@@ -67,3 +67,24 @@ def test_damper():
     assert out["final"]["mass1"] == pytest.approx(3.4, abs=1e-9)
     assert out["final"]["mass2"] == pytest.approx(3.385527, abs=1e-6)
     assert out["same23"] < 1e-9
+
+
+def test_friction():
+    mod = example("friction")
+    out = mod.main()
+    assert out["t_break"] == pytest.approx(math.asin(0.6) / (math.pi / 2), rel=1e-15)
+    for comp in ("stop1_friction", "supportFriction"):
+        assert len(out["breaks"][comp]) == 3
+        assert out["breaks"][comp][0] == pytest.approx(out["t_break"], abs=1e-9)
+    # both models stick and break away at the same instants (the force level is 15 N)
+    np.testing.assert_allclose(out["breaks"]["stop1_friction"],
+                               out["breaks"]["supportFriction"], rtol=0, atol=1e-3)
+    assert out["dv"] < 0.05
+    # stop1's dry friction on the Stribeck curve while sliding, on the solver's own steps
+    # (on the 1 ms grid a few interpolated samples of the algebraic force are off by up
+    # to 5e-2 N: vibrolib issue 8, item 1)
+    res = vl.simulate(mod.build(), 1.5, rtol=1e-10, atol=1e-12)
+    v, f = res["stop1.v"], np.abs(res["stop1_friction.f"])
+    sliding = res["stop1_friction.mode"] != 0
+    law = mod.F_C + mod.F_S * np.exp(-mod.FEXP * np.abs(v))
+    assert np.abs(f - law)[sliding].max() < 1e-4
