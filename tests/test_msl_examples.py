@@ -69,6 +69,7 @@ def test_damper():
     assert out["same23"] < 1e-9
 
 
+@pytest.mark.slow          # ~25 s on a loaded machine: 5 s of stick-slip on a 1 ms grid
 def test_friction():
     mod = example("friction")
     out = mod.main()
@@ -88,3 +89,12 @@ def test_friction():
     sliding = res["stop1_friction.mode"] != 0
     law = mod.F_C + mod.F_S * np.exp(-mod.FEXP * np.abs(v))
     assert np.abs(f - law)[sliding].max() < 1e-4
+
+
+def test_eddy_current_brake():
+    out = example("eddy_current_brake").main()
+    assert out["v_before"] == 0.0                  # no excitation before 0.1 s
+    assert out["T_error"] < 1e-5                   # heat = kinetic energy lost, 1 J/K
+    assert out["T_end"] == pytest.approx(293.15 + (400 - out["v_end"] ** 2) / 2, abs=1e-5)
+    assert 0 < out["v_end"] < 0.01 and out["T_end"] > 493.1
+    assert out["min_loss"] >= -1e-9

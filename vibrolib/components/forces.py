@@ -107,23 +107,43 @@ class SignForce(_SpeedForce):
 
 
 class EddyCurrentForce(_SpeedForce):
-    """Eddy-current brake: ``F = -2 f_nominal r / (1 + r^2)``, ``r = v / v_nominal``
-    (maximum braking force ``f_nominal`` at ``v_nominal``), and the heat it makes,
-    ``lossPower = -F v >= 0`` [W] (Modelica's EddyCurrentForce at its reference
-    temperature, constant excitation 1).
+    """Eddy-current brake: ``F = -2 f_nominal e^2 r / (1 + r^2)``,
+    ``r = v / (v_nominal (1 + alpha (T - T_ref)))`` (maximum braking force
+    ``f_nominal e^2`` at ``r = 1``), and the heat it makes, ``lossPower = -F v >= 0``
+    [W] (Modelica's EddyCurrentForce).
 
-    Parameters: ``f_nominal`` [N] > 0, ``v_nominal`` [m/s] > 0.
+    Parameters: ``f_nominal`` [N] > 0, ``v_nominal`` [m/s] > 0 (at ``T_ref``),
+    ``alpha`` [1/K] temperature coefficient of the fin's resistance (default 0),
+    ``T_ref`` [K] (default 293.15), ``C_th`` [J/K] heat capacity of the fin (used
+    with ``thermal=True``).  ``excitation``: an expression (a number, a signal's
+    ``y``; default 1).  Option ``thermal``: ``False`` (default) keeps the fin at
+    ``T = T_ref``; ``True`` heats it, ``C_th der(T) = lossPower`` (Modelica's heat
+    port connected to a HeatCapacitor), ``T`` [K] a state starting at ``T_ref``
+    unless ``init`` says otherwise.
     """
 
     f_nominal = Parameter(1.0, "N", "maximum braking force", min=0.0, min_open=True,
                           law=True)
-    v_nominal = Parameter(1.0, "m/s", "speed of the maximum force", min=0.0, min_open=True,
-                          law=True)
+    v_nominal = Parameter(1.0, "m/s", "speed of the maximum force at T_ref", min=0.0,
+                          min_open=True, law=True)
+    alpha = Parameter(0.0, "1/K", "temperature coefficient of the resistance")
+    T_ref = Parameter(293.15, "K", "reference temperature", min=0.0, min_open=True)
+    C_th = Parameter(1.0, "J/K", "heat capacity of the fin (thermal=True)", min=0.0,
+                     min_open=True)
+    thermal = Option(False, "heat the fin with the loss power")
     lossPower = Variable("W", "heat flow generated, -F v", output=True)
+    T = Variable("K", "temperature of the fin", start=293.15, priority=1)
+
+    def __init__(self, name: str, excitation=1, **values):
+        from .base import check_expression
+        super().__init__(name, **values)
+        self.excitation = check_expression(excitation, f"{self.describe()}: excitation")
 
     def law(self):
-        r = self.v / self.v_nominal
-        return -2 * self.f_nominal * r / (1 + r ** 2)
+        r = self.v / (self.v_nominal * (1 + self.alpha * (self.T - self.T_ref)))
+        return -2 * self.f_nominal * self.excitation ** 2 * r / (1 + r ** 2)
 
     def equations(self):
-        return [self.lossPower + self.F * self.v]
+        heat = [self.C_th * der(self.T) - self.lossPower] if self.thermal \
+            else [self.T - self.T_ref]
+        return [self.lossPower + self.F * self.v] + heat
