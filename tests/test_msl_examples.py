@@ -98,3 +98,30 @@ def test_eddy_current_brake():
     assert out["T_end"] == pytest.approx(293.15 + (400 - out["v_end"] ** 2) / 2, abs=1e-5)
     assert 0 < out["v_end"] < 0.01 and out["T_end"] > 493.1
     assert out["min_loss"] >= -1e-9
+
+
+def test_sign_convention():
+    out = example("sign_convention").main()
+    assert out["final"] == pytest.approx([0.5, 0.5, 0.5], abs=1e-9)
+    assert out["err"] < 1e-9
+
+
+def test_accelerate():
+    out = example("accelerate").main()
+    assert out["s_end"] == pytest.approx(1.0, abs=1e-9)
+    assert out["v_end"] == pytest.approx(1.0, abs=1e-9)
+    assert out["force"] == pytest.approx(1.0, abs=1e-9)
+    assert out["err"] < 1e-9
+
+
+def test_why_arrows():
+    out = example("why_arrows").main()
+    assert out["sensors"] == [-1.0, 1.0, 1.0]
+    assert out["err"] < 1e-8
+
+
+def test_sensors():
+    out = example("sensors").main()
+    for key, err in out["err"].items():
+        assert err < 1e-6, key
+    assert out["pos1_end"] == pytest.approx(10 / (8 * math.pi) - 0.5, abs=1e-8)
