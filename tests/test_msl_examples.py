@@ -125,3 +125,19 @@ def test_sensors():
     for key, err in out["err"].items():
         assert err < 1e-6, key
     assert out["pos1_end"] == pytest.approx(10 / (8 * math.pi) - 0.5, abs=1e-8)
+
+
+def test_compare_braking_force():
+    out = example("compare_braking_force").main(grid=False)
+    assert out["t_coulomb"] == pytest.approx(0.99, abs=1e-9)
+    assert out["t_inverse"] == pytest.approx((100 ** 2 - 1) / (2 * 100 * 100), abs=1e-9)
+    assert max(out["errors"]) < 1e-6
+    assert out["final"][1] == pytest.approx(100 * math.exp(-5), rel=1e-7)
+    assert out["final"][2] == pytest.approx(100 / 6, rel=1e-7)
+
+
+@pytest.mark.xfail(strict=True, reason="vibrolib issue 8 item 1: t_eval samples stored "
+                                       "under the wrong instant (the lead is fixing it)")
+def test_compare_braking_force_on_the_modelica_grid():
+    out = example("compare_braking_force").main(grid=True)
+    assert max(out["errors"]) < 1e-6

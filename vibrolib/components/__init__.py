@@ -10,8 +10,8 @@ from .contact import KelvinVoigtContact
 from .dashpot import Dashpot
 from .fixed import Fixed
 from .friction import DryFriction
-from .forces import (EddyCurrentForce, LinearSpeedDependentForce, QuadraticSpeedDependentForce,
-                     SignForce)
+from .forces import (EddyCurrentForce, InverseSpeedDependentForce, LinearSpeedDependentForce,
+                     QuadraticSpeedDependentForce, SignForce)
 from .lever import Lever
 from .mass import Mass, Rod
 from .motion import Accelerate, Move, Speed
@@ -43,7 +43,7 @@ __all__ = [
     "Connector", "Rod", "Accelerate", "Speed", "Move", "AccelerationSensor", "MultiSensor",
     "Signal", "Step", "Ramp", "Pulse", "Table", "expand_signals",
     "LinearSpeedDependentForce", "QuadraticSpeedDependentForce", "SignForce",
-    "EddyCurrentForce",
+    "EddyCurrentForce", "InverseSpeedDependentForce",
     "RotFlange", "PartialRotOneFlange", "PartialRotTwoFlanges", "PartialRotCompliant",
     "PartialRotCompliantWithSpeed", "Inertia", "RotSpring", "RotDamper", "RotFixed",
     "Torque", "ConstantSpeed", "IdealGear", "IdealGearR2T", "RotFriction",

@@ -147,3 +147,40 @@ class EddyCurrentForce(_SpeedForce):
         heat = [self.C_th * der(self.T) - self.lossPower] if self.thermal \
             else [self.T - self.T_ref]
         return [self.lossPower + self.F * self.v] + heat
+
+
+class InverseSpeedDependentForce(_SpeedForce):
+    """Force inversely proportional to speed (Modelica's InverseSpeedDependentForce):
+    for ``|v| >= v0``, ``F = f_nominal v_nominal / |v|`` (``force_direction=True``) or
+    ``f_nominal v_nominal / v`` (``False``); below ``v0`` regularised as Modelica
+    does, ``F = f_nominal v_nominal / v0`` or ``F = f_nominal v / v0`` (the latter
+    jumps at ``|v| = v0`` unless ``v_nominal = v0``, as in Modelica).  The switches
+    at ``|v| = v0`` are mode changes (``low``, ``pos``, ``neg``), located exactly.
+
+    Parameters: ``f_nominal`` [N] (negative: a load), ``v_nominal`` [m/s] > 0,
+    ``v0`` [m/s] > 0.
+    """
+
+    f_nominal = Parameter(1.0, "N", "force at v_nominal (negative: a load)", law=True)
+    v_nominal = Parameter(1.0, "m/s", "nominal speed", min=0.0, min_open=True, law=True)
+    v0 = Parameter(0.1, "m/s", "regularisation speed", min=0.0, min_open=True, law=True)
+    force_direction = Option(True, "the same direction of force both ways")
+
+    def law(self):
+        return None
+
+    def modes(self):
+        fn, vn, v, v0 = self.f_nominal, self.v_nominal, self.v, self.v0
+        same = self.force_direction
+        return {
+            "low": Mode([self.F - (fn * vn / v0 if same else fn * v / v0)],
+                        [Guard("fast", v - v0, RISING, "pos"),
+                         Guard("fast_neg", v + v0, FALLING, "neg")]),
+            "pos": Mode([self.F - fn * vn / v], [Guard("slow", v - v0, FALLING, "low")]),
+            "neg": Mode([self.F - (-fn * vn / v if same else fn * vn / v)],
+                        [Guard("slow", v + v0, RISING, "low")]),
+        }
+
+    def initial_mode(self, value):
+        v, v0 = value(self.v), value(self.v0)
+        return "pos" if v >= v0 else "neg" if v <= -v0 else "low"
