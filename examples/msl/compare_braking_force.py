@@ -19,7 +19,8 @@ Known defect: on the 0.1 ms output grid, vibrolib (as of this example) stores
 about 200 of the 50001 samples of the smooth trajectories with errors up to
 0.35 m/s (vibrolib issue 8, item 1: an interpolation request answered at a later
 root); on the solver's own steps (``main(grid=False)``) every curve matches its
-closed form to 1e-8 m/s.
+closed form to 1e-7 m/s (the inverse law to 6e-5 m/s, its v' = -1e4 m/s2 at
+v0 turning 6e-9 s of timing into velocity).
 
 Run:  python examples/msl/compare_braking_force.py
 """
