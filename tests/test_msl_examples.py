@@ -138,8 +138,17 @@ def test_compare_braking_force():
     assert out["final"][2] == pytest.approx(100 / 6, rel=1e-7)
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="vibrolib issue 8 item 1: t_eval samples stored "
                                        "under the wrong instant (the lead is fixing it)")
 def test_compare_braking_force_on_the_modelica_grid():
     out = example("compare_braking_force").main(grid=True)
     assert max(out["errors"][:3]) < 1e-6
+
+
+def test_initial_conditions():
+    out = example("initial_conditions").main()
+    assert out["start"] == pytest.approx({"m1.s": 0.0, "m2.s": 2.5, "m3.s": 4.5,
+                                          "m4.s": 12.5}, abs=1e-12)
+    assert out["rest"] < 1e-12
+    assert out["err"] < 1e-7
