@@ -152,3 +152,10 @@ def test_initial_conditions():
                                           "m4.s": 12.5}, abs=1e-12)
     assert out["rest"] < 1e-12
     assert out["err"] < 1e-7
+
+
+def test_generation_of_fmus_as_physical_networks():
+    out = example("generation_of_fmus").main()
+    assert out["s1_end"] == pytest.approx(10 / (3.3 * 4 * math.pi), abs=1e-9)
+    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
+    assert out["centre"] < 1e-8
