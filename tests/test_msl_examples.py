@@ -159,3 +159,24 @@ def test_generation_of_fmus_as_physical_networks():
     assert out["s1_end"] == pytest.approx(10 / (3.3 * 4 * math.pi), abs=1e-9)
     assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
     assert out["centre"] < 1e-8
+
+
+def test_vehicle():
+    mod = example("vehicle")
+    out = mod.main(grid=False)
+    assert out["dv"] < 1e-8                       # vehicle1 + trailer = 2 x vehicle
+    assert out["force_error"] < 1e-6              # coupling force = k u / R
+    assert out["v_before"] < 1e-12                # no torque before 5 s
+    # 10.8 s .. 20 s: u = 1, level road, v > 1 mm/s: m v' = k/R - Cr m g - (Cd A rho/2) v^2,
+    # v = a coth(a b t + acoth(v0 / a)) for v0 > a, a^2 = (k/R - Cr m g) / (Cd A rho / 2),
+    # b = (Cd A rho / 2) / m
+    res = out["result"]
+    state = {round(e.t, 9): e for e in res.events if e.component == "u"}
+    v0 = state[10.8].state_after["vehicle_mass.v"]
+    v1 = state[20.0].state_before["vehicle_mass.v"]
+    q = mod.CD * mod.A * mod.RHO_VEHICLE / 2
+    a = math.sqrt((mod.K_TORQUE / mod.R - mod.CR * mod.M * mod.G_N) / q)
+    b = q / mod.M
+    assert v0 > a
+    exact = a / math.tanh(a * b * (20.0 - 10.8) + math.atanh(a / v0))
+    assert v1 == pytest.approx(exact, rel=1e-8)

@@ -75,24 +75,32 @@ class SignForce(_SpeedForce):
         ``v / v0`` for ``|v| < v0``, ``sign(v)`` beyond; the corners are mode
         switches (``ramp``, ``pos``, ``neg``), located exactly.
 
-    Parameters: ``f_nominal`` [N], ``v0`` [m/s] > 0.
+    Parameters: ``f_nominal`` [N], ``v0`` [m/s] > 0.  ``gain``: an expression
+    multiplying ``f_nominal`` (default 1), e.g. ``cos(atan(slope.y))`` for the
+    rolling resistance of a wheel on a slope given by a signal.
     """
 
     f_nominal = Parameter(1.0, "N", "force (negative: braking both ways)", law=True)
     v0 = Parameter(0.1, "m/s", "regularisation speed", min=0.0, min_open=True, law=True)
     reg = Option("exp", "regularisation", choices=("exp", "tanh", "linear"))
 
+    def __init__(self, name: str, gain=1, **values):
+        from .base import check_expression
+        self.gain = check_expression(gain, f"SignForce '{name}': gain")
+        super().__init__(name, **values)
+
     def law(self):
+        fn = self.f_nominal * self.gain
         if self.reg == "exp":
-            return self.f_nominal * sp.tanh(self.v / (sp.Rational(1, 50) * self.v0))
+            return fn * sp.tanh(self.v / (sp.Rational(1, 50) * self.v0))
         if self.reg == "tanh":
-            return self.f_nominal * sp.tanh(self.v / self.v0)
+            return fn * sp.tanh(self.v / self.v0)
         return None
 
     def modes(self):
         if self.reg != "linear":
             return None
-        fn, v, v0 = self.f_nominal, self.v, self.v0
+        fn, v, v0 = self.f_nominal * self.gain, self.v, self.v0
         return {
             "ramp": Mode([self.F - fn * v / v0],
                          [Guard("saturate", v - v0, RISING, "pos"),
