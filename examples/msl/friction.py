@@ -26,6 +26,10 @@ difference 0.04 m/s, the table's linear segments being 0.245 m/s wide where the
 curve bends most); while sliding, stop1's dry friction force is
 F_Coulomb + F_Stribeck exp(-fexp |v|) and its dashpot adds F_prop v.
 
+Known defect: on the 1 ms output grid a few samples of the algebraic friction
+force are off the law by up to 0.05 N (vibrolib issue 8, item 1); on the solver's
+own steps it holds to 1e-5 N (tests/test_msl_examples.py checks that).
+
 Run:  python examples/msl/friction.py
 """
 
