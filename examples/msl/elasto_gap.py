@@ -13,8 +13,8 @@ What to expect (closed forms):
   s = 2 e^(-1.5 t) (cos wd t + 1.5 / wd sin wd t), wd = sqrt(20 - 2.25) = 4.2131 rad/s.
 * mass2 starts with elastoGap2 compressed by delta = s - 0.5 = 1.5 m and moves
   as the oscillator k = 10, c = 1.5 about s = 0.5 until the contact force
-  k delta + c delta' falls to zero (release, at t_r = 0.433373 s, separation 0.583373 s, touch 0.875161 s,
-  computed by mass2_exact()), flies freely at its release velocity through the gap
+  k delta + c delta' falls to zero (release at t_r = 0.433373 s, separation at
+  0.583373 s, touch at 0.875161 s, computed by mass2_exact()), flies freely at its release velocity through the gap
   -0.5 m < s < 0.5 m (the contact force is zero there) and hits elastoGap1 at
   s = -0.5 m, where the force starts clamped at 2 k delta until c delta' = k delta
   after atan(c w2 / k) / w2, w2 = sqrt(2 k / m).

@@ -24,7 +24,6 @@ multi-sensor is the drive force of one vehicle, k u(t) / R; nothing moves before
 Run:  python examples/msl/vehicle.py
 """
 
-import math
 
 import numpy as np
 import sympy as sp

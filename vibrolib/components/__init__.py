@@ -16,7 +16,8 @@ from .lever import Lever
 from .mass import Mass, Rod
 from .motion import Accelerate, Move, Speed
 from .plug import Plug, PrandtlPlug
-from .ports import (Connector, Flange, PartialCompliant, PartialCompliantWithVelocity, PartialOneFlange,
+from .ports import (Connector, Flange, PartialCompliant, PartialCompliantWithVelocity,
+                    PartialOneFlange,
                     PartialRigid, PartialTwoFlanges, connect)
 from .rotational import (AngleSensor, ConstantSpeed, IdealGear, IdealGearR2T, Inertia,
                          PartialRotCompliant, PartialRotCompliantWithSpeed, PartialRotOneFlange,

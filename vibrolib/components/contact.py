@@ -45,7 +45,8 @@ class KelvinVoigtContact(PartialCompliantWithVelocity):
         ``g = -s_rel0``, ``k = c``, ``c = d`` and ``law="elastogap"``.
     """
 
-    modelica_hint = "Modelica's ElastoGap(c, d, s_rel0) is KelvinVoigtContact(k=c, c=d, g=-s_rel0) here"
+    modelica_hint = ("Modelica's ElastoGap(c, d, s_rel0) is "
+                     "KelvinVoigtContact(k=c, c=d, g=-s_rel0) here")
 
     k = Parameter(1e6, "N/m", "contact stiffness", min=0.0, min_open=True,
                   law=True)

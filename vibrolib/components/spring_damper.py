@@ -19,7 +19,8 @@ class SpringDamper(PartialCompliantWithVelocity):
     Ports: ``flange_a``, ``flange_b``.  Tension positive, as for :class:`Spring`.
     """
 
-    modelica_hint = "Modelica's SpringDamper(c=stiffness, d=damping) is SpringDamper(k=..., c=...) here"
+    modelica_hint = ("Modelica's SpringDamper(c=stiffness, d=damping) is "
+                     "SpringDamper(k=..., c=...) here")
 
     k = Parameter(1.0, "N/m", "stiffness", min=0.0, law=True)
     c = Parameter(1.0, "N s/m", "damping coefficient", min=0.0, law=True)
