@@ -14,8 +14,9 @@ What to expect (closed forms):
 * mass2 starts with elastoGap2 compressed by delta = s - 0.5 = 1.5 m and moves
   as the oscillator k = 10, c = 1.5 about s = 0.5 until the contact force
   k delta + c delta' falls to zero (release at t_r = 0.433373 s, separation at
-  0.583373 s, touch at 0.875161 s, computed by mass2_exact()), flies freely at its release velocity through the gap
-  -0.5 m < s < 0.5 m (the contact force is zero there) and hits elastoGap1 at
+  0.583373 s, touch at 0.875161 s, computed by mass2_exact()), flies freely at
+  its release velocity through the gap -0.5 m < s < 0.5 m (the contact force is
+  zero there) and hits elastoGap1 at
   s = -0.5 m, where the force starts clamped at 2 k delta until c delta' = k delta
   after atan(c w2 / k) / w2, w2 = sqrt(2 k / m).
 
