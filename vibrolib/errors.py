@@ -20,7 +20,8 @@ class DefaultParameterWarning(UserWarning):
     """A component's law parameter (stiffness, damping, mass, threshold) was not
     given and its default was used.  Pass the parameter to silence it; turn it into
     an error with ``warnings.simplefilter("error", vibrolib.DefaultParameterWarning)``
-    (or ``python -W error::vibrolib.DefaultParameterWarning``)."""
+    (in tests: ``pytest -W error::vibrolib.DefaultParameterWarning``; the
+    interpreter's own ``-W`` cannot name it, it runs before site-packages load)."""
 
 
 class ParameterError(VibrolibError, ValueError):
