@@ -147,3 +147,22 @@ def test_bad_ratio_and_inertia():
     with pytest.raises(vl.ParameterError, match=r"RotFriction 'c': parameter Tk = 2 N m "
                                                 r"exceeds Ts = 1 N m"):
         vl.RotFriction("c", Ts=1.0, Tk=2.0, w_s=0.1)
+
+
+def test_rotational_composite_exposes_its_flanges():
+    """A shaft (two inertias and a torsion spring) as a Composite with exposed
+    RotFlange ports: the exposed names alias the inner variables, and under a torque T
+    the centre of inertia accelerates at T / (J1 + J2)."""
+    j1, j2 = vl.Inertia("j1", J=0.3), vl.Inertia("j2", J=0.7)
+    spring = vl.RotSpring("spring", k=1e3)
+    shaft = vl.Composite("shaft", components=[j1, spring, j2],
+                         connections=[vl.connect(j1.flange_b, spring.flange_a),
+                                      vl.connect(spring.flange_b, j2.flange_a)],
+                         ports={"flange_a": j1.flange_a, "flange_b": j2.flange_b})
+    motor = vl.Torque("motor", tau=2.0)
+    res = vl.simulate(system([shaft, motor], [vl.connect(motor.flange, shaft.flange_a)]), 0.5,
+                      rtol=RTOL, atol=ATOL)
+    centre = (0.3 * res["shaft.j1.w"] + 0.7 * res["shaft.j2.w"]) / 1.0
+    np.testing.assert_allclose(centre, 2.0 * res.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(res["shaft.flange_a.phi"], res["shaft.j1.phi"], rtol=0, atol=0)
+    assert res.final("shaft.flange_a.tau") == pytest.approx(2.0, rel=1e-12)
