@@ -11,6 +11,10 @@ import vibrolib as vl
 
 from networks import both, build
 
+# these tests build networks for their errors only; the law parameters they leave at
+# their defaults do not matter (tests/test_default_parameters.py checks the warning)
+pytestmark = pytest.mark.filterwarnings("ignore::vibrolib.DefaultParameterWarning")
+
 
 # ----------------------------------------------------------------------------- over-determined
 def test_two_drives_on_one_flange():

@@ -17,8 +17,9 @@ Build a network of components, assemble it into a DAE, simulate::
 from .assembly import Model, assemble
 from .components import *  # noqa: F401,F403
 from .components import __all__ as _components_all
-from .errors import (BudgetExceededError, ChatteringError, InitializationError,
-                     OverDeterminedError, ParameterError, PortError, PrecisionWarning, SimulationError,
+from .errors import (BudgetExceededError, ChatteringError, DefaultParameterWarning,
+                     InitializationError, OverDeterminedError, ParameterError, PortError,
+                     PrecisionWarning, SimulationError,
                      SimulationInterrupted, SingularError, StructuralError, UnderDeterminedError,
                      VibrolibError)
 from .solvers import EventRecord, Result, simulate
@@ -30,4 +31,5 @@ __all__ = list(_components_all) + [
     "ParameterError", "PortError", "PrecisionWarning", "StructuralError", "OverDeterminedError",
     "UnderDeterminedError", "SingularError", "InitializationError", "SimulationError",
     "ChatteringError", "BudgetExceededError", "SimulationInterrupted",
+    "DefaultParameterWarning",
 ]

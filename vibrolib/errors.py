@@ -16,6 +16,14 @@ class VibrolibError(Exception):
     """Base class of every error raised by vibrolib on purpose."""
 
 
+class DefaultParameterWarning(UserWarning):
+    """A component's law parameter (stiffness, damping, mass, threshold) was not
+    given and its default was used.  Pass the parameter to silence it; turn it into
+    an error with ``warnings.simplefilter("error", vibrolib.DefaultParameterWarning)``
+    (in tests: ``pytest -W error::vibrolib.DefaultParameterWarning``; the
+    interpreter's own ``-W`` cannot name it, it runs before site-packages load)."""
+
+
 class ParameterError(VibrolibError, ValueError):
     """A parameter or option has an unknown name or an invalid value."""
 

@@ -1,0 +1,182 @@
+"""examples/msl: the Modelica Translational examples rebuilt with vibrolib parts; each
+test runs the example's main() in-process and checks the numbers its docstring
+promises ("What to expect"), which come from closed forms computed independently of
+vibrolib (in the example's own closed-form functions or here)."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vibrolib as vl
+
+pytestmark = pytest.mark.filterwarnings("error::vibrolib.DefaultParameterWarning")
+MSL = Path(__file__).resolve().parents[1] / "examples" / "msl"
+
+
+def example(name):
+    spec = importlib.util.spec_from_file_location(f"msl_{name}", MSL / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.slow          # ~25 s: 32 events, a dozen mode combinations compiled
+def test_preload():
+    out = example("preload").main()
+    exp = out["expected"]
+    assert exp["preload"] == pytest.approx(29.4118, abs=1e-4)
+    assert exp["peak_pos"] == pytest.approx(0.02105, abs=1e-12)
+    assert out["preload"] == pytest.approx(exp["preload"], rel=1e-6)
+    # the quasi-static lag (d / c_spring = 0.125 s) shifts the peaks by ~2.3e-7 m
+    assert out["peak_pos"] == pytest.approx(exp["peak_pos"], abs=5e-7)
+    assert out["peak_neg"] == pytest.approx(exp["peak_neg"], abs=5e-7)
+    assert out["x_at_small_force"] == pytest.approx(0.01475, abs=1e-7)   # damper lag 3e-8
+    res = out["result"]
+    small = np.abs(150 * np.sin(2 * math.pi * 0.01 * res.t)) < 0.9 * exp["preload"]
+    held = small & (res.t > 1.0)
+    assert np.abs(res["spool.s"][held] - 0.01475).max() < 5e-5   # held by the preload
+
+
+def test_elasto_gap():
+    out = example("elasto_gap").main()
+    exp = out["expected"]
+    assert out["mass1_error"] < 1e-8
+    for key in ("release", "separate", "touch"):
+        assert out[key] == pytest.approx(exp[key], abs=1e-8), key
+    assert out["unclamp"] - out["touch"] == pytest.approx(exp["clamp"], abs=1e-8)
+    res = out["result"]
+    free = (res.t > exp["separate"] + 1e-3) & (res.t < exp["touch"] - 1e-3)
+    np.testing.assert_allclose(res["mass2.v"][free], exp["v_release"], rtol=1e-8)
+    np.testing.assert_allclose(res["elastoGap1.F"][free], 0.0, atol=1e-12)
+    np.testing.assert_allclose(res["elastoGap2.F"][free], 0.0, atol=1e-12)
+
+
+def test_oscillator():
+    out = example("oscillator").main()
+    assert out["err1"] < 1e-8 and out["err2"] < 1e-8
+    assert 4.5e-3 < out["amp1"] <= 5.0e-3 + 1e-9          # envelope t / (2 m w)
+    assert out["amp2"] == pytest.approx(1e-3, rel=0.01)  # 1 / (d w), transient e^-4.5
+
+
+def test_damper():
+    out = example("damper").main()
+    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
+    assert out["final"]["mass1"] == pytest.approx(3.4, abs=1e-9)
+    assert out["final"]["mass2"] == pytest.approx(3.385527, abs=1e-6)
+    assert out["same23"] < 1e-9
+
+
+@pytest.mark.slow          # ~25 s on a loaded machine: 5 s of stick-slip on a 1 ms grid
+def test_friction():
+    mod = example("friction")
+    out = mod.main()
+    assert out["t_break"] == pytest.approx(math.asin(0.6) / (math.pi / 2), rel=1e-15)
+    for comp in ("stop1_friction", "supportFriction"):
+        assert len(out["breaks"][comp]) == 3
+        assert out["breaks"][comp][0] == pytest.approx(out["t_break"], abs=1e-9)
+    # both models stick and break away at the same instants (the force level is 15 N)
+    np.testing.assert_allclose(out["breaks"]["stop1_friction"],
+                               out["breaks"]["supportFriction"], rtol=0, atol=1e-3)
+    assert out["dv"] < 0.05
+    # stop1's dry friction on the Stribeck curve while sliding, on the solver's own steps
+    # (on the 1 ms grid a few interpolated samples of the algebraic force are off by up
+    # to 5e-2 N: vibrolib issue 8, item 1)
+    res = vl.simulate(mod.build(), 1.5, rtol=1e-10, atol=1e-12)
+    v, f = res["stop1.v"], np.abs(res["stop1_friction.f"])
+    sliding = res["stop1_friction.mode"] != 0
+    law = mod.F_C + mod.F_S * np.exp(-mod.FEXP * np.abs(v))
+    assert np.abs(f - law)[sliding].max() < 1e-4
+
+
+def test_eddy_current_brake():
+    out = example("eddy_current_brake").main()
+    assert out["v_before"] == 0.0                  # no excitation before 0.1 s
+    assert out["T_error"] < 1e-5                   # heat = kinetic energy lost, 1 J/K
+    assert out["T_end"] == pytest.approx(293.15 + (400 - out["v_end"] ** 2) / 2, abs=1e-5)
+    assert 0 < out["v_end"] < 0.01 and out["T_end"] > 493.1
+    assert out["min_loss"] >= -1e-9
+
+
+def test_sign_convention():
+    out = example("sign_convention").main()
+    assert out["final"] == pytest.approx([0.5, 0.5, 0.5], abs=1e-9)
+    assert out["err"] < 1e-9
+
+
+def test_accelerate():
+    out = example("accelerate").main()
+    assert out["s_end"] == pytest.approx(1.0, abs=1e-9)
+    assert out["v_end"] == pytest.approx(1.0, abs=1e-9)
+    assert out["force"] == pytest.approx(1.0, abs=1e-9)
+    assert out["err"] < 1e-9
+
+
+def test_why_arrows():
+    out = example("why_arrows").main()
+    assert out["sensors"] == [-1.0, 1.0, 1.0]
+    assert out["err"] < 1e-8
+
+
+def test_sensors():
+    out = example("sensors").main()
+    for key, err in out["err"].items():
+        assert err < 1e-6, key
+    assert out["pos1_end"] == pytest.approx(10 / (8 * math.pi) - 0.5, abs=1e-8)
+
+
+def test_compare_braking_force():
+    out = example("compare_braking_force").main(grid=False)
+    assert out["t_coulomb"] == pytest.approx(0.99, abs=1e-9)
+    # the inverse law ends with v' = -1e4 m/s2 at v0: 6e-9 s of timing error there is
+    # 6e-5 m/s of velocity
+    assert out["t_inverse"] == pytest.approx((100 ** 2 - 1) / (2 * 100 * 100), abs=2e-8)
+    assert max(out["errors"][:3]) < 1e-6 and out["errors"][3] < 2e-4
+    assert out["final"][1] == pytest.approx(100 * math.exp(-5), rel=1e-7)
+    assert out["final"][2] == pytest.approx(100 / 6, rel=1e-7)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="vibrolib issue 8 item 1: t_eval samples stored "
+                                       "under the wrong instant (the lead is fixing it)")
+def test_compare_braking_force_on_the_modelica_grid():
+    out = example("compare_braking_force").main(grid=True)
+    assert max(out["errors"][:3]) < 1e-6
+
+
+def test_initial_conditions():
+    out = example("initial_conditions").main()
+    assert out["start"] == pytest.approx({"m1.s": 0.0, "m2.s": 2.5, "m3.s": 4.5,
+                                          "m4.s": 12.5}, abs=1e-12)
+    assert out["rest"] < 1e-12
+    assert out["err"] < 1e-7
+
+
+def test_generation_of_fmus_as_physical_networks():
+    out = example("generation_of_fmus").main()
+    assert out["s1_end"] == pytest.approx(10 / (3.3 * 4 * math.pi), abs=1e-9)
+    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
+    assert out["centre"] < 1e-8
+
+
+def test_vehicle():
+    mod = example("vehicle")
+    out = mod.main(grid=False)
+    assert out["dv"] < 1e-8                       # vehicle1 + trailer = 2 x vehicle
+    assert out["force_error"] < 1e-6              # coupling force = k u / R
+    assert out["v_before"] < 1e-12                # no torque before 5 s
+    # 10.8 s .. 20 s: u = 1, level road, v > 1 mm/s: m v' = k/R - Cr m g - (Cd A rho/2) v^2,
+    # v = a coth(a b t + acoth(v0 / a)) for v0 > a, a^2 = (k/R - Cr m g) / (Cd A rho / 2),
+    # b = (Cd A rho / 2) / m
+    res = out["result"]
+    state = {round(e.t, 9): e for e in res.events if e.component == "u"}
+    v0 = state[10.8].state_after["vehicle_mass.v"]
+    v1 = state[20.0].state_before["vehicle_mass.v"]
+    q = mod.CD * mod.A * mod.RHO_VEHICLE / 2
+    a = math.sqrt((mod.K_TORQUE / mod.R - mod.CR * mod.M * mod.G_N) / q)
+    b = q / mod.M
+    assert v0 > a
+    exact = a / math.tanh(a * b * (20.0 - 10.8) + math.atanh(a / v0))
+    assert v1 == pytest.approx(exact, rel=1e-8)
