@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from ..components.base import DerSym, ParamSym, VarSym, der, time_derivative
+from ..symbols import DerSym, ParamSym, VarSym, der, time_derivative
 from ..errors import OverDeterminedError, SingularError
 from .flatten import Equation
 

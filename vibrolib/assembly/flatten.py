@@ -12,11 +12,11 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from ..components.base import (Component, DerSym, InputSym, ParamSym, VarSym, VibSymbol,
-                               path_of, t)
+from ..components.base import Component
 from ..components.composite import Composite
 from ..components.ports import Connector, incompatible_message
 from ..errors import ParameterError, PortError
+from ..symbols import DerSym, InputSym, ParamSym, VarSym, VibSymbol, path_of, t
 
 
 @dataclass(frozen=True)
@@ -240,7 +240,7 @@ class FlatModel:
         if name.startswith("der(") and name.endswith(")"):
             inner = self.lookup(name[4:-1])
             if isinstance(inner, (VarSym, DerSym)):
-                from ..components.base import der
+                from ..symbols import der
                 return der(inner)
         from ..errors import did_you_mean
         raise ParameterError(f"no variable or parameter named '{name}'"

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from ..components.base import DerSym, VarSym, der, time_derivative
+from ..symbols import DerSym, VarSym, der, time_derivative
 from ..errors import SingularError
 from .flatten import Equation, Origin
 from .structure import augment_path

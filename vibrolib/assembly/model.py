@@ -17,9 +17,8 @@ import sympy as sp
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..components.base import (DerSym, ParamSym, VarSym, der, fast_diff, path_of,
-                               t)
 from ..errors import ParameterError, StructuralError, did_you_mean
+from ..symbols import DerSym, ParamSym, VarSym, der, fast_diff, path_of, t
 from .codegen import Program, array_function
 from .eliminate import (eliminate, eliminate_algebraic, linear_form, safe_coefficient,
                         substitute)
@@ -314,6 +313,24 @@ class CompiledMode:
             self._evaluators[key] = fn
         return fn
 
+    def exact_value(self, expr, t_value, y, yp, p):
+        """``expr`` (of this mode's symbols) evaluated symbolically at a state, for
+        diagnostics: which equation or guard cannot be evaluated there (a complex
+        power, a domain error) without the compiled code's own exceptions."""
+        values = {t: t_value}
+        for s, i in self.y_index.items():
+            values[s] = float(y[i])
+        for d, i in self.yp_role.items():
+            values[d] = float(yp[i])
+        for s, k in self.model.p_index.items():
+            values[s] = float(p[k])
+        for s in expr.free_symbols:
+            if s not in values and s in self.refs:
+                ref = self.refs[s]
+                if ref.startswith("yp["):
+                    values[s] = float(yp[int(ref[3:-1])])
+        return expr.xreplace(values).evalf()
+
     def describe_equation(self, i: int) -> str:
         return self.origins[i].describe()
 
@@ -336,6 +353,7 @@ class Model:
             for u in ev.impulse:
                 if u not in self.impulse_inputs:
                     self.impulse_inputs.append(u)
+        self._event_numbers = self._compile_time_events()
         self.hybrid = flat.hybrid
         self._modes: dict[tuple, CompiledMode] = {}
         self.default_key = tuple(c.default_mode_name() for c in self.hybrid)
@@ -348,6 +366,25 @@ class Model:
         except StructuralError as exc:
             raise self._with_hints(exc, self.default_key) from None
         self.assembly_time = _time.perf_counter() - t0
+
+    def _compile_time_events(self):
+        """Start, period and impulse magnitudes of every time event as numeric
+        functions of the parameter vector (the event loop then needs no sympy)."""
+        refs = {sym: f"p[{k}]" for sym, k in self.p_index.items()}
+        out = []
+        for comp, ev in self.flat.time_events:
+            exprs = [sp.sympify(ev.start), sp.sympify(0 if ev.period is None else ev.period)]
+            exprs += [sp.sympify(mag) for mag in ev.impulse.values()]
+            out.append(array_function(refs, exprs, name="time_event"))
+        return out
+
+    def time_event_numbers(self, i: int, p) -> tuple:
+        """``(start, period or None, {input: impulse})`` of time event ``i`` at ``p``."""
+        comp, ev = self.flat.time_events[i]
+        values = self._event_numbers[i](0.0, np.zeros(0), np.zeros(0), np.asarray(p, float))
+        values = [float(v) for v in np.ravel(values)]
+        period = None if ev.period is None else values[1]
+        return values[0], period, dict(zip(ev.impulse, values[2:]))
 
     def mode_label(self, key) -> str:
         if not self.hybrid:

@@ -9,7 +9,7 @@ under-determined (unknowns that nothing fixes), by component and variable.
 
 from __future__ import annotations
 
-from ..components.base import DerSym, VarSym, path_of
+from ..symbols import DerSym, VarSym, path_of
 from ..errors import OverDeterminedError, SingularError, UnderDeterminedError
 
 

@@ -27,9 +27,8 @@ import warnings
 from collections import Counter, deque
 
 import numpy as np
-import sympy as sp
 
-from ..components.base import InputSym, ParamSym, path_of
+from ..symbols import InputSym, ParamSym, path_of
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
                       ParameterError, PrecisionWarning, SimulationError, SimulationInterrupted,
                       StructuralError)
@@ -44,12 +43,11 @@ from .timescales import TimeScales
 class _Schedule:
     """Instants ``start + k * period`` of one time event."""
 
-    def __init__(self, comp, event, p, model, t_start):
-        self.comp, self.event = comp, event
-        values = {s: float(p[k]) for s, k in model.p_index.items()}
-        self.start = float(sp.sympify(event.start).xreplace(values))
-        self.period = None if event.period is None else \
-            float(sp.sympify(event.period).xreplace(values))
+    def __init__(self, index, p, model, t_start):
+        self.index = index
+        self.comp, self.event = model.flat.time_events[index]
+        comp, event = self.comp, self.event
+        self.start, self.period, _ = model.time_event_numbers(index, p)
         if self.period is not None and not self.period > 0:
             raise ParameterError(f"{comp.describe()}: time event '{event.name}' has period "
                                  f"{self.period:g} s; it must be > 0")
@@ -232,8 +230,8 @@ class _Run:
         self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
         self.recent = deque()
-        self.schedules = [_Schedule(c, ev, self.p, model, self.t_start)
-                          for c, ev in model.flat.time_events]
+        self.schedules = [_Schedule(i, self.p, model, self.t_start)
+                          for i in range(len(model.flat.time_events))]
         self.input_k = {s: model.p_index[s] for s in model.inputs}
         self.magnitude: dict = {}
         self.within_band: dict = {}
@@ -1066,9 +1064,8 @@ class _Run:
             ev = s.event
             for u, value in ev.set_inputs.items():
                 self.p[self.input_k[u]] = float(value)
-            values = {sym: float(self.p[k]) for sym, k in self.model.p_index.items()}
-            for u, mag in ev.impulse.items():
-                impulses[u] = impulses.get(u, 0.0) + float(sp.sympify(mag).xreplace(values))
+            for u, mag in self.model.time_event_numbers(s.index, self.p)[2].items():
+                impulses[u] = impulses.get(u, 0.0) + mag
             if ev.target is not None:
                 targets[s.comp] = ev.target
             time_info.append((s.comp, ev))
@@ -1186,20 +1183,7 @@ class _Run:
         return out
 
     def _numeric(self, mode, expr, t, y, yp):
-        from ..components.base import t as tsym
-        values = {tsym: t}
-        for s, i in mode.y_index.items():
-            values[s] = float(y[i])
-        for d, i in mode.yp_role.items():
-            values[d] = float(yp[i])
-        for s, k in self.model.p_index.items():
-            values[s] = float(self.p[k])
-        for s in expr.free_symbols:
-            if s not in values and s in mode.refs:
-                ref = mode.refs[s]
-                if ref.startswith("yp["):
-                    values[s] = float(yp[int(ref[3:-1])])
-        return expr.xreplace(values).evalf()
+        return mode.exact_value(expr, t, y, yp, self.p)
 
     def _failing_equation(self, mode, t, y, yp) -> str:
         """Equations whose value is not a finite real number at (t, y, yp), by component."""

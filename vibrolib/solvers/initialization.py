@@ -350,7 +350,7 @@ def initial_values(mode, t0, p, fixes: dict, start, rtol=1e-10, atol=1e-12):
         raise InitializationError("under-specified initial values: nothing determines "
                                   + ", ".join(free))
     from ..assembly.codegen import array_function
-    from ..components.base import fast_diff
+    from ..symbols import fast_diff
     y_refs = dict(mode.refs)
     fix_fn = array_function(y_refs, [e for e, _ in fix_exprs] or [0])
     grads = []

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..components.base import VarSym, VibSymbol, path_of
+from ..symbols import VarSym, VibSymbol, path_of
 from ..errors import ParameterError, did_you_mean
 
 
