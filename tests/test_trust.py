@@ -63,17 +63,17 @@ def test_scene_a_across_damping_against_the_reference(zeta, excitation, f):
 
 def test_critical_damping_blow_on_a_bit_resting_on_the_surface():
     """``vibrolib simulate penetration --set zeta=1`` used to stop at the second blow
-    with a ChatteringError: the contact switches exactly once per blow, at the blow."""
+    with a ChatteringError.  At critical damping the bit creeps back after each slip,
+    psi = psi0 (1 + w t) exp(-w t) > 0: it never separates from the medium (the
+    rounding-level 'crossing' at psi ~ 1e-17 m is re-armed, not switched), so the
+    contact closes once, at the first blow, and every blow slips the plug."""
     model = penetration("impulse", zeta=1.0)
     res = run(model, 0.55)
     assert res.success, res.message
-    touches = [e.t for e in res.events if e.guard == "touch"]
-    blows = [e.t for e in res.events if e.guard == "impulse"]
-    assert len(blows) == 5
-    # a blow that finds the bit resting on the surface (critical damping: it creeps back
-    # to gap 0 and separates only by rounding) closes the contact at once, exactly once
-    assert 3 <= len(touches) <= len(blows)
-    assert all(np.min(np.abs(np.array(blows) - tt)) < 1e-12 for tt in touches)
+    guards = [e.guard for e in res.events if e.component == "medium.spring"]
+    assert guards == ["touch"]
+    assert [e.t for e in res.events if e.guard == "touch"] == [0.1]
+    assert len([e for e in res.events if e.guard == "yield"]) == 5
 
 
 # -- item 3: diagnostics scaled by the system, not by the horizon ----------------------

@@ -373,15 +373,51 @@ class _Run:
                 out.append(mode.guards[k])
         return out
 
-    def check_within_band(self, t, fired, solver):
+    def creeping(self, mode, t, y, yp, fired):
+        """Fired guards that crossed zero creeping: at a rate so small that crossing
+        their tolerance band takes longer than the system's fastest time scale.
+
+        Such a crossing is not resolved by the tolerances (a bit at critical damping
+        creeps back to the medium's surface, psi -> 0 from above, and "crosses" at
+        psi ~ 1e-17 m by rounding).  The guard is re-armed instead: shifted by its
+        band, so that it fires once it has really left the band on its firing side
+        (``solver.offsets``, released again when it moves back out of the band).
+        """
+        fastest = self.scales.fastest
+        if not math.isfinite(fastest) or not mode.rate_index:
+            return []
+        rates = self.guard_rates(mode, t, y, yp)
+        band = self.bands(mode, t, y, yp)
+        g = self.guard_values(mode, t, y, yp)
+        out = []
+        for gi in fired:
+            k = gi.index
+            if k in rates and abs(rates[k]) * fastest < band[k]:
+                d = mode.directions[k]
+                self.solvers[mode.key].offsets[k] = g[k] + d * band[k]
+                out.append(gi)
+        return out
+
+    def check_within_band(self, t, fired, solver, solver_state=None):
         """A guard firing again, a negligible time after the last restart and before it
         ever left its tolerance band, switches within tolerance: three times in a row
         is Zeno behaviour (a bouncing mass coming to rest) or sliding along the
         switching surface.  (A guard that starts on its surface and moves off at a
         finite pace, such as a bit at rest on the medium pushed by a pulse, crosses
         once, later than negligible: that is a real switch.)"""
-        quick = t - self.t_restart <= self.instant(t)
+        mode = solver.mode
+        rates = self.guard_rates(mode, t, solver_state[0], solver_state[1]) \
+            if solver_state is not None else {}
+        band = self.bands(mode, t, *solver_state) if solver_state is not None else None
         for gi in fired:
+            # negligible: within 1e-6 of the system's fastest time scale, or within ten
+            # times what the guard needs to cross its own band at its present rate
+            # (a system without time scales of its own: a relay on a dashpot)
+            limit = self.instant(t)
+            k = gi.index
+            if band is not None and rates.get(k):
+                limit = max(limit, 10.0 * band[k] / abs(rates[k]))
+            quick = t - self.t_restart <= limit
             if solver.offsets[gi.index] != 0.0 and quick:
                 n = self.within_band.get(gi.label, 0) + 1
                 self.within_band[gi.label] = n
@@ -831,7 +867,16 @@ class _Run:
                         break
                     continue
                 retries = 0
-                self.check_within_band(t, fired, solver)
+                creeping = self.creeping(mode, t, y, yp, fired)
+                if creeping:
+                    fired = [gi for gi in fired if gi not in creeping]
+                    if not fired:
+                        # re-armed a band further on; the state goes on unchanged
+                        solver.start(t, y, yp, self.scale_of(mode))
+                        offsets_live = True
+                        steps_since_start = 0
+                        continue
+                self.check_within_band(t, fired, solver, (y, yp))
                 if not (seg.t and seg.t[-1] == t):
                     seg.add(t, y, yp)               # the instant of the event, before it
                 if self.t_end - t <= self._tol(self.t_end):
@@ -1057,6 +1102,10 @@ class _Run:
 
     def _event(self, mode, t, y, yp, seg, fired, due):
         self.remember_magnitudes(seg)
+        if due:
+            # an external event (a blow, a pulse edge) starts a new sequence: switches
+            # that follow it are not an accumulation of the previous ones
+            self.within_band.clear()
         impulses = {}
         targets = {}
         time_info = []
