@@ -147,6 +147,7 @@ class _Run:
                                  f"{progress!r}")
         self.progress = progress
         self.integrator = integrator
+        integrator.check_model(model)
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
@@ -578,14 +579,15 @@ class _Run:
                     pending.append(self.t_eval[eval_k])
                     eval_k += 1
                 inside = [te for te in pending if te < t_new]
-                if inside and r.status == IDA_ROOT_RETURN:
+                if inside and r.status == IDA_ROOT_RETURN and \
+                        not solver.interpolates_behind_root:
                     for te, yo, ypo in self._outputs_before_root(
                             mode, solver, (t_before, y_before, yp_before), inside):
                         seg.add(te, yo, ypo)
-                else:
-                    for te in inside:
-                        ri = solver.interpolate(te)
-                        seg.add(te, ri.y, ri.yp)
+                elif inside:
+                    ys, yps = solver.interpolate_many(inside)
+                    for te, yo, ypo in zip(inside, ys, yps):
+                        seg.add(te, yo, ypo)
                 # the grid, plus the instants of events (stored below) and of t_end
                 if (pending and pending[-1] == t_new or t_new >= t_stop) and \
                         r.status != IDA_ROOT_RETURN:
@@ -968,8 +970,11 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
         (its ``result`` holds the partial result) or return the partial result
         with ``success = False``.
     progress : callable ``progress(t, t_end)``, optional
-    solver : {"ida"}
-        The integrator (SUNDIALS IDA; the name leaves room for others).
+    solver : {"ida", "exact"}
+        The integrator: SUNDIALS IDA, or the closed-form solution of linear modes
+        (:mod:`vibrolib.solvers.exact`; networks whose every mode is linear with
+        constant coefficients, forced by constants, impulses, pulses, sines and
+        linear sweeps; anything else is refused before the run).
     """
     if solver not in integrators.names():
         raise ParameterError(f"unknown solver {solver!r}; valid solvers: "

@@ -16,6 +16,7 @@ event::
     r.t, r.y, r.yp, r.status         # status: SUCCESS, TSTOP_RETURN, ROOT_RETURN or < 0
     solver.root_flags(r)             # after ROOT_RETURN: one entry per root function
     solver.interpolate(t)            # the state at t inside the last advance
+    solver.interpolate_many(times)   # (ys, yps) at several such instants
 
 ``root_flags`` returns one entry per root function: first the mode's guards
 (``mode.guards``, nonzero where that guard fired), then optional extra roots
@@ -62,6 +63,14 @@ class Integrator:
     #: whether the loop must look for crossings that return within one step
     #: (IDA checks guard signs only at step ends; an exact solver does not need it)
     needs_extremum_check = True
+    #: whether ``interpolate`` is valid behind a root just returned (IDA's is not:
+    #: the loop then recomputes those output instants with a second instance)
+    interpolates_behind_root = False
+
+    @classmethod
+    def check_model(cls, model) -> None:
+        """Refuse, before a run, a model this integrator cannot integrate (raise
+        :class:`~vibrolib.errors.ParameterError` naming the equation)."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -81,6 +90,11 @@ class Integrator:
 
     def interpolate(self, t) -> StepResult:
         raise NotImplementedError
+
+    def interpolate_many(self, times):
+        """``(y, y')`` at several instants inside the last advance (rows by instant)."""
+        rs = [self.interpolate(t) for t in times]
+        return [r.y for r in rs], [r.yp for r in rs]
 
     def root_flags(self, r) -> np.ndarray:
         """Flags of the root functions for a ROOT_RETURN result ``r``."""

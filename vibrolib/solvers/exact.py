@@ -1,0 +1,558 @@
+"""The exact integrator: closed-form solution of linear modes, ``solver="exact"``.
+
+A linear mode is ``Jy y + Jyp y' + c(t) = 0`` with constant matrices.  With
+``y = [x, z]`` (differential ``x``, algebraic ``z``; the columns of ``Jyp`` of
+``z`` are zero) and ``M = [Jyp[:, x], Jy[:, z]]`` regular (index 1)::
+
+    [x'; z] = -M^-1 (Jy[:, x] x + c(t))
+
+The forcing ``c(t)`` (split by :mod:`vibrolib.assembly.linear`) is constants,
+sines and linear sweeps.  Constants and sines have linear generators (a zero
+block; a 2x2 rotation block per sine), so ``w = [x, generators]`` obeys
+``w' = Aug w`` and ``w(t0 + tau) = expm(Aug tau) w(t0)``.  The matrix
+exponential is exact for any eigenstructure (repeated eigenvalues of critical
+damping, the zero eigenvalue of a stuck plug whose constant forcing grows
+linearly); no eigenvector basis is used for it.
+
+A linear sweep ``a sin(alpha s^2 + beta s + phi)`` has no finite generator.  Its
+response ``int_0^tau expm(A (tau - s)) e sin(theta(s)) ds`` is evaluated in
+modal coordinates ``A = V diag(lambda) V^-1``: per mode the integral of
+``exp(lambda (tau - s) + i theta(s))`` is a Gaussian integral, by completing
+the square ``erf(u(tau)) - erf(u(0))`` with ``u`` linear in ``s``; it is
+computed through the Faddeeva function ``w(z) = exp(-z^2) erfc(-i z)``
+(``scipy.special.wofz``) as ``erf(u) = sign (1 - exp(-u^2) w(i sign u))``, which
+is bounded for every argument, so nothing overflows however long the sweep.  A
+sweep on a mode whose eigenvector basis is ill-conditioned (repeated
+eigenvalues) is refused.
+
+Root isolation: the guards (shifted by the loop's restart offsets) are
+evaluated on a grid of spacing ``h``, a power of two not longer than 1/16 of the
+shortest period of the mode (imaginary parts of the eigenvalues) and of the
+forcing, with extra points near the start for fast real decays.  A sign change
+in the guard's firing direction brackets a root; a maximum of the guard
+between two grid points (a sign change of its rate, the rate computed exactly
+along the closed form) that a cubic Hermite estimate does not put clearly
+below zero is located and evaluated, so that a grazing crossing is not missed.
+The root is then bisected to adjacent floating-point numbers on the closed
+form, with propagators ``expm(Aug h / 2^m)`` computed once per ``h``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import wofz
+
+from ..assembly.codegen import array_function
+from ..assembly.linear import linear_form
+from ..errors import ParameterError, SimulationError
+from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
+
+GRID_PER_PERIOD = 16
+"""Grid points per shortest period (oscillation of the mode or of the forcing)."""
+
+WINDOW = 64
+"""Grid intervals evaluated at once (one vectorised evaluation of the guards)."""
+
+LADDER = 60
+"""Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
+
+_CACHE_SIZE = 64
+
+
+def _cache(mode):
+    c = getattr(mode, "_exact_cache", None)
+    if c is None or len(c) > _CACHE_SIZE:
+        c = mode._exact_cache = {}
+    return c
+
+
+class _Reduction:
+    """The ODE of the differential variables of a mode for one set of matrices."""
+
+    def __init__(self, mode, jy, jyp):
+        n = mode.n
+        Jy = np.zeros((n, n))
+        Jyp = np.zeros((n, n))
+        np.add.at(Jy, (mode.jac_rows, mode.jac_cols), jy)
+        np.add.at(Jyp, (mode.jac_rows, mode.jac_cols), jyp)
+        self.dif = np.flatnonzero(mode.differential)
+        self.alg = np.flatnonzero(~mode.differential)
+        nx = self.nx = self.dif.size
+        if np.any(Jyp[:, self.alg] != 0):
+            raise ParameterError(f"solver='exact': {mode.model.mode_label(mode.key)} has "
+                                 "derivatives of algebraic unknowns; use solver='ida'")
+        M = np.hstack([Jyp[:, self.dif], Jy[:, self.alg]])
+        scale = np.max(np.abs(M), axis=1)
+        if n and (np.any(scale == 0) or np.linalg.cond(M / scale[:, None]) > 1e13):
+            raise SimulationError(f"solver='exact': {mode.model.mode_label(mode.key)} is "
+                                  "not of index 1 (dF/dy' of the states and dF/dy of the "
+                                  "algebraic unknowns are singular)")
+        self.Minv = np.linalg.inv(M) if n else np.zeros((0, 0))
+        L = -self.Minv @ Jy[:, self.dif]
+        self.A = L[:nx]
+        self.Pz = L[nx:]
+        lam = np.linalg.eigvals(self.A) if nx else np.zeros(0)
+        self.lam = lam
+        osc = np.abs(lam.imag)
+        self.omega_max = float(osc.max()) if osc.size else 0.0
+        real = np.abs(lam.real[osc <= 1e-9 * (np.abs(lam) + 1e-300)])
+        self.fast = np.sort(real[real > 0])
+        self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
+        self._modal = None
+
+    def modal(self, what):
+        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked."""
+        if self._modal is None:
+            lam, V = np.linalg.eig(self.A)
+            cond = np.linalg.cond(V)
+            if not cond < 1e8:
+                raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode "
+                                      f"with repeated eigenvalues (eigenvector condition "
+                                      f"{cond:.2g}); its closed form is not implemented; "
+                                      "use solver='ida'")
+            self._modal = (lam, V, np.linalg.inv(V))
+        return self._modal
+
+
+def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
+    """``int_0^tau exp(lam (tau - s) + i (alpha s^2 + beta s + phi)) ds``.
+
+    ``lam`` (modes,), ``tau`` (points,) -> (points, modes) complex; ``alpha != 0``.
+    Completing the square: ``a = i alpha``, ``b = i beta - lam``, ``s0 = -b / 2a``,
+    ``g = sqrt(-a)``, ``u(s) = g (s - s0)``; the integral is
+    ``sqrt(pi) / (2 g) exp(K) (erf(u(tau)) - erf(u(0)))`` with
+    ``exp(K - u(s)^2) = exp(lam (tau - s) + i theta(s))``, and each erf is written
+    with the bounded Faddeeva function.
+    """
+    lam = np.asarray(lam, complex)[None, :]
+    tau = np.asarray(tau, float)[:, None]
+    a = 1j * alpha
+    b = 1j * beta - lam
+    s0 = -b / (2 * a)
+    g = np.sqrt(-a + 0j)
+    u0 = -g * s0
+    u1 = g * (tau - s0)
+    sg0 = np.where(u0.real >= 0, 1.0, -1.0)
+    sg1 = np.where(u1.real >= 0, 1.0, -1.0)
+    theta1 = alpha * tau * tau + beta * tau + phi
+    term0 = sg0 * np.exp(lam * tau + 1j * phi) * wofz(1j * sg0 * u0)
+    term1 = sg1 * np.exp(1j * theta1) * wofz(1j * sg1 * u1)
+    out = term0 - term1
+    jump = sg1 != sg0
+    if np.any(jump):
+        # exp(K) at the instant s* where Re u = 0 (inside [0, tau] when the signs
+        # differ): |exp(K)| <= exp(Re lam (tau - s*)), no overflow
+        sstar = (g * s0).real / g.real
+        us = g * (sstar - s0)
+        K = lam * (tau - sstar) + 1j * (alpha * sstar ** 2 + beta * sstar + phi) + us * us
+        out = out + np.where(jump, (sg1 - sg0) * np.exp(np.where(jump, K, 0.0)), 0.0)
+    return math.sqrt(math.pi) / (2 * g) * out
+
+
+class ExactSolver(Integrator):
+    """Closed-form integration of one linear mode (see the module docstring)."""
+
+    name = "exact"
+    needs_extremum_check = False
+    interpolates_behind_root = True
+
+    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
+                 first_step=0.0):
+        super().__init__(mode, p, rtol, atol, linear_solver, max_step, first_step)
+        self.lf = linear_form(mode)        # refuses a non-linear mode, naming the equation
+        self.max_step = float(max_step)
+        self.n = mode.n
+        self.m = len(mode.guards)
+        self.dirs = np.array(mode.directions, dtype=float)
+        garr = getattr(mode, "_exact_guard_array", None)
+        if garr is None and self.m:
+            garr = mode._exact_guard_array = array_function(mode.refs, mode.guard_exprs,
+                                                             "guards_on_grid")
+        self.garr = garr
+        self._jy = np.zeros(mode.nnz)
+        self._jyp = np.zeros(mode.nnz)
+        self._gbuf = np.zeros(self.m)
+        self.cache = _cache(mode)
+
+    @classmethod
+    def check_model(cls, model):
+        """Refuse, before the run, a network with a non-linear equation or forcing."""
+        from ..assembly.linear import check_model
+        check_model(model)
+
+    # -- set-up at every restart ---------------------------------------------------
+    def start(self, t0, y0, yp0):
+        mode, p = self.mode, self.p
+        y0 = np.asarray(y0, float)
+        yp0 = np.asarray(yp0, float)
+        mode.jacobian_parts(t0, y0, yp0, p, self._jy, self._jyp)
+        key = (self._jy.tobytes(), self._jyp.tobytes())
+        red = self.cache.get(key)
+        if red is None:
+            red = self.cache[key] = _Reduction(mode, self._jy, self._jyp)
+        self.red = red
+        nx = red.nx
+        c0, sines, sweeps = self.lf.values(p)
+        ns = sines.shape[0]
+        ng = 1 + 2 * ns
+        G = np.zeros((self.n, ng))
+        G[:, 0] = c0
+        S = np.zeros((ng, ng))
+        g0 = np.zeros(ng)
+        g0[0] = 1.0
+        omegas = [red.omega_max]
+        for k, (a, w, ph) in enumerate(sines):
+            i = 1 + 2 * k
+            G[self.lf.sine_rows[k], i] += a
+            S[i, i + 1], S[i + 1, i] = w, -w
+            g0[i], g0[i + 1] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+            omegas.append(abs(w))
+        H = -red.Minv @ G
+        self.Qx, self.Qz, self.S = H[:nx], H[nx:], S
+        N = nx + ng
+        aug = np.zeros((N, N))
+        aug[:nx, :nx] = red.A
+        aug[:nx, nx:] = self.Qx
+        aug[nx:, nx:] = S
+        self.aug = aug
+        self.nx, self.N = nx, N
+        self.t0 = float(t0)
+        self.w0 = np.concatenate([y0[red.dif], g0])
+        # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
+        self.sweeps = []
+        for k, (a, al, be, ph) in enumerate(sweeps):
+            e = -red.Minv[:, self.lf.sweep_rows[k]] * a
+            if al == 0:
+                raise ParameterError("solver='exact': a sweep of rate 0 (use a Sine)")
+            lam, V, Vinv = red.modal(mode.model.mode_label(mode.key))
+            be_loc = be + 2 * al * t0
+            ph_loc = math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi)
+            self.sweeps.append((e[:nx], e[nx:], al, be_loc, ph_loc, lam, V, Vinv @ e[:nx]))
+        self.omegas = omegas
+        # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
+        n = self.n
+        Cy, Cyp = np.zeros((n, N)), np.zeros((n, N))
+        Cy[red.dif, :nx] = np.eye(nx)
+        Cy[red.alg, :nx], Cy[red.alg, nx:] = red.Pz, self.Qz
+        Cyp[red.dif] = aug[:nx]
+        Cyp[red.alg] = Cy[red.alg] @ aug
+        self.Cy, self.Cyp, self.Cypp = Cy, Cyp, Cyp @ aug
+        self.Ey = Cy[:, :nx]
+        self.key = aug.tobytes()
+        self.tcur, self.wcur = self.t0, self.w0
+        self.first_window = True
+        self.history = []       # (taus, W, h, ladder) of every window of this segment
+
+    # -- closed form ------------------------------------------------------------------
+    def _sweep(self, tau):
+        """Sweep parts at local times ``tau``: x_sw, and sigma, sigma', sigma'' per sweep."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        xs = np.zeros((tau.size, self.nx))
+        sig = []
+        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
+            jp = _faddeeva_erf_diff(lam, tau, al, be, ph)
+            jm = _faddeeva_erf_diff(lam, tau, -al, -be, -ph)
+            xs += (((jp - jm) / 2j * coef[None, :]) @ V.T).real
+            th = al * tau * tau + be * tau + ph
+            dth = 2 * al * tau + be
+            s, c = np.sin(th), np.cos(th)
+            sig.append((s, dth * c, 2 * al * c - dth * dth * s))
+        return xs, sig
+
+    def _states(self, tau, W):
+        """``y, y', y''`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        Y, YP, YPP = W @ self.Cy.T, W @ self.Cyp.T, W @ self.Cypp.T
+        if self.sweeps:
+            xs, sig = self._sweep(tau)
+            red = self.red
+            xp = xs @ red.A.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                xp = xp + s[:, None] * ex
+            xpp = xp @ red.A.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                xpp = xpp + ds[:, None] * ex
+            Y = Y + xs @ self.Ey.T
+            YP = YP + xp @ self.Ey.T
+            YPP = YPP + xpp @ self.Ey.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                ey = np.zeros(self.n)
+                ey[red.alg] = ez
+                Y = Y + s[:, None] * ey
+                YP = YP + ds[:, None] * ey
+                YPP = YPP + dds[:, None] * ey
+        return Y, YP, YPP
+
+    def _point(self, tau, w, rate=False):
+        """Guard values at one local instant from its augmented state ``w`` (fast
+        scalar path); with ``rate`` also their rates along the closed form."""
+        t = self.t0 + tau
+        if self.sweeps:
+            Y, YP, YPP = self._states(np.array([tau]), w[None, :])
+            y, yp, ypp = Y[0], YP[0], YPP[0]
+        else:
+            y, yp = self.Cy @ w, self.Cyp @ w
+            ypp = self.Cypp @ w if rate else None
+        g = self._gbuf
+        self.mode.guard_fn(t, y, yp, self.p, g)
+        self.nres += 1
+        if not rate:
+            return g.copy(), None
+        eps = self._eps
+        gp, gm = np.zeros(self.m), np.zeros(self.m)
+        self.mode.guard_fn(t + eps, y + eps * yp, yp + eps * ypp, self.p, gp)
+        self.mode.guard_fn(t - eps, y - eps * yp, yp - eps * ypp, self.p, gm)
+        return g.copy(), (gp - gm) / (2 * eps)
+
+    def _propagators(self, h):
+        """Powers ``Phi^i`` (i = 0..WINDOW) of ``Phi = expm(Aug h)``, and the ladder
+        ``E_m = expm(Aug h / 2^m) - I`` (m = 0..LADDER).
+
+        ``E_LADDER`` is a third-order Taylor polynomial (``||Aug h / 2^60||`` is far
+        below rounding), and ``E_(m-1) = 2 E_m + E_m^2`` doubles the step exactly:
+        scaling and squaring carried on ``expm - I``, so that no digit of a short
+        step is lost against the identity.  Cached per (matrix, h) on the mode.
+        """
+        key = (self.key, h)
+        got = self.cache.get(key)
+        if got is None:
+            X = self.aug * (h / 2.0 ** LADDER)
+            X2 = X @ X
+            E = X + X2 / 2 + X2 @ X / 6
+            ladder = [None] * (LADDER + 1)
+            ladder[LADDER] = E
+            for m in range(LADDER - 1, -1, -1):
+                E = 2 * E + E @ E
+                ladder[m] = E
+            phi = np.eye(self.N) + ladder[0]
+            powers = np.empty((WINDOW + 1, self.N, self.N))
+            powers[0] = np.eye(self.N)
+            for i in range(1, WINDOW + 1):
+                powers[i] = powers[i - 1] @ phi
+            got = self.cache[key] = (powers, np.array(ladder))
+        return got
+
+    @staticmethod
+    def _advance(W, delta, h, ladder):
+        """States ``W`` (points by N) advanced by ``0 <= delta < h`` each: the binary
+        digits of ``delta / h`` pick the ladder's steps."""
+        W = np.array(W, dtype=float, ndmin=2)
+        rest = np.array(delta, dtype=float, ndmin=1).copy()
+        for m in range(1, LADDER + 1):
+            step = h / 2.0 ** m
+            take = rest >= step
+            if np.any(take):
+                W[take] += W[take] @ ladder[m].T
+                rest[take] -= step
+            if not np.any(rest > 0):
+                break
+        return W
+
+    def _grid_step(self, tau_end):
+        omega = max(self.omegas)
+        for ex, ez, al, be, *_ in self.sweeps:
+            omega = max(omega, abs(be), abs(be + 2 * al * tau_end))
+        if omega > 0:
+            h = 2 * math.pi / omega / GRID_PER_PERIOD
+        elif self.red.slow > 0:
+            h = 1.0 / self.red.slow
+        else:
+            h = max(tau_end - (self.tcur - self.t0), 1e-300) / 4
+        return 2.0 ** math.floor(math.log2(h))
+
+    # -- guards -------------------------------------------------------------------------
+    def _guards(self, tau, Y, YP, YPP):
+        """Guard values and rates along the closed form (guards by points)."""
+        t = self.t0 + tau
+        eps = self._eps
+        k = tau.size
+        tt = np.concatenate([t, t + eps, t - eps])
+        yy = np.vstack([Y, Y + eps * YP, Y - eps * YP]).T
+        yyp = np.vstack([YP, YP + eps * YPP, YP - eps * YPP]).T
+        g = self.garr(tt, yy, yyp, self.p)
+        self.nres += 3 * k
+        return g[:, :k], (g[:, k:2 * k] - g[:, 2 * k:]) / (2 * eps)
+
+    # -- stepping -----------------------------------------------------------------------
+    def step(self, tstop):
+        tstop = float(tstop)
+        target = tstop
+        if self.max_step > 0:
+            target = min(target, self.tcur + self.max_step)
+        tau_stop = target - self.t0
+        while True:
+            tau_a = self.tcur - self.t0
+            h = self._grid_step(tau_stop)
+            k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
+            taus = tau_a + h * np.arange(k + 1)
+            powers, ladder = self._propagators(h)
+            self._eps = 1e-4 * h
+            W = np.einsum("kij,j->ki", powers[:k + 1], self.wcur)
+            extra = []
+            if self.first_window and self.red.fast.size:
+                lam = self.red.fast[self.red.fast * h > 1.0]
+                if lam.size:
+                    pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
+                    extra = pts[pts < h]
+            last = k == WINDOW and tau_a + h * k < tau_stop
+            end_here = not last
+            if end_here and taus[-1] < tau_stop:
+                extra = np.concatenate([extra, [tau_stop]])
+            if len(extra):
+                ex = np.asarray(extra, float)
+                # each extra instant from the grid point before it
+                base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
+                We = self._advance(W[base], ex - taus[base], h, ladder)
+                taus = np.concatenate([taus, ex])
+                W = np.vstack([W, We])
+                order = np.argsort(taus, kind="stable")
+                taus, W = taus[order], W[order]
+                keep = np.concatenate([[True], np.diff(taus) > 0])
+                taus, W = taus[keep], W[keep]
+            self.first_window = False
+            self.history.append((taus, W, h, ladder))
+            found = self._scan(taus, W, h, ladder) if self.m else None
+            if found is not None:
+                tau_r, w_r, flags = found
+                self.tcur, self.wcur = self.t0 + tau_r, w_r
+                Y, YP, _ = self._states(np.array([tau_r]), w_r[None, :])
+                return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
+            self.tcur, self.wcur = self.t0 + taus[-1], W[-1]
+            if end_here:
+                self.tcur = target
+                Y, YP, _ = self._states(np.array([taus[-1]]), W[-1][None, :])
+                status = TSTOP_RETURN if target >= tstop else SUCCESS
+                return StepResult(target, Y[0], YP[0], status)
+
+    def _scan(self, taus, W, h, ladder):
+        """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
+        Y, YP, YPP = self._states(taus, W)
+        g, rate = self._guards(taus, Y, YP, YPP)
+        d = self.dirs[:, None]
+        off = self.offsets[:, None]
+        raw = d * g
+        s = d * (g - off)
+        rs = d * rate
+        live = np.flatnonzero(self.offsets)
+        release = {}
+        for k in live:
+            out = np.flatnonzero(raw[k] < -2.0 * abs(self.offsets[k]))
+            if out.size:
+                release[k] = float(taus[out[0]])
+                s[k, out[0]:] = raw[k, out[0]:]
+        best = None
+        npts = taus.size
+        for k in range(self.m):
+            sk, rk = s[k], rs[k]
+            cross = np.flatnonzero((sk[:-1] <= 0) & (sk[1:] > 0))
+            first = int(cross[0]) if cross.size else npts
+            # maxima between grid points with both ends on the non-firing side
+            peak = np.flatnonzero((rk[:-1] > 0) & (rk[1:] < 0) & (sk[:-1] <= 0) & (sk[1:] <= 0))
+            peak = peak[peak < first]
+            if peak.size:
+                span = float(sk.max() - sk.min())
+                tol = 1e-2 * span + 1e-300
+                dt = np.diff(taus)[peak]
+                est = self._hermite_max(sk[peak], sk[peak + 1], rk[peak] * dt,
+                                        rk[peak + 1] * dt)
+                for i in peak[est > -tol]:
+                    if best is not None and taus[i] >= best[0]:
+                        break
+                    te, we = self._bisect(k, taus[i], W[i], taus[i + 1], h, ladder,
+                                          release, rate_mode=True)
+                    ge, _ = self._point(te, we)
+                    if self._shifted(k, te, ge[k], release) > 0:
+                        first = -1
+                        hit = self._bisect(k, taus[i], W[i], te, h, ladder, release)
+                        if best is None or hit[0] < best[0]:
+                            best = hit
+                        break
+            if 0 <= first < npts - 1 and (best is None or taus[first] < best[0]):
+                hit = self._bisect(k, taus[first], W[first], taus[first + 1], h, ladder,
+                                   release)
+                if best is None or hit[0] < best[0]:
+                    best = hit
+        # offsets released before the end of what is consumed
+        t_end = best[0] if best is not None else taus[-1]
+        for k, tau_k in release.items():
+            if tau_k <= t_end:
+                self.offsets[k] = 0.0
+        if best is None:
+            return None
+        tau_r, w_r = best
+        g_r, _ = self._point(tau_r, w_r)
+        flags = np.zeros(self.m)
+        for k in range(self.m):
+            if self._shifted(k, tau_r, g_r[k], release) > 0:
+                flags[k] = self.dirs[k]
+        return tau_r, w_r, flags
+
+    def _shifted(self, k, tau, gval, release):
+        """``direction * (guard - offset)`` of guard ``k`` at ``tau`` (the offset
+        dropped from the grid instant ``release[k]`` on)."""
+        off = self.offsets[k]
+        if k in release and tau >= release[k]:
+            off = 0.0
+        return self.dirs[k] * (gval - off)
+
+    @staticmethod
+    def _hermite_max(a, b, da, db):
+        """Largest value of the cubic Hermite interpolants on [0, 1] (8 samples)."""
+        s = np.linspace(0.0, 1.0, 9)[:, None]
+        s2, s3 = s * s, s * s * s
+        val = ((2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + s) * da
+               + (-2 * s3 + 3 * s2) * b + (s3 - s2) * db)
+        return val.max(axis=0)
+
+    def _bisect(self, k, tau_l, w_l, tau_r, h, ladder, release, rate_mode=False):
+        """Bisection on the closed form inside ``[tau_l, tau_r]`` (``tau_r - tau_l <= h``).
+
+        Finds the first instant where guard ``k`` (shifted) is on its firing side
+        (or, with ``rate_mode``, where its rate in the firing direction turns
+        negative: the maximum).  Midpoints are ``tau_l + h / 2^m`` so that the
+        propagators of the ladder apply.  Returns ``(tau, w)`` of the right end of
+        the final bracket.
+        """
+        w_r = None
+        for m in range(1, LADDER + 1):
+            step = h / 2.0 ** m
+            mid = tau_l + step
+            if mid >= tau_r:
+                continue
+            if mid <= tau_l:
+                break
+            w_mid = w_l + ladder[m] @ w_l
+            g, r = self._point(mid, w_mid, rate=rate_mode)
+            if rate_mode:
+                on = self.dirs[k] * r[k] <= 0
+            else:
+                on = self._shifted(k, mid, g[k], release) > 0
+            if on:
+                tau_r, w_r = mid, w_mid
+            else:
+                tau_l, w_l = mid, w_mid
+        if w_r is None:
+            w_r = self._advance(w_l, tau_r - tau_l, h, ladder)[0]
+        return tau_r, w_r
+
+    def interpolate_many(self, times):
+        """``(y, y')`` at instants inside the current segment (points by unknowns)."""
+        taus = np.asarray(times, float) - self.t0
+        out_W = np.empty((taus.size, self.N))
+        starts = np.array([w[0][0] for w in self.history])
+        which = np.clip(np.searchsorted(starts, taus, side="right") - 1, 0, None)
+        for j in np.unique(which):
+            sel = np.flatnonzero(which == j)
+            tg, W, h, ladder = self.history[j]
+            i = np.clip(np.searchsorted(tg, taus[sel], side="right") - 1, 0, None)
+            out_W[sel] = self._advance(W[i], np.maximum(taus[sel] - tg[i], 0.0), h, ladder)
+        Y, YP, _ = self._states(taus, out_W)
+        return Y, YP
+
+    def interpolate(self, t):
+        Y, YP = self.interpolate_many([float(t)])
+        return StepResult(float(t), Y[0], YP[0], SUCCESS)
+
+
+register("exact", ExactSolver)
