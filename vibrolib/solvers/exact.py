@@ -333,21 +333,41 @@ class ExactSolver(Integrator):
             got = self.cache[key] = (powers, np.array(ladder))
         return got
 
-    @staticmethod
-    def _advance(W, delta, h, ladder):
-        """States ``W`` (points by N) advanced by ``0 <= delta < h`` each: the binary
-        digits of ``delta / h`` pick the ladder's steps."""
+    def _advance(self, W, delta, h, ladder):
+        """States ``W`` (points by N) advanced by ``0 <= delta < h`` each.
+
+        The base-64 digits of ``delta / h`` pick one power of
+        ``expm(Aug h / 64^l)`` per level ``l`` (tables built once per (matrix, h)
+        from the ladder): nine batched products reach 2^-54 h.
+        """
+        tables = self._tables(h, ladder)
         W = np.array(W, dtype=float, ndmin=2)
-        rest = np.array(delta, dtype=float, ndmin=1).copy()
-        for m in range(1, LADDER + 1):
-            step = h / 2.0 ** m
-            take = rest >= step
-            if np.any(take):
-                W[take] += W[take] @ ladder[m].T
-                rest[take] -= step
-            if not np.any(rest > 0):
+        frac = np.array(delta, dtype=float, ndmin=1) / h
+        for table in tables:
+            frac = frac * 64.0
+            q = np.minimum(frac.astype(np.int64), 63)
+            frac = frac - q
+            if np.any(q):
+                W = np.einsum("kij,kj->ki", table[q], W)
+            if not np.any(frac > 0):
                 break
         return W
+
+    def _tables(self, h, ladder):
+        key = (self.key, h, "tables")
+        got = self.cache.get(key)
+        if got is None:
+            got = []
+            eye = np.eye(self.N)
+            for lvl in range(1, 10):
+                step = eye + ladder[6 * lvl]
+                table = np.empty((64, self.N, self.N))
+                table[0] = eye
+                for q in range(1, 64):
+                    table[q] = table[q - 1] @ step
+                got.append(table)
+            self.cache[key] = got
+        return got
 
     def _grid_step(self, tau_end):
         omega = max(self.omegas)
@@ -381,6 +401,12 @@ class ExactSolver(Integrator):
         if self.max_step > 0:
             target = min(target, self.tcur + self.max_step)
         tau_stop = target - self.t0
+        if self.first_window and np.any(self.offsets):
+            hit = self._leaving_zero(self._grid_step(tau_stop))
+            if hit is not None:
+                self.first_window = False
+                Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
+                return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
         while True:
             tau_a = self.tcur - self.t0
             h = self._grid_step(tau_stop)
@@ -424,6 +450,19 @@ class ExactSolver(Integrator):
                 Y, YP, _ = self._states(np.array([taus[-1]]), W[-1][None, :])
                 status = TSTOP_RETURN if target >= tstop else SUCCESS
                 return StepResult(target, Y[0], YP[0], status)
+
+    def _leaving_zero(self, h):
+        """Flags of guards born on their firing side within tolerance (the loop shifted
+        them) whose rate carries them further out at once: they cross at the restart
+        instant itself (a bit hit while it just touches the medium), not a band later."""
+        self._eps = 1e-4 * h
+        g, r = self._point(0.0, self.w0, rate=True)
+        side, rate = self.dirs * g, self.dirs * r
+        off = np.abs(self.offsets)
+        now = (off > 0) & (side >= 0) & (rate * h > 2 * off)
+        if not np.any(now):
+            return None
+        return np.where(now, self.dirs, 0.0)
 
     def _scan(self, taus, W, h, ladder):
         """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
@@ -520,8 +559,8 @@ class ExactSolver(Integrator):
             mid = tau_l + step
             if mid >= tau_r:
                 continue
-            if mid <= tau_l:
-                break
+            if step <= 2.0 ** -53 * abs(self.t0 + tau_l):
+                break       # below the resolution of the instant
             w_mid = w_l + ladder[m] @ w_l
             g, r = self._point(mid, w_mid, rate=rate_mode)
             if rate_mode:
