@@ -90,7 +90,7 @@ class _Reduction:
                                   "not of index 1 (dF/dy' of the states and dF/dy of the "
                                   "algebraic unknowns are singular)")
         self.Minv = np.linalg.inv(M) if n else np.zeros((0, 0))
-        L = -self.Minv @ Jy[:, self.dif]
+        L = self.L = -self.Minv @ Jy[:, self.dif]
         self.A = L[:nx]
         self.Pz = L[nx:]
         lam = np.linalg.eigvals(self.A) if nx else np.zeros(0)
@@ -151,6 +151,30 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
     return math.sqrt(math.pi) / (2 * g) * out
 
 
+def _reduction(mode, t, y, yp, p):
+    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value)."""
+    jy, jyp = np.zeros(mode.nnz), np.zeros(mode.nnz)
+    mode.jacobian_parts(t, np.asarray(y, float), np.asarray(yp, float), p, jy, jyp)
+    cache = _cache(mode)
+    key = (jy.tobytes(), jyp.tobytes())
+    red = cache.get(key)
+    if red is None:
+        red = cache[key] = _Reduction(mode, jy, jyp)
+    return red
+
+
+def _forcing(mode, t, y, yp, p):
+    """``c(t)`` and ``c'(t)`` of a linear mode (its residual at y = y' = 0, and dF/dt)."""
+    c = np.zeros(mode.n)
+    if mode.offset_index.size:
+        vals = np.zeros(mode.offset_index.size)
+        mode.offset_fn(t, y, yp, p, vals)
+        c[mode.offset_index] = vals
+    dc = np.zeros(mode.n)
+    mode.dFdt(t, y, yp, p, dc)
+    return c, dc
+
+
 class ExactSolver(Integrator):
     """Closed-form integration of one linear mode (see the module docstring)."""
 
@@ -178,21 +202,53 @@ class ExactSolver(Integrator):
 
     @classmethod
     def check_model(cls, model):
-        """Refuse, before the run, a network with a non-linear equation or forcing."""
-        from ..assembly.linear import check_model
-        check_model(model)
+        """Refuse, before the run, a network with a non-linear equation or forcing
+        (symbolic, once per model)."""
+        if not getattr(model, "_exact_checked", False):
+            from ..assembly.linear import check_model
+            check_model(model)
+            model._exact_checked = True
+
+    @staticmethod
+    def reinitialize(mode, t, y, yp, p, rtol, atol):
+        """Exact consistent values of a linear mode, the states ``x`` held:
+        ``[x'; z] = -M^-1 (Jy[:, x] x + c(t))``, ``z' = Pz x' - (M^-1 c'(t))[z]``."""
+        if not mode.linear or mode.n == 0:
+            return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
+        y = np.array(y, dtype=float)
+        yp = np.array(yp, dtype=float)
+        red = _reduction(mode, t, y, yp, p)
+        c, dc = _forcing(mode, t, y, yp, p)
+        x = y[red.dif]
+        sol = red.L @ x - red.Minv @ c
+        xp = sol[:red.nx]
+        y[red.alg] = sol[red.nx:]
+        yp[red.dif] = xp
+        yp[red.alg] = red.Pz @ xp - (red.Minv @ dc)[red.nx:]
+        return y, yp
+
+    @staticmethod
+    def impulse_jump(mode, t, y, yp, p, impulses):
+        """The momentum balance ``M [dx; Lambda] = -dF/du I`` solved with the cached
+        inverse of ``M`` (positions do not jump)."""
+        if not mode.linear or mode.n == 0:
+            return Integrator.impulse_jump(mode, t, y, yp, p, impulses)
+        red = _reduction(mode, t, y, yp, p)
+        rhs = np.zeros(mode.n)
+        col = np.zeros(mode.n)
+        for u, magnitude in impulses.items():
+            mode.impulse_fns[u](t, y, yp, p, col)
+            rhs -= col * magnitude
+        dy = np.zeros(mode.n)
+        dy[red.dif] = (red.Minv @ rhs)[:red.nx]
+        return dy
 
     # -- set-up at every restart ---------------------------------------------------
     def start(self, t0, y0, yp0):
         mode, p = self.mode, self.p
         y0 = np.asarray(y0, float)
         yp0 = np.asarray(yp0, float)
-        mode.jacobian_parts(t0, y0, yp0, p, self._jy, self._jyp)
-        key = (self._jy.tobytes(), self._jyp.tobytes())
-        red = self.cache.get(key)
-        if red is None:
-            red = self.cache[key] = _Reduction(mode, self._jy, self._jyp)
-        self.red = red
+        red = self.red = _reduction(mode, t0, y0, yp0, p)
         nx = red.nx
         c0, sines, sweeps = self.lf.values(p)
         ns = sines.shape[0]
@@ -231,6 +287,9 @@ class ExactSolver(Integrator):
             ph_loc = math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi)
             self.sweeps.append((e[:nx], e[nx:], al, be_loc, ph_loc, lam, V, Vinv @ e[:nx]))
         self.omegas = omegas
+        # fastest rate of Aug (the sweeps are evaluated in closed form apart)
+        rho = max([float(np.max(np.abs(red.lam))) if red.lam.size else 0.0] + omegas)
+        self._taylor_span = 1e-4 / rho if rho > 0 else math.inf
         # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
         n = self.n
         Cy, Cyp = np.zeros((n, N)), np.zeros((n, N))
@@ -561,6 +620,8 @@ class ExactSolver(Integrator):
                 continue
             if step <= 2.0 ** -53 * abs(self.t0 + tau_l):
                 break       # below the resolution of the instant
+            if not rate_mode and step <= self._taylor_span:
+                return self._falsi(k, tau_l, w_l, tau_r, release)
             w_mid = w_l + ladder[m] @ w_l
             g, r = self._point(mid, w_mid, rate=rate_mode)
             if rate_mode:
@@ -574,6 +635,46 @@ class ExactSolver(Integrator):
         if w_r is None:
             w_r = self._advance(w_l, tau_r - tau_l, h, ladder)[0]
         return tau_r, w_r
+
+    def _falsi(self, k, tau_l, w_l, tau_r, release):
+        """Illinois regula falsi on a bracket short enough (``rho (tau_r - tau_l) <=
+        1e-4``, ``rho`` the largest rate of the mode and forcing) that the Taylor
+        polynomial of degree 4 of ``expm(Aug d) w_l`` is exact to rounding."""
+        terms = [w_l]
+        for j in range(1, 5):
+            terms.append(self.aug @ terms[-1] / j)
+        terms = np.array(terms)
+
+        def state(d):
+            return terms.T @ (d ** np.arange(5))
+
+        def value(tau):
+            g, _ = self._point(tau, state(tau - tau_l))
+            return self._shifted(k, tau, g[k], release)
+
+        a, b = tau_l, tau_r
+        fa, fb = value(a), value(b)
+        if not fb > 0:
+            return tau_r, state(tau_r - tau_l)
+        side = 0
+        for _ in range(60):
+            if b - a <= 2.0 ** -52 * abs(self.t0 + b):
+                break
+            c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            fc = value(c)
+            if fc > 0:
+                b, fb = c, fc
+                if side == +1:
+                    fa *= 0.5
+                side = +1
+            else:
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+        return b, state(b - tau_l)
 
     def interpolate_many(self, times):
         """``(y, y')`` at instants inside the current segment (points by unknowns)."""

@@ -34,7 +34,7 @@ from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
 from . import integrator as integrators
 from .ida import IDASolver  # noqa: F401 (registers "ida")
 from .integrator import ROOT_RETURN as IDA_ROOT_RETURN
-from .initialization import impulse_jump, initial_values, reinitialize
+from .initialization import initial_values
 from .result import EventRecord, Result, Segment, state_dict
 
 
@@ -338,9 +338,10 @@ class _Run:
             reset_values = {}
             try:
                 if first and impulses:
-                    y_new = y_new + impulse_jump(new, t, y_new, yp_new, self.p, impulses)
-                y_new, yp_new = reinitialize(new, t, y_new, yp_new, self.p, self.rtol,
-                                             self.atol)
+                    y_new = y_new + self.integrator.impulse_jump(new, t, y_new, yp_new,
+                                                                 self.p, impulses)
+                y_new, yp_new = self.integrator.reinitialize(new, t, y_new, yp_new, self.p,
+                                                             self.rtol, self.atol)
             except InitializationError:
                 self.result.events.extend(log)
                 raise

@@ -34,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import initialization
+
 SUCCESS, TSTOP_RETURN, ROOT_RETURN = 0, 1, 2
 
 
@@ -71,6 +73,17 @@ class Integrator:
     def check_model(cls, model) -> None:
         """Refuse, before a run, a model this integrator cannot integrate (raise
         :class:`~vibrolib.errors.ParameterError` naming the equation)."""
+
+    @staticmethod
+    def reinitialize(mode, t, y, yp, p, rtol, atol):
+        """Consistent ``(y, y')`` of ``mode`` with its differential variables held
+        (after an event); an integrator may solve it exactly for its modes."""
+        return initialization.reinitialize(mode, t, y, yp, p, rtol, atol)
+
+    @staticmethod
+    def impulse_jump(mode, t, y, yp, p, impulses):
+        """Jump of the differential variables under impulses ``{input: I}``."""
+        return initialization.impulse_jump(mode, t, y, yp, p, impulses)
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
