@@ -311,8 +311,11 @@ class ExactSolver(Integrator):
         xs = np.zeros((tau.size, self.nx))
         sig = []
         for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
-            jp = _faddeeva_erf_diff(lam, tau, al, be, ph)
-            jm = _faddeeva_erf_diff(lam, tau, -al, -be, -ph)
+            both = _faddeeva_erf_diff(np.concatenate([lam, lam]), tau,
+                                      np.repeat([al, -al], lam.size),
+                                      np.repeat([be, -be], lam.size),
+                                      np.repeat([ph, -ph], lam.size))
+            jp, jm = both[:, :lam.size], both[:, lam.size:]
             xs += (((jp - jm) / 2j * coef[None, :]) @ V.T).real
             th = al * tau * tau + be * tau + ph
             dth = 2 * al * tau + be
@@ -564,13 +567,13 @@ class ExactSolver(Integrator):
                         first = -1
                         hit = self._bisect(k, taus[i], W[i], te, h, ladder, release)
                         if best is None or hit[0] < best[0]:
-                            best = hit
+                            best = (*hit, k)
                         break
             if 0 <= first < npts - 1 and (best is None or taus[first] < best[0]):
                 hit = self._bisect(k, taus[first], W[first], taus[first + 1], h, ladder,
                                    release)
                 if best is None or hit[0] < best[0]:
-                    best = hit
+                    best = (*hit, k)
         # offsets released before the end of what is consumed
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
@@ -578,11 +581,13 @@ class ExactSolver(Integrator):
                 self.offsets[k] = 0.0
         if best is None:
             return None
-        tau_r, w_r = best
+        tau_r, w_r, k_first = best
         g_r, _ = self._point(tau_r, w_r)
         flags = np.zeros(self.m)
         for k in range(self.m):
-            if self._shifted(k, tau_r, g_r[k], release) > 0:
+            # the guard whose crossing was isolated has fired, whatever the last
+            # digit of its value re-evaluated here; the others if they are out too
+            if k == k_first or self._shifted(k, tau_r, g_r[k], release) > 0:
                 flags[k] = self.dirs[k]
         return tau_r, w_r, flags
 
@@ -612,6 +617,8 @@ class ExactSolver(Integrator):
         propagators of the ladder apply.  Returns ``(tau, w)`` of the right end of
         the final bracket.
         """
+        if not rate_mode:
+            return self._section(k, tau_l, w_l, tau_r, h, ladder, release)
         w_r = None
         for m in range(1, LADDER + 1):
             step = h / 2.0 ** m
@@ -636,6 +643,85 @@ class ExactSolver(Integrator):
             w_r = self._advance(w_l, tau_r - tau_l, h, ladder)[0]
         return tau_r, w_r
 
+    def _span(self, tau):
+        """Brackets up to this length are exact for the degree-4 Taylor polynomials."""
+        rho = 1e-4 / self._taylor_span if math.isfinite(self._taylor_span) else 0.0
+        for ex, ez, al, be, *_ in self.sweeps:
+            rho = max(rho, abs(be + 2 * al * tau), math.sqrt(abs(2 * al)))
+        return 1e-4 / rho if rho > 0 else math.inf
+
+    def _sigma(self, tau):
+        """Per sweep: ``sin theta`` and its first four derivatives at ``tau``."""
+        out = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            th, d1, d2 = al * tau * tau + be * tau + ph, 2 * al * tau + be, 2 * al
+            e = complex(math.cos(th), math.sin(th))
+            ders = [e, 1j * d1 * e, (1j * d2 - d1 * d1) * e,
+                    (-3 * d1 * d2 - 1j * d1 ** 3) * e,
+                    (-3 * d2 * d2 + d1 ** 4 - 6j * d1 * d1 * d2) * e]
+            out.append([z.imag for z in ders])
+        return out
+
+    def _sweep_taylor(self, tau_l):
+        """Taylor terms (degree 4, by ``d^j``) of the sweeps' response at ``tau_l``:
+        ``x_sw^(j+1) = A x_sw^(j) + sum e_x sigma^(j)``."""
+        xs, _ = self._sweep(np.array([tau_l]))
+        sig = self._sigma(tau_l)
+        ders = [xs[0]]
+        for j in range(4):
+            nxt = self.red.A @ ders[-1]
+            for (ex, *_), sg in zip(self.sweeps, sig):
+                nxt = nxt + ex * sg[j]
+            ders.append(nxt)
+        return np.array([d / math.factorial(j) for j, d in enumerate(ders)])
+
+    def _point_sweep(self, tau, w, xsw):
+        """Guard values from the augmented state and a given sweep response ``xsw``."""
+        sig = self._sigma(tau)
+        xp = self.red.A @ xsw
+        y = self.Cy @ w + self.Ey @ xsw
+        for (ex, ez, *_), sg in zip(self.sweeps, sig):
+            xp = xp + ex * sg[0]
+        yp = self.Cyp @ w + self.Ey @ xp
+        alg = self.red.alg
+        for (ex, ez, *_), sg in zip(self.sweeps, sig):
+            y[alg] += ez * sg[0]
+            yp[alg] += ez * sg[1]
+        g = np.zeros(self.m)
+        self.mode.guard_fn(self.t0 + tau, y, yp, self.p, g)
+        self.nres += 1
+        return g
+
+    def _section(self, k, tau_l, w_l, tau_r, h, ladder, release):
+        """Root of guard ``k`` in ``[tau_l, tau_r]`` (``<= h``): rounds of 63 points
+        evaluated at once (``expm(Aug h j / 64^r)`` from the tables) shrink the
+        bracket 64-fold each, down to the span where :meth:`_falsi` is exact."""
+        tables = self._tables(h, ladder)
+        j = np.arange(1, 64)
+        for r, table in enumerate(tables):
+            if tau_r - tau_l <= self._span(tau_r) or r == len(tables) - 1:
+                break
+            step = h / 64.0 ** (r + 1)
+            taus = tau_l + step * j
+            inside = taus < tau_r
+            if not np.any(inside):
+                continue
+            taus = taus[inside]
+            W = np.einsum("kij,j->ki", table[j[inside]], w_l)
+            Y, YP, _ = self._states(taus, W)
+            g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
+            self.nres += taus.size
+            off = np.where(taus >= release.get(k, math.inf), 0.0, self.offsets[k])
+            on = np.flatnonzero(self.dirs[k] * (g - off) > 0)
+            if on.size:
+                i = int(on[0])
+                tau_r = taus[i]
+                if i > 0:
+                    tau_l, w_l = taus[i - 1], W[i - 1]
+            else:
+                tau_l, w_l = taus[-1], W[-1]
+        return self._falsi(k, tau_l, w_l, tau_r, release)
+
     def _falsi(self, k, tau_l, w_l, tau_r, release):
         """Illinois regula falsi on a bracket short enough (``rho (tau_r - tau_l) <=
         1e-4``, ``rho`` the largest rate of the mode and forcing) that the Taylor
@@ -644,12 +730,17 @@ class ExactSolver(Integrator):
         for j in range(1, 5):
             terms.append(self.aug @ terms[-1] / j)
         terms = np.array(terms)
+        sweep_terms = self._sweep_taylor(tau_l) if self.sweeps else None
 
         def state(d):
             return terms.T @ (d ** np.arange(5))
 
         def value(tau):
-            g, _ = self._point(tau, state(tau - tau_l))
+            d = tau - tau_l
+            if sweep_terms is None:
+                g, _ = self._point(tau, state(d))
+            else:
+                g = self._point_sweep(tau, state(d), sweep_terms.T @ (d ** np.arange(5)))
             return self._shifted(k, tau, g[k], release)
 
         a, b = tau_l, tau_r
