@@ -113,7 +113,7 @@ CASES = {
     # the force pulls the bit off the medium every cycle; the plug slips at the peaks
     "sine": (dict(F0=1.2e5, f=30.0, W=6.5e4, zeta=0.1), 0.3),
     # through the resonance at 112.5 Hz
-    "sweep": (dict(F0=2e4, f0=90.0, rate=100.0, W=6.5e4, zeta=0.1), 0.4),
+    "sweep": (dict(F0=2e4, f0=90.0, rate=100.0, W=6.5e4, zeta=0.1), 0.25),
 }
 
 
