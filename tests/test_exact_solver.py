@@ -117,6 +117,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("excitation", sorted(CASES))
 def test_scene_a_against_ida(excitation):
     """x3, x4 on a grid and every event time agree with IDA at rtol 1e-10."""

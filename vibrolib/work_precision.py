@@ -1,0 +1,269 @@
+"""Work-precision: error against run time for each solver and tolerance.
+
+::
+
+    vibrolib work-precision penetration --set excitation=impulse --set f=15 \\
+        --rtols 1e-4,1e-6,1e-8,1e-10 --solvers ida,exact --reference exact --out wp
+
+Each solver runs the scene at each tolerance ``repeat`` times (median CPU
+time, ``time.process_time``); every run is compared with one reference run on
+a common output grid:
+
+* ``err_x3``, ``err_x4``: largest difference of the bit's and the plug's
+  positions (``bit.s``, ``medium.plug.s``) relative to the reference's largest
+  magnitude;
+* ``err_events_s``: largest difference of the event instants [s] (``inf`` when
+  the sequence of events differs);
+* ``err_rop``: relative difference of the rate of penetration (the mean plug
+  velocity over the second half).
+
+``reference="exact"`` is the exact solver at rtol 1e-12 (it applies to scene A,
+whose every mode is linear); ``"tight"`` is IDA at ``min(rtols) / 100``
+(at least 1e-13).  The table is printed and written to ``work_precision.csv``
+with a log-log plot ``work_precision.png`` (error of x3 and x4 against CPU time).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import statistics
+import time
+
+import numpy as np
+
+from .errors import ParameterError
+
+DEFAULT_RTOLS = (1e-4, 1e-6, 1e-8, 1e-10, 1e-12)
+POSITIONS = ("bit.s", "medium.plug.s")
+COLUMNS = ("solver", "rtol", "cpu_s", "cpu_min_s", "cpu_max_s", "steps", "events", "err_x3",
+           "err_x4", "err_events_s", "err_rop")
+
+
+def _build(scene_name, params):
+    from .scenes import SCENES
+    if scene_name not in SCENES:
+        raise ParameterError(f"unknown scene '{scene_name}'; valid scenes: "
+                             + ", ".join(SCENES))
+    scene = SCENES[scene_name]
+    params = dict(params or {})
+    choice = params.pop(scene.choice, scene.default)
+    if choice not in scene.classes:
+        raise ParameterError(f"invalid value for parameter {scene.choice}: {choice!r}; "
+                             "valid values: " + ", ".join(scene.classes))
+    options = {k: params.pop(k) for k in list(params) if k in scene.build_options}
+    return scene.builder(choice, **options, **params)
+
+
+def _atol(rtol):
+    # positions O(1e-3 .. 1) m and velocities O(1 .. 10) m/s: the CLI's 1e-10 at 1e-8
+    return 1e-2 * rtol
+
+
+def _on_grid(res, name, grid):
+    idx = np.clip(np.searchsorted(res.t, grid, side="right") - 1, 0, None)
+    return res[name][idx]
+
+
+def _errors(res, ref, grid, names):
+    from .scenes import metrics
+    out = {}
+    for key, name in zip(("err_x3", "err_x4"), names):
+        want = _on_grid(ref, name, grid)
+        scale = float(np.abs(want).max()) or 1.0
+        out[key] = float(np.abs(_on_grid(res, name, grid) - want).max() / scale)
+    got = [(e.component, e.guard) for e in res.events]
+    want = [(e.component, e.guard) for e in ref.events]
+    if got == want:
+        dt = [abs(a.t - b.t) for a, b in zip(res.events, ref.events)]
+        out["err_events_s"] = float(max(dt)) if dt else 0.0
+    else:
+        out["err_events_s"] = math.inf
+    r, r_ref = metrics.rop(res), metrics.rop(ref)
+    out["err_rop"] = (abs(r - r_ref) / abs(r_ref) if r is not None and r_ref
+                      else math.nan)
+    return out
+
+
+def run_work_precision(scene_name, params=None, rtols=DEFAULT_RTOLS, solvers=("ida", "exact"),
+                       reference="exact", out_dir=None, t_end=None, repeat=3, points=2001,
+                       verbose=True):
+    """Run the work-precision study; returns the rows (dicts with :data:`COLUMNS`).
+
+    Parameters
+    ----------
+    scene_name : str
+        ``"penetration"`` or ``"self-excited"``.
+    params : dict, optional
+        Scene settings, including the choice (``{"excitation": "sweep", "F0": 2e4}``).
+    rtols : sequence of float
+        Relative tolerances (the absolute tolerance is ``1e-2 rtol``).
+    solvers : sequence of str
+        Registered integrators (``vibrolib.solvers.integrator.names()``).
+    reference : {"exact", "tight"}
+    out_dir : str, optional
+        Where ``work_precision.csv`` and ``work_precision.png`` go (nothing written
+        if ``None``).
+    t_end : float, optional
+        End time [s] (default: the scene's).
+    repeat : int
+        Runs per configuration (the median time is reported).
+    points : int
+        Instants of the output grid the positions are compared on.
+    """
+    from .scenes import run
+    from .scenes.common import parameter_values
+    from .solvers import integrator
+    rtols = [float(r) for r in rtols]
+    if not rtols or any(not (1e-14 <= r <= 0.1) for r in rtols):
+        raise ParameterError(f"rtols = {rtols}: each must be within [1e-14, 0.1]")
+    unknown = [s for s in solvers if s not in integrator.names()]
+    if unknown:
+        raise ParameterError(f"unknown solver(s) {', '.join(unknown)}; valid solvers: "
+                             + ", ".join(integrator.names()))
+    if reference not in ("exact", "tight"):
+        raise ParameterError(f"reference = {reference!r}: choose 'exact' or 'tight'")
+    if not (isinstance(repeat, int) and repeat >= 1):
+        raise ParameterError(f"repeat = {repeat!r} must be a whole number >= 1")
+    model = _build(scene_name, params)
+    value = parameter_values(model.system)
+    t_end = float(t_end) if t_end is not None else model.system.default_t_end(value)
+    grid = np.linspace(0.0, t_end, int(points))
+    names = [n for n in POSITIONS if n in model.flat.names]
+    if len(names) < 2:
+        raise ParameterError(f"scene {scene_name}: work-precision compares {POSITIONS}, "
+                             "which this scene does not have")
+    ref_label = reference
+    if reference == "exact":
+        try:
+            ref = run(model, t_end, rtol=1e-12, atol=1e-14, t_eval=grid, solver="exact",
+                      max_step=0.0)
+        except ParameterError as exc:
+            raise ParameterError(f"reference 'exact' does not apply: {exc}; use "
+                                 "--reference tight") from None
+    else:
+        tight = max(1e-13, min(rtols) / 100)
+        ref_label = f"ida rtol {tight:g}"
+        ref = run(model, t_end, rtol=tight, atol=_atol(tight), t_eval=grid)
+    rows = []
+    for solver in solvers:
+        for rtol in rtols:
+            options = {"max_step": 0.0} if solver == "exact" else {}
+            times, res = [], None
+            for _ in range(repeat):
+                t0 = time.process_time()
+                res = run(model, t_end, rtol=rtol, atol=_atol(rtol), t_eval=grid,
+                          solver=solver, on_failure="return", **options)
+                times.append(time.process_time() - t0)
+            row = {"solver": solver, "rtol": rtol, "cpu_s": statistics.median(times),
+                   "cpu_min_s": min(times), "cpu_max_s": max(times),
+                   "steps": res.stats.steps, "events": len(res.events)}
+            if res.success:
+                row.update(_errors(res, ref, grid, names))
+            else:
+                row.update(err_x3=math.nan, err_x4=math.nan, err_events_s=math.nan,
+                           err_rop=math.nan)
+            rows.append(row)
+            if verbose:
+                if len(rows) == 1:
+                    print(header())
+                print(_format(row), flush=True)
+    if out_dir is not None:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "work_precision.csv"), "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=COLUMNS)
+            w.writeheader()
+            for row in rows:
+                w.writerow(row)
+        _plot(rows, os.path.join(out_dir, "work_precision.png"),
+              f"{scene_name} {params or {}}, {t_end:g} s; reference: {ref_label}")
+    return rows
+
+
+def header() -> str:
+    return (f"{'solver':7} {'rtol':>7} {'cpu [s]':>9} {'steps':>7} {'events':>6} "
+            f"{'err x3':>9} {'err x4':>9} {'err t_ev [s]':>12} {'err ROP':>9}")
+
+
+def _format(row) -> str:
+    return (f"{row['solver']:7} {row['rtol']:7.0e} {row['cpu_s']:9.4f} {row['steps']:7d} "
+            f"{row['events']:6d} {row['err_x3']:9.2e} {row['err_x4']:9.2e} "
+            f"{row['err_events_s']:12.2e} {row['err_rop']:9.2e}")
+
+
+def _plot(rows, path, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    floor = 1e-17      # an error of exactly zero sits on the axis
+    for solver in dict.fromkeys(r["solver"] for r in rows):
+        sel = [r for r in rows if r["solver"] == solver]
+        t = [r["cpu_s"] for r in sel]
+        err = [max(floor, max(r["err_x3"], r["err_x4"])) for r in sel]
+        ax.loglog(t, err, "o-", label=solver)
+        for r, ti, ei in zip(sel, t, err):
+            ax.annotate(f"{r['rtol']:.0e}", (ti, ei), fontsize=7, xytext=(3, 3),
+                        textcoords="offset points")
+    ax.set_xlabel("CPU time per run [s] (median)")
+    ax.set_ylabel("error of x3, x4 (relative, largest)")
+    ax.set_title(title, fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- command line
+def add_parser(subparsers):
+    """Add the ``work-precision`` subcommand to the CLI's subparsers."""
+    p = subparsers.add_parser("work-precision",
+                              help="error against run time for each solver and tolerance")
+    p.add_argument("scene", help="penetration or self-excited")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter value (repeatable); also excitation=..., variant=...")
+    p.add_argument("--rtols", default=",".join(f"{r:g}" for r in DEFAULT_RTOLS),
+                   metavar="LIST", help="comma-separated relative tolerances")
+    p.add_argument("--solvers", default="ida,exact", metavar="LIST",
+                   help="comma-separated integrators (ida,exact)")
+    p.add_argument("--reference", default="exact", choices=("exact", "tight"),
+                   help="exact solver at rtol 1e-12, or IDA at min(rtols)/100")
+    p.add_argument("--t-end", type=float, default=None, metavar="S", help="end time [s]")
+    p.add_argument("--repeat", type=int, default=3, metavar="N",
+                   help="runs per configuration (median time; default 3)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="write work_precision.csv and work_precision.png there")
+    p.add_argument("--debug", action="store_true", default=False, help="show tracebacks")
+    p.set_defaults(func=cmd_work_precision)
+    return p
+
+
+def cmd_work_precision(args) -> int:
+    from .cli import EXIT_OK, UsageError, _c_stdout_to_stderr, _scenes, parse_settings
+    scenes = _scenes()
+    if args.scene not in scenes:
+        raise UsageError(f"unknown scene '{args.scene}'; valid scenes: " + ", ".join(scenes))
+    scene = scenes[args.scene]
+    choice, options, params = parse_settings(scene, args.set)
+    try:
+        rtols = [float(x) for x in args.rtols.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"--rtols {args.rtols!r}: expected numbers, e.g. 1e-6,1e-8") from None
+    solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
+    try:
+        # SUNDIALS writes warnings on the C stdout: the table alone goes to stdout
+        with _c_stdout_to_stderr(True):
+            rows = run_work_precision(args.scene, {scene.choice: choice, **options, **params},
+                                      rtols, solvers, args.reference, args.out, args.t_end,
+                                      args.repeat, verbose=False)
+    except ParameterError as exc:
+        raise UsageError(str(exc)) from None
+    print(header())
+    for row in rows:
+        print(_format(row))
+    if args.out:
+        print(os.path.join(args.out, "work_precision.csv"))
+        print(os.path.join(args.out, "work_precision.png"))
+    return EXIT_OK
