@@ -175,6 +175,50 @@ def _forcing(mode, t, y, yp, p):
     return c, dc
 
 
+def _affine_guards(mode):
+    """``f(p) -> (m, 2n + 1)`` rows ``[dg/dy, dg/dy', g(y = y' = 0)]`` when every guard
+    is affine in ``y`` and ``y'`` with coefficients free of ``t`` (then guards and
+    their rates along the closed form are dot products); else ``None``."""
+    if hasattr(mode, "_exact_affine"):
+        return mode._exact_affine
+    import sympy as sp
+    from ..assembly.codegen import Program
+    where = {}
+    for sym, ref in mode.refs.items():
+        if ref.startswith("y[") or ref.startswith("yp["):
+            kind, idx = ref.split("[")
+            where[sym] = (kind, int(idx[:-1]))
+    n = mode.n
+    exprs, ok = [], True
+    for g in mode.guard_exprs:
+        row = [sp.S.Zero] * (2 * n)
+        syms = [s for s in g.free_symbols if s in where]
+        for s in syms:
+            d = sp.diff(g, s)
+            if any(x in where or str(x) == "t" for x in d.free_symbols):
+                ok = False
+                break
+            kind, i = where[s]
+            row[i if kind == "y" else n + i] += d
+        const = g.xreplace({s: sp.S.Zero for s in syms})
+        if not ok or any(str(x) == "t" for x in const.free_symbols):
+            ok = False
+            break
+        exprs += row + [const]
+    fn = None
+    if ok and mode.guards:
+        vec = Program(mode.refs).vector_function("affine_guards", exprs)
+        size = len(exprs)
+        zero = np.zeros(n)
+
+        def fn(p):
+            out = np.zeros(size)
+            vec(0.0, zero, zero, p, out)
+            return out.reshape(len(mode.guards), 2 * n + 1)
+    mode._exact_affine = fn
+    return fn
+
+
 class ExactSolver(Integrator):
     """Closed-form integration of one linear mode (see the module docstring)."""
 
@@ -195,6 +239,8 @@ class ExactSolver(Integrator):
             garr = mode._exact_guard_array = array_function(mode.refs, mode.guard_exprs,
                                                              "guards_on_grid")
         self.garr = garr
+        self.affine = _affine_guards(mode) if self.m else None
+        self.fast = False
         self._jy = np.zeros(mode.nnz)
         self._jyp = np.zeros(mode.nnz)
         self._gbuf = np.zeros(self.m)
@@ -299,6 +345,13 @@ class ExactSolver(Integrator):
         Cyp[red.alg] = Cy[red.alg] @ aug
         self.Cy, self.Cyp, self.Cypp = Cy, Cyp, Cyp @ aug
         self.Ey = Cy[:, :nx]
+        # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
+        self.fast = self.affine is not None and not self.sweeps
+        if self.fast:
+            rows = self.affine(p)
+            self.gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
+            self.gc = rows[:, 2 * n]
+            self.gw_rate = self.gw @ aug
         self.key = aug.tobytes()
         self.tcur, self.wcur = self.t0, self.w0
         self.first_window = True
@@ -350,6 +403,9 @@ class ExactSolver(Integrator):
         """Guard values at one local instant from its augmented state ``w`` (fast
         scalar path); with ``rate`` also their rates along the closed form."""
         t = self.t0 + tau
+        if self.fast:
+            self.nres += 1
+            return self.gw @ w + self.gc, (self.gw_rate @ w if rate else None)
         if self.sweeps:
             Y, YP, YPP = self._states(np.array([tau]), w[None, :])
             y, yp, ypp = Y[0], YP[0], YPP[0]
@@ -405,8 +461,19 @@ class ExactSolver(Integrator):
         tables = self._tables(h, ladder)
         W = np.array(W, dtype=float, ndmin=2)
         frac = np.array(delta, dtype=float, ndmin=1) / h
+        scale = h
         for table in tables:
+            if scale <= self._taylor_span:
+                # the rest is shorter than the span where the degree-4 Taylor
+                # polynomial of expm is exact to rounding
+                rest = (frac * scale)[:, None]
+                term, out = W, W.copy()
+                for j in range(1, 5):
+                    term = (term @ self.aug.T) * (rest / j)
+                    out += term
+                return out
             frac = frac * 64.0
+            scale /= 64.0
             q = np.minimum(frac.astype(np.int64), 63)
             frac = frac - q
             if np.any(q):
@@ -528,8 +595,12 @@ class ExactSolver(Integrator):
 
     def _scan(self, taus, W, h, ladder):
         """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
-        Y, YP, YPP = self._states(taus, W)
-        g, rate = self._guards(taus, Y, YP, YPP)
+        if self.fast:
+            g, rate = (W @ self.gw.T + self.gc).T, (W @ self.gw_rate.T).T
+            self.nres += taus.size
+        else:
+            Y, YP, YPP = self._states(taus, W)
+            g, rate = self._guards(taus, Y, YP, YPP)
         d = self.dirs[:, None]
         off = self.offsets[:, None]
         raw = d * g
@@ -708,8 +779,11 @@ class ExactSolver(Integrator):
                 continue
             taus = taus[inside]
             W = np.einsum("kij,j->ki", table[j[inside]], w_l)
-            Y, YP, _ = self._states(taus, W)
-            g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
+            if self.fast:
+                g = W @ self.gw[k] + self.gc[k]
+            else:
+                Y, YP, _ = self._states(taus, W)
+                g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
             self.nres += taus.size
             off = np.where(taus >= release.get(k, math.inf), 0.0, self.offsets[k])
             on = np.flatnonzero(self.dirs[k] * (g - off) > 0)
@@ -737,6 +811,9 @@ class ExactSolver(Integrator):
 
         def value(tau):
             d = tau - tau_l
+            if self.fast:
+                gk = float(self.gw[k] @ state(d) + self.gc[k])
+                return self._shifted(k, tau, gk, release)
             if sweep_terms is None:
                 g, _ = self._point(tau, state(d))
             else:
