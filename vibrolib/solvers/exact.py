@@ -295,67 +295,73 @@ class ExactSolver(Integrator):
         y0 = np.asarray(y0, float)
         yp0 = np.asarray(yp0, float)
         red = self.red = _reduction(mode, t0, y0, yp0, p)
-        nx = red.nx
+        key = (id(red), p.tobytes())
+        mats = self.cache.get(key)
+        if mats is None:
+            mats = self.cache[key] = self._matrices(red, p)
+        self.__dict__.update(mats)
+        self.t0 = t0 = float(t0)
+        g0 = np.zeros(self.N - self.nx)
+        g0[0] = 1.0
+        for k, (a, w, ph) in enumerate(self._sines):
+            g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+        self.w0 = np.concatenate([y0[red.dif], g0])
+        # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
+        self.sweeps = [(ex, ez, al, be + 2 * al * t0,
+                        math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi), lam, V, coef)
+                       for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
+        self.tcur, self.wcur = self.t0, self.w0
+        self.first_window = True
+        self.history = []       # (taus, W, h, ladder) of every window of this segment
+
+    def _matrices(self, red, p):
+        """Everything of a start that depends on the mode's matrices and ``p`` only
+        (cached: inputs change only at time events, so few combinations recur)."""
+        mode, nx, n = self.mode, red.nx, self.n
         c0, sines, sweeps = self.lf.values(p)
         ns = sines.shape[0]
         ng = 1 + 2 * ns
-        G = np.zeros((self.n, ng))
+        G = np.zeros((n, ng))
         G[:, 0] = c0
         S = np.zeros((ng, ng))
-        g0 = np.zeros(ng)
-        g0[0] = 1.0
         omegas = [red.omega_max]
         for k, (a, w, ph) in enumerate(sines):
             i = 1 + 2 * k
             G[self.lf.sine_rows[k], i] += a
             S[i, i + 1], S[i + 1, i] = w, -w
-            g0[i], g0[i + 1] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
             omegas.append(abs(w))
         H = -red.Minv @ G
-        self.Qx, self.Qz, self.S = H[:nx], H[nx:], S
+        Qx, Qz = H[:nx], H[nx:]
         N = nx + ng
         aug = np.zeros((N, N))
         aug[:nx, :nx] = red.A
-        aug[:nx, nx:] = self.Qx
+        aug[:nx, nx:] = Qx
         aug[nx:, nx:] = S
-        self.aug = aug
-        self.nx, self.N = nx, N
-        self.t0 = float(t0)
-        self.w0 = np.concatenate([y0[red.dif], g0])
-        # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
-        self.sweeps = []
+        swp = []
         for k, (a, al, be, ph) in enumerate(sweeps):
             e = -red.Minv[:, self.lf.sweep_rows[k]] * a
             if al == 0:
                 raise ParameterError("solver='exact': a sweep of rate 0 (use a Sine)")
             lam, V, Vinv = red.modal(mode.model.mode_label(mode.key))
-            be_loc = be + 2 * al * t0
-            ph_loc = math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi)
-            self.sweeps.append((e[:nx], e[nx:], al, be_loc, ph_loc, lam, V, Vinv @ e[:nx]))
-        self.omegas = omegas
+            swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
         # fastest rate of Aug (the sweeps are evaluated in closed form apart)
         rho = max([float(np.max(np.abs(red.lam))) if red.lam.size else 0.0] + omegas)
-        self._taylor_span = 1e-4 / rho if rho > 0 else math.inf
         # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
-        n = self.n
         Cy, Cyp = np.zeros((n, N)), np.zeros((n, N))
         Cy[red.dif, :nx] = np.eye(nx)
-        Cy[red.alg, :nx], Cy[red.alg, nx:] = red.Pz, self.Qz
+        Cy[red.alg, :nx], Cy[red.alg, nx:] = red.Pz, Qz
         Cyp[red.dif] = aug[:nx]
         Cyp[red.alg] = Cy[red.alg] @ aug
-        self.Cy, self.Cyp, self.Cypp = Cy, Cyp, Cyp @ aug
-        self.Ey = Cy[:, :nx]
+        out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
+                   Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
-        self.fast = self.affine is not None and not self.sweeps
-        if self.fast:
+        out["fast"] = self.affine is not None and not swp
+        if out["fast"]:
             rows = self.affine(p)
-            self.gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
-            self.gc = rows[:, 2 * n]
-            self.gw_rate = self.gw @ aug
-        self.key = aug.tobytes()
-        self.tcur, self.wcur = self.t0, self.w0
-        self.first_window = True
-        self.history = []       # (taus, W, h, ladder) of every window of this segment
+            gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
+            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug)
+        return out
 
     # -- closed form ------------------------------------------------------------------
     def _sweep(self, tau):
