@@ -293,8 +293,7 @@ def test_nonlinear_friction_refused():
 
 
 def test_polynomial_force_refused():
-    t = vl.t if hasattr(vl, "t") else __import__("sympy").Symbol("t", real=True)
-    model = oscillator(vl.PrescribedForce("ramp", force=3.0 * t ** 2))
+    model = oscillator(vl.PrescribedForce("ramp", force=3.0 * vl.t ** 2))
     with pytest.raises(vl.ParameterError, match=r"solver='exact'.*ramp.*not a constant, a sine"):
         vl.simulate(model, 0.1, solver="exact")
 

@@ -33,8 +33,26 @@ in the guard's firing direction brackets a root; a maximum of the guard
 between two grid points (a sign change of its rate, the rate computed exactly
 along the closed form) that a cubic Hermite estimate does not put clearly
 below zero is located and evaluated, so that a grazing crossing is not missed.
-The root is then bisected to adjacent floating-point numbers on the closed
-form, with propagators ``expm(Aug h / 2^m)`` computed once per ``h``.
+The bracket is then shrunk on the closed form: rounds of 63 points at once
+(powers of ``expm(Aug h / 64^r)``, tabulated once per ``h``) down to a length
+where the degree-4 Taylor polynomial of the matrix exponential is exact to
+rounding, then regula falsi (Illinois) to adjacent floating-point instants.
+All propagators come from one ladder ``E_m = expm(Aug h / 2^m) - I`` built by
+exact doubling (``E_(m-1) = 2 E_m + E_m^2``), so short steps lose no digits
+against the identity.  Guards affine in ``y`` and ``y'`` (contacts, stick-slip)
+become dot products with the augmented state, their rates exact.
+
+A guard born on its firing side within tolerance at a restart (the loop
+shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
+once fires at the restart instant itself.  Re-initialisation and impulse
+jumps of linear modes are solved exactly with the mode's cached ``M^-1``
+(:meth:`ExactSolver.reinitialize`, :meth:`ExactSolver.impulse_jump`).
+
+Outputs: with ``t_eval`` exactly at those instants (from the stored grid);
+without, at every event, time event and, if ``max_step > 0``, every
+``max_step`` (the scenes pass ``max_step``; pass ``max_step=0`` with a
+``t_eval`` grid for speed).  Matrices that depend only on the mode and ``p``
+are cached on the compiled mode, so repeated runs skip them.
 """
 
 from __future__ import annotations
