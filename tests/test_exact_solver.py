@@ -106,6 +106,21 @@ def test_pulse_train_against_closed_form():
     check_against_reference(res, ref, t_end)
 
 
+def test_touch_from_rest_against_closed_form():
+    """W = 0: the bit rests just touching the medium; each pulse pushes it in from
+    rest (zero penetration, zero rate, positive acceleration).  The touch is at the
+    pulse edge itself, not a tolerance band later (IDA: sqrt(2 band / a) late)."""
+    F0, tau, T, t_end = 3 * D, 0.002, 0.02, 0.059
+    res = vl.simulate(scene_a(vl.PulseTrain("pulse", F0=F0, tau=tau, T=T)), t_end,
+                      t_eval=np.linspace(0, t_end, 300), **EXACT)
+    edges = ([(T + (n - 1) * T, F0) for n in range(1, 3)]
+             + [((T + tau) + (n - 1) * T, 0.0) for n in range(1, 3)])
+    ref = SceneAExact(M1, K3, D, c3(0.5)).run(t_end, force_edges=edges)
+    assert [n for _, n in ref.events][:2] == ["touch", "yield"]
+    assert guard_events(res)[0] == (T, "medium.spring", "touch")
+    check_against_reference(res, ref, t_end)
+
+
 # ------------------------------------------------------------- scene A, four excitations vs IDA
 CASES = {
     "impulse": (dict(I=600.0, f=15.0, D=1.4e5, zeta=0.5), 0.5),
@@ -130,7 +145,10 @@ def test_scene_a_against_ida(excitation):
     assert [e[1:] for e in guard_events(ex)] == [e[1:] for e in guard_events(ida)]
     dt = np.abs(np.array([e[0] for e in guard_events(ex)])
                 - np.array([e[0] for e in guard_events(ida)]))
-    assert dt.max() <= 1e-8
+    # IDA finds a touch from rest (the pulse's bit resting on the medium) when the
+    # penetration reaches its tolerance band, sqrt(2 band / a) ~ 1e-8 s late
+    slack = np.array([1e-7 if e[2] == "touch" else 1e-8 for e in guard_events(ida)])
+    assert np.all(dt <= slack), dt.max()
     for name in ("bit.s", "medium.plug.s"):
         a, b = on_grid(ida, name, grid), on_grid(ex, name, grid)
         assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max(), name

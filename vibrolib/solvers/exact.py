@@ -606,13 +606,20 @@ class ExactSolver(Integrator):
 
     def _leaving_zero(self, h):
         """Flags of guards born on their firing side within tolerance (the loop shifted
-        them) whose rate carries them further out at once: they cross at the restart
-        instant itself (a bit hit while it just touches the medium), not a band later."""
+        them) whose rate (or, at rest, acceleration) carries them further out at once:
+        they cross at the restart instant itself (a bit hit while it just touches the
+        medium), not a band later."""
         self._eps = 1e-4 * h
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
         now = (off > 0) & (side >= 0) & (rate * h > 2 * off)
+        if self.fast:
+            # at rest on the surface and accelerated out (a bit pushed into the
+            # medium it just touches by a force step): second order decides
+            accel = self.dirs * (self.gw_rate @ (self.aug @ self.w0))
+            now |= ((off > 0) & (side >= 0) & (np.abs(rate) * h <= 2 * off)
+                    & (accel * h * h / 2 > 2 * off))
         if not np.any(now):
             return None
         return np.where(now, self.dirs, 0.0)
