@@ -328,7 +328,8 @@ class ExactSolver(Integrator):
         self.sweeps = [(ex, ez, al, be + 2 * al * t0,
                         math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi), lam, V, coef)
                        for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
-        self.tcur, self.wcur = self.t0, self.w0
+        self.tcur = self.t0
+        self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
         self.first_window = True
         self.history = []       # (taus, W, h, ladder) of every window of this segment
 
@@ -549,11 +550,16 @@ class ExactSolver(Integrator):
 
     # -- stepping -----------------------------------------------------------------------
     def step(self, tstop):
+        """Advance to the first root before ``tstop`` (ROOT_RETURN), to ``tstop``
+        (TSTOP_RETURN) or, with ``max_step``, by that much (SUCCESS).
+
+        The guards are scanned one window ahead of what is returned (never past
+        ``tstop``): short steps (``max_step``) are then served from the stored
+        closed form without a new scan.
+        """
         tstop = float(tstop)
-        target = tstop
-        if self.max_step > 0:
-            target = min(target, self.tcur + self.max_step)
-        tau_stop = target - self.t0
+        target = min(tstop, self.tcur + self.max_step) if self.max_step > 0 else tstop
+        tau_stop, tau_target = tstop - self.t0, target - self.t0
         if self.first_window and np.any(self.offsets):
             hit = self._leaving_zero(self._grid_step(tau_stop))
             if hit is not None:
@@ -561,48 +567,56 @@ class ExactSolver(Integrator):
                 Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
                 return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
         while True:
-            tau_a = self.tcur - self.t0
-            h = self._grid_step(tau_stop)
-            k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
-            taus = tau_a + h * np.arange(k + 1)
-            powers, ladder = self._propagators(h)
-            self._eps = 1e-4 * h
-            W = np.einsum("kij,j->ki", powers[:k + 1], self.wcur)
-            extra = []
-            if self.first_window and self.red.fast.size:
-                lam = self.red.fast[self.red.fast * h > 1.0]
-                if lam.size:
-                    pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
-                    extra = pts[pts < h]
-            last = k == WINDOW and tau_a + h * k < tau_stop
-            end_here = not last
-            if end_here and taus[-1] < tau_stop:
-                extra = np.concatenate([extra, [tau_stop]])
-            if len(extra):
-                ex = np.asarray(extra, float)
-                # each extra instant from the grid point before it
-                base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
-                We = self._advance(W[base], ex - taus[base], h, ladder)
-                taus = np.concatenate([taus, ex])
-                W = np.vstack([W, We])
-                order = np.argsort(taus, kind="stable")
-                taus, W = taus[order], W[order]
-                keep = np.concatenate([[True], np.diff(taus) > 0])
-                taus, W = taus[keep], W[keep]
-            self.first_window = False
-            self.history.append((taus, W, h, ladder))
-            found = self._scan(taus, W, h, ladder) if self.m else None
-            if found is not None:
-                tau_r, w_r, flags = found
-                self.tcur, self.wcur = self.t0 + tau_r, w_r
+            if self._root is not None and self._root[0] <= tau_target:
+                tau_r, w_r, flags = self._root
+                self._root = None
+                self.tcur = self.t0 + tau_r
                 Y, YP, _ = self._states(np.array([tau_r]), w_r[None, :])
                 return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
-            self.tcur, self.wcur = self.t0 + taus[-1], W[-1]
-            if end_here:
+            if self._root is not None or self._front >= tau_target:
+                ys, yps = self.interpolate_many([target])
                 self.tcur = target
-                Y, YP, _ = self._states(np.array([taus[-1]]), W[-1][None, :])
                 status = TSTOP_RETURN if target >= tstop else SUCCESS
-                return StepResult(target, Y[0], YP[0], status)
+                return StepResult(target, ys[0], yps[0], status)
+            self._scan_window(tau_stop)
+
+    def _scan_window(self, tau_stop):
+        """Grid and scan of the next window from the frontier (at most WINDOW steps
+        of ``h``, never past ``tau_stop``); stores the first root found."""
+        tau_a, w_a = self._front, self._wfront
+        h = self._grid_step(tau_stop)
+        k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
+        taus = tau_a + h * np.arange(k + 1)
+        powers, ladder = self._propagators(h)
+        self._eps = 1e-4 * h
+        W = np.einsum("kij,j->ki", powers[:k + 1], w_a)
+        extra = []
+        if self.first_window and self.red.fast.size:
+            lam = self.red.fast[self.red.fast * h > 1.0]
+            if lam.size:
+                pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
+                extra = pts[pts < h]
+        if taus[-1] < tau_stop and not (k == WINDOW and tau_a + h * k < tau_stop):
+            extra = np.concatenate([extra, [tau_stop]])
+        if len(extra):
+            ex = np.asarray(extra, float)
+            # each extra instant from the grid point before it
+            base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
+            We = self._advance(W[base], ex - taus[base], h, ladder)
+            taus = np.concatenate([taus, ex])
+            W = np.vstack([W, We])
+            order = np.argsort(taus, kind="stable")
+            taus, W = taus[order], W[order]
+            keep = np.concatenate([[True], np.diff(taus) > 0])
+            taus, W = taus[keep], W[keep]
+        self.first_window = False
+        self.history.append((taus, W, h, ladder))
+        found = self._scan(taus, W, h, ladder) if self.m else None
+        if found is not None:
+            self._root = found
+            self._front, self._wfront = found[0], found[1]
+        else:
+            self._front, self._wfront = float(taus[-1]), W[-1]
 
     def _leaving_zero(self, h):
         """Flags of guards born on their firing side within tolerance (the loop shifted
