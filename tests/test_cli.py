@@ -122,7 +122,7 @@ def test_csv_output(capsys, tmp_path):
     (["--set", "k3"], r"expected NAME=VALUE"),
     (["--window", "2:1"], r"--window 2:1: need 0 <= T1 < T2 <= t_end"),
     (["--t-end", "-1"], r"invalid value for --t-end"),
-    (["--solver", "euler"], r"unknown solver 'euler'; valid solvers: ida"),
+    (["--solver", "euler"], r"unknown solver 'euler'; valid solvers: ida, exact"),
 ])
 def test_usage_errors_exit_2_with_a_message(capsys, argv, message):
     import re

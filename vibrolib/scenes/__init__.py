@@ -91,8 +91,10 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
     if isinstance(t_eval, str) and t_eval == "auto":
         t_eval = system.output_times(value, t_end)
     # a cap on the step keeps IDA's first step (chosen from t_end) inside the
-    # fastest time scale: long runs otherwise fail their first error test
-    options.setdefault("max_step", 0.1 / system.highest_frequency(value, t_end))
+    # fastest time scale: long runs otherwise fail their first error test.  The
+    # exact solver needs none; without an output grid it reports every max_step
+    if solver != "exact" or t_eval is None:
+        options.setdefault("max_step", 0.1 / system.highest_frequency(value, t_end))
     return vl.simulate(model, t_end, params=params, init=system.initial_values(params),
                        rtol=rtol, atol=atol, t_eval=t_eval, progress=progress,
                        on_failure=on_failure, solver=solver, **options)
