@@ -1,7 +1,7 @@
 """Solvers: the IDA wrapper, consistent initialisation and the hybrid loop."""
 
-from . import exact  # noqa: F401 (registers "exact")
 from .hybrid import simulate
+from . import exact  # noqa: F401,E402 (registers "exact", after "ida")
 from .result import EventRecord, Result
 
 __all__ = ["simulate", "Result", "EventRecord"]
