@@ -35,7 +35,7 @@ from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
 from . import integrator as integrators
 from .ida import IDASolver  # noqa: F401 (registers "ida")
 from .integrator import ROOT_RETURN as IDA_ROOT_RETURN
-from .initialization import impulse_jump, initial_values, reinitialize
+from .initialization import initial_values
 from .result import EventRecord, Result, Segment, state_dict
 from .timescales import TimeScales
 
@@ -226,6 +226,7 @@ class _Run:
         self.progress = progress
         self.integrator = integrator
         self.interrupt = _InterruptFlag()
+        integrator.check_model(model)
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root
         self.result = Result(model, self.p, self.t_start, self.t_end)
@@ -509,9 +510,10 @@ class _Run:
             reset_values = {}
             try:
                 if first and impulses:
-                    y_new = y_new + impulse_jump(new, t, y_new, yp_new, self.p, impulses)
-                y_new, yp_new = reinitialize(new, t, y_new, yp_new, self.p, self.rtol,
-                                             self.atol)
+                    y_new = y_new + self.integrator.impulse_jump(new, t, y_new, yp_new,
+                                                                 self.p, impulses)
+                y_new, yp_new = self.integrator.reinitialize(new, t, y_new, yp_new, self.p,
+                                                             self.rtol, self.atol)
             except InitializationError:
                 self.result.events.extend(log)
                 raise
@@ -732,7 +734,7 @@ class _Run:
         interpolant, except those before a root that IDA has just returned: IDA
         cannot interpolate behind its last return (it reports the root again), so
         those are recomputed by a short integration from the step's start with
-        stops at them (:meth:`_outputs_before_root`).
+        stops at them (:meth:`_outputs_by_integration`).
         """
         res = self.result
         t = self.t_start
@@ -907,6 +909,9 @@ class _Run:
         Otherwise (:meth:`_outputs_by_integration`) a second instance integrates
         from the step's start with stops at the instants.
         """
+        if getattr(solver, "interpolates_behind_root", False):
+            ys, yps = solver.interpolate_many(times)
+            return list(zip(times, ys, yps))
         if getattr(solver, "dense_output", False):
             out = []
             for te in times:
@@ -1285,8 +1290,11 @@ def simulate(model, t_end, *, t_start=0.0, params=None, init=None, rtol=1e-8, at
         (its ``result`` holds the partial result) or return the partial result
         with ``success = False``.
     progress : callable ``progress(t, t_end)``, optional
-    solver : {"ida"}
-        The integrator (SUNDIALS IDA; the name leaves room for others).
+    solver : {"ida", "exact"}
+        The integrator: SUNDIALS IDA, or the closed-form solution of linear modes
+        (:mod:`vibrolib.solvers.exact`; networks whose every mode is linear with
+        constant coefficients, forced by constants, impulses, pulses, sines and
+        linear sweeps; anything else is refused before the run).
     """
     if solver not in integrators.names():
         raise ParameterError(f"unknown solver {solver!r}; valid solvers: "

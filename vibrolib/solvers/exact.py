@@ -1,0 +1,911 @@
+"""The exact integrator: closed-form solution of linear modes, ``solver="exact"``.
+
+A linear mode is ``Jy y + Jyp y' + c(t) = 0`` with constant matrices.  With
+``y = [x, z]`` (differential ``x``, algebraic ``z``; the columns of ``Jyp`` of
+``z`` are zero) and ``M = [Jyp[:, x], Jy[:, z]]`` regular (index 1)::
+
+    [x'; z] = -M^-1 (Jy[:, x] x + c(t))
+
+The forcing ``c(t)`` (split by :mod:`vibrolib.assembly.linear`) is constants,
+sines and linear sweeps.  Constants and sines have linear generators (a zero
+block; a 2x2 rotation block per sine), so ``w = [x, generators]`` obeys
+``w' = Aug w`` and ``w(t0 + tau) = expm(Aug tau) w(t0)``.  The matrix
+exponential is exact for any eigenstructure (repeated eigenvalues of critical
+damping, the zero eigenvalue of a stuck plug whose constant forcing grows
+linearly); no eigenvector basis is used for it.
+
+A linear sweep ``a sin(alpha s^2 + beta s + phi)`` has no finite generator.  Its
+response ``int_0^tau expm(A (tau - s)) e sin(theta(s)) ds`` is evaluated in
+modal coordinates ``A = V diag(lambda) V^-1``: per mode the integral of
+``exp(lambda (tau - s) + i theta(s))`` is a Gaussian integral, by completing
+the square ``erf(u(tau)) - erf(u(0))`` with ``u`` linear in ``s``; it is
+computed through the Faddeeva function ``w(z) = exp(-z^2) erfc(-i z)``
+(``scipy.special.wofz``) as ``erf(u) = sign (1 - exp(-u^2) w(i sign u))``, which
+is bounded for every argument, so nothing overflows however long the sweep.  A
+sweep on a mode whose eigenvector basis is ill-conditioned (repeated
+eigenvalues) is refused.
+
+Root isolation: the guards (shifted by the loop's restart offsets) are
+evaluated on a grid of spacing ``h``, a power of two not longer than 1/16 of the
+shortest period of the mode (imaginary parts of the eigenvalues) and of the
+forcing, with extra points near the start for fast real decays.  A sign change
+in the guard's firing direction brackets a root; a maximum of the guard
+between two grid points (a sign change of its rate, the rate computed exactly
+along the closed form) that a cubic Hermite estimate does not put clearly
+below zero is located and evaluated, so that a grazing crossing is not missed.
+The bracket is then shrunk on the closed form: rounds of 63 points at once
+(powers of ``expm(Aug h / 64^r)``, tabulated once per ``h``) down to a length
+where the degree-4 Taylor polynomial of the matrix exponential is exact to
+rounding, then regula falsi (Illinois) to adjacent floating-point instants.
+All propagators come from one ladder ``E_m = expm(Aug h / 2^m) - I`` built by
+exact doubling (``E_(m-1) = 2 E_m + E_m^2``), so short steps lose no digits
+against the identity.  Guards affine in ``y`` and ``y'`` (contacts, stick-slip)
+become dot products with the augmented state, their rates exact.
+
+A guard born on its firing side within tolerance at a restart (the loop
+shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
+once fires at the restart instant itself.  Re-initialisation and impulse
+jumps of linear modes are solved exactly with the mode's cached ``M^-1``
+(:meth:`ExactSolver.reinitialize`, :meth:`ExactSolver.impulse_jump`).
+
+Outputs: with ``t_eval`` exactly at those instants (from the stored grid);
+without, at every event, time event and, if ``max_step > 0``, every
+``max_step`` (the scenes pass ``max_step``; pass ``max_step=0`` with a
+``t_eval`` grid for speed).  Matrices that depend only on the mode and ``p``
+are cached on the compiled mode, so repeated runs skip them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import wofz
+
+from ..assembly.codegen import array_function
+from ..assembly.linear import linear_form
+from ..errors import ParameterError, SimulationError
+from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
+
+GRID_PER_PERIOD = 16
+"""Grid points per shortest period (oscillation of the mode or of the forcing)."""
+
+WINDOW = 64
+"""Grid intervals evaluated at once (one vectorised evaluation of the guards)."""
+
+LADDER = 60
+"""Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
+
+_CACHE_SIZE = 64
+
+
+def _cache(mode):
+    c = getattr(mode, "_exact_cache", None)
+    if c is None or len(c) > _CACHE_SIZE:
+        c = mode._exact_cache = {}
+    return c
+
+
+class _Reduction:
+    """The ODE of the differential variables of a mode for one set of matrices."""
+
+    def __init__(self, mode, jy, jyp):
+        n = mode.n
+        Jy = np.zeros((n, n))
+        Jyp = np.zeros((n, n))
+        np.add.at(Jy, (mode.jac_rows, mode.jac_cols), jy)
+        np.add.at(Jyp, (mode.jac_rows, mode.jac_cols), jyp)
+        self.dif = np.flatnonzero(mode.differential)
+        self.alg = np.flatnonzero(~mode.differential)
+        nx = self.nx = self.dif.size
+        if np.any(Jyp[:, self.alg] != 0):
+            raise ParameterError(f"solver='exact': {mode.model.mode_label(mode.key)} has "
+                                 "derivatives of algebraic unknowns; use solver='ida'")
+        M = np.hstack([Jyp[:, self.dif], Jy[:, self.alg]])
+        scale = np.max(np.abs(M), axis=1)
+        if n and (np.any(scale == 0) or np.linalg.cond(M / scale[:, None]) > 1e13):
+            raise SimulationError(f"solver='exact': {mode.model.mode_label(mode.key)} is "
+                                  "not of index 1 (dF/dy' of the states and dF/dy of the "
+                                  "algebraic unknowns are singular)")
+        self.Minv = np.linalg.inv(M) if n else np.zeros((0, 0))
+        L = self.L = -self.Minv @ Jy[:, self.dif]
+        self.A = L[:nx]
+        self.Pz = L[nx:]
+        lam = np.linalg.eigvals(self.A) if nx else np.zeros(0)
+        self.lam = lam
+        osc = np.abs(lam.imag)
+        self.omega_max = float(osc.max()) if osc.size else 0.0
+        real = np.abs(lam.real[osc <= 1e-9 * (np.abs(lam) + 1e-300)])
+        self.fast = np.sort(real[real > 0])
+        self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
+        self._modal = None
+
+    def modal(self, what):
+        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked."""
+        if self._modal is None:
+            lam, V = np.linalg.eig(self.A)
+            cond = np.linalg.cond(V)
+            if not cond < 1e8:
+                raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode "
+                                      f"with repeated eigenvalues (eigenvector condition "
+                                      f"{cond:.2g}); its closed form is not implemented; "
+                                      "use solver='ida'")
+            self._modal = (lam, V, np.linalg.inv(V))
+        return self._modal
+
+
+def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
+    """``int_0^tau exp(lam (tau - s) + i (alpha s^2 + beta s + phi)) ds``.
+
+    ``lam`` (modes,), ``tau`` (points,) -> (points, modes) complex; ``alpha != 0``.
+    Completing the square: ``a = i alpha``, ``b = i beta - lam``, ``s0 = -b / 2a``,
+    ``g = sqrt(-a)``, ``u(s) = g (s - s0)``; the integral is
+    ``sqrt(pi) / (2 g) exp(K) (erf(u(tau)) - erf(u(0)))`` with
+    ``exp(K - u(s)^2) = exp(lam (tau - s) + i theta(s))``, and each erf is written
+    with the bounded Faddeeva function.
+    """
+    lam = np.asarray(lam, complex)[None, :]
+    tau = np.asarray(tau, float)[:, None]
+    a = 1j * alpha
+    b = 1j * beta - lam
+    s0 = -b / (2 * a)
+    g = np.sqrt(-a + 0j)
+    u0 = -g * s0
+    u1 = g * (tau - s0)
+    sg0 = np.where(u0.real >= 0, 1.0, -1.0)
+    sg1 = np.where(u1.real >= 0, 1.0, -1.0)
+    theta1 = alpha * tau * tau + beta * tau + phi
+    term0 = sg0 * np.exp(lam * tau + 1j * phi) * wofz(1j * sg0 * u0)
+    term1 = sg1 * np.exp(1j * theta1) * wofz(1j * sg1 * u1)
+    out = term0 - term1
+    jump = sg1 != sg0
+    if np.any(jump):
+        # exp(K) at the instant s* where Re u = 0 (inside [0, tau] when the signs
+        # differ): |exp(K)| <= exp(Re lam (tau - s*)), no overflow
+        sstar = (g * s0).real / g.real
+        us = g * (sstar - s0)
+        K = lam * (tau - sstar) + 1j * (alpha * sstar ** 2 + beta * sstar + phi) + us * us
+        out = out + np.where(jump, (sg1 - sg0) * np.exp(np.where(jump, K, 0.0)), 0.0)
+    return math.sqrt(math.pi) / (2 * g) * out
+
+
+def _reduction(mode, t, y, yp, p):
+    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value)."""
+    jy, jyp = np.zeros(mode.nnz), np.zeros(mode.nnz)
+    mode.jacobian_parts(t, np.asarray(y, float), np.asarray(yp, float), p, jy, jyp)
+    cache = _cache(mode)
+    key = (jy.tobytes(), jyp.tobytes())
+    red = cache.get(key)
+    if red is None:
+        red = cache[key] = _Reduction(mode, jy, jyp)
+    return red
+
+
+def _forcing(mode, t, y, yp, p):
+    """``c(t)`` and ``c'(t)`` of a linear mode (its residual at y = y' = 0, and dF/dt)."""
+    c = np.zeros(mode.n)
+    if mode.offset_index.size:
+        vals = np.zeros(mode.offset_index.size)
+        mode.offset_fn(t, y, yp, p, vals)
+        c[mode.offset_index] = vals
+    dc = np.zeros(mode.n)
+    mode.dFdt(t, y, yp, p, dc)
+    return c, dc
+
+
+def _affine_guards(mode):
+    """``f(p) -> (m, 2n + 1)`` rows ``[dg/dy, dg/dy', g(y = y' = 0)]`` when every guard
+    is affine in ``y`` and ``y'`` with coefficients free of ``t`` (then guards and
+    their rates along the closed form are dot products); else ``None``."""
+    if hasattr(mode, "_exact_affine"):
+        return mode._exact_affine
+    import sympy as sp
+    from ..assembly.codegen import Program
+    where = {}
+    for sym, ref in mode.refs.items():
+        if ref.startswith("y[") or ref.startswith("yp["):
+            kind, idx = ref.split("[")
+            where[sym] = (kind, int(idx[:-1]))
+    n = mode.n
+    exprs, ok = [], True
+    for g in mode.guard_exprs:
+        row = [sp.S.Zero] * (2 * n)
+        syms = [s for s in g.free_symbols if s in where]
+        for s in syms:
+            d = sp.diff(g, s)
+            if any(x in where or str(x) == "t" for x in d.free_symbols):
+                ok = False
+                break
+            kind, i = where[s]
+            row[i if kind == "y" else n + i] += d
+        const = g.xreplace({s: sp.S.Zero for s in syms})
+        if not ok or any(str(x) == "t" for x in const.free_symbols):
+            ok = False
+            break
+        exprs += row + [const]
+    fn = None
+    if ok and mode.guards:
+        vec = Program(mode.refs).vector_function("affine_guards", exprs)
+        size = len(exprs)
+        zero = np.zeros(n)
+
+        def fn(p):
+            out = np.zeros(size)
+            vec(0.0, zero, zero, p, out)
+            return out.reshape(len(mode.guards), 2 * n + 1)
+    mode._exact_affine = fn
+    return fn
+
+
+class ExactSolver(Integrator):
+    """Closed-form integration of one linear mode (see the module docstring)."""
+
+    name = "exact"
+    needs_extremum_check = False
+    interpolates_behind_root = True
+
+    def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
+                 first_step=0.0):
+        super().__init__(mode, p, rtol, atol, linear_solver, max_step, first_step)
+        self.lf = linear_form(mode)        # refuses a non-linear mode, naming the equation
+        self.max_step = float(max_step)
+        self.n = mode.n
+        self.m = len(mode.guards)
+        self.dirs = np.array(mode.directions, dtype=float)
+        garr = getattr(mode, "_exact_guard_array", None)
+        if garr is None and self.m:
+            garr = mode._exact_guard_array = array_function(mode.refs, mode.guard_exprs,
+                                                             "guards_on_grid")
+        self.garr = garr
+        self.affine = _affine_guards(mode) if self.m else None
+        self.fast = False
+        self._jy = np.zeros(mode.nnz)
+        self._jyp = np.zeros(mode.nnz)
+        self._gbuf = np.zeros(self.m)
+        self.cache = _cache(mode)
+
+    @classmethod
+    def check_model(cls, model):
+        """Refuse, before the run, a network with a non-linear equation or forcing
+        (symbolic, once per model)."""
+        if not getattr(model, "_exact_checked", False):
+            from ..assembly.linear import check_model
+            check_model(model)
+            model._exact_checked = True
+
+    @staticmethod
+    def reinitialize(mode, t, y, yp, p, rtol, atol):
+        """Exact consistent values of a linear mode, the states ``x`` held:
+        ``[x'; z] = -M^-1 (Jy[:, x] x + c(t))``, ``z' = Pz x' - (M^-1 c'(t))[z]``."""
+        if not mode.linear or mode.n == 0:
+            return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
+        y = np.array(y, dtype=float)
+        yp = np.array(yp, dtype=float)
+        red = _reduction(mode, t, y, yp, p)
+        c, dc = _forcing(mode, t, y, yp, p)
+        x = y[red.dif]
+        sol = red.L @ x - red.Minv @ c
+        xp = sol[:red.nx]
+        y[red.alg] = sol[red.nx:]
+        yp[red.dif] = xp
+        yp[red.alg] = red.Pz @ xp - (red.Minv @ dc)[red.nx:]
+        return y, yp
+
+    @staticmethod
+    def impulse_jump(mode, t, y, yp, p, impulses):
+        """The momentum balance ``M [dx; Lambda] = -dF/du I`` solved with the cached
+        inverse of ``M`` (positions do not jump)."""
+        if not mode.linear or mode.n == 0:
+            return Integrator.impulse_jump(mode, t, y, yp, p, impulses)
+        red = _reduction(mode, t, y, yp, p)
+        rhs = np.zeros(mode.n)
+        col = np.zeros(mode.n)
+        for u, magnitude in impulses.items():
+            mode.impulse_fns[u](t, y, yp, p, col)
+            rhs -= col * magnitude
+        dy = np.zeros(mode.n)
+        dy[red.dif] = (red.Minv @ rhs)[:red.nx]
+        return dy
+
+    # -- set-up at every restart ---------------------------------------------------
+    def start(self, t0, y0, yp0, scale=None):
+        mode, p = self.mode, self.p
+        y0 = np.asarray(y0, float)
+        yp0 = np.asarray(yp0, float)
+        red = self.red = _reduction(mode, t0, y0, yp0, p)
+        key = (id(red), p.tobytes())
+        mats = self.cache.get(key)
+        if mats is None:
+            mats = self.cache[key] = self._matrices(red, p)
+        self.__dict__.update(mats)
+        self.t0 = t0 = float(t0)
+        g0 = np.zeros(self.N - self.nx)
+        g0[0] = 1.0
+        for k, (a, w, ph) in enumerate(self._sines):
+            g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+        self.w0 = np.concatenate([y0[red.dif], g0])
+        # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
+        self.sweeps = [(ex, ez, al, be + 2 * al * t0,
+                        math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi), lam, V, coef)
+                       for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
+        self.tcur = self.t0
+        self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
+        self.first_window = True
+        self.history = []       # (taus, W, h, ladder) of every window of this segment
+
+    def _matrices(self, red, p):
+        """Everything of a start that depends on the mode's matrices and ``p`` only
+        (cached: inputs change only at time events, so few combinations recur)."""
+        mode, nx, n = self.mode, red.nx, self.n
+        c0, sines, sweeps = self.lf.values(p)
+        ns = sines.shape[0]
+        ng = 1 + 2 * ns
+        G = np.zeros((n, ng))
+        G[:, 0] = c0
+        S = np.zeros((ng, ng))
+        omegas = [red.omega_max]
+        for k, (a, w, ph) in enumerate(sines):
+            i = 1 + 2 * k
+            G[self.lf.sine_rows[k], i] += a
+            S[i, i + 1], S[i + 1, i] = w, -w
+            omegas.append(abs(w))
+        H = -red.Minv @ G
+        Qx, Qz = H[:nx], H[nx:]
+        N = nx + ng
+        aug = np.zeros((N, N))
+        aug[:nx, :nx] = red.A
+        aug[:nx, nx:] = Qx
+        aug[nx:, nx:] = S
+        swp = []
+        for k, (a, al, be, ph) in enumerate(sweeps):
+            e = -red.Minv[:, self.lf.sweep_rows[k]] * a
+            if al == 0:
+                raise ParameterError("solver='exact': a sweep of rate 0 (use a Sine)")
+            lam, V, Vinv = red.modal(mode.model.mode_label(mode.key))
+            swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
+        # fastest rate of Aug (the sweeps are evaluated in closed form apart)
+        rho = max([float(np.max(np.abs(red.lam))) if red.lam.size else 0.0] + omegas)
+        # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
+        Cy, Cyp = np.zeros((n, N)), np.zeros((n, N))
+        Cy[red.dif, :nx] = np.eye(nx)
+        Cy[red.alg, :nx], Cy[red.alg, nx:] = red.Pz, Qz
+        Cyp[red.dif] = aug[:nx]
+        Cyp[red.alg] = Cy[red.alg] @ aug
+        out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
+                   Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
+        # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
+        out["fast"] = self.affine is not None and not swp
+        if out["fast"]:
+            rows = self.affine(p)
+            gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
+            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug)
+        return out
+
+    # -- closed form ------------------------------------------------------------------
+    def _sweep(self, tau):
+        """Sweep parts at local times ``tau``: x_sw, and sigma, sigma', sigma'' per sweep."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        xs = np.zeros((tau.size, self.nx))
+        sig = []
+        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
+            both = _faddeeva_erf_diff(np.concatenate([lam, lam]), tau,
+                                      np.repeat([al, -al], lam.size),
+                                      np.repeat([be, -be], lam.size),
+                                      np.repeat([ph, -ph], lam.size))
+            jp, jm = both[:, :lam.size], both[:, lam.size:]
+            xs += (((jp - jm) / 2j * coef[None, :]) @ V.T).real
+            th = al * tau * tau + be * tau + ph
+            dth = 2 * al * tau + be
+            s, c = np.sin(th), np.cos(th)
+            sig.append((s, dth * c, 2 * al * c - dth * dth * s))
+        return xs, sig
+
+    def _states(self, tau, W):
+        """``y, y', y''`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        Y, YP, YPP = W @ self.Cy.T, W @ self.Cyp.T, W @ self.Cypp.T
+        if self.sweeps:
+            xs, sig = self._sweep(tau)
+            red = self.red
+            xp = xs @ red.A.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                xp = xp + s[:, None] * ex
+            xpp = xp @ red.A.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                xpp = xpp + ds[:, None] * ex
+            Y = Y + xs @ self.Ey.T
+            YP = YP + xp @ self.Ey.T
+            YPP = YPP + xpp @ self.Ey.T
+            for (ex, ez, *_), (s, ds, dds) in zip(self.sweeps, sig):
+                ey = np.zeros(self.n)
+                ey[red.alg] = ez
+                Y = Y + s[:, None] * ey
+                YP = YP + ds[:, None] * ey
+                YPP = YPP + dds[:, None] * ey
+        return Y, YP, YPP
+
+    def _point(self, tau, w, rate=False):
+        """Guard values at one local instant from its augmented state ``w`` (fast
+        scalar path); with ``rate`` also their rates along the closed form."""
+        t = self.t0 + tau
+        if self.fast:
+            self.nres += 1
+            return self.gw @ w + self.gc, (self.gw_rate @ w if rate else None)
+        if self.sweeps:
+            Y, YP, YPP = self._states(np.array([tau]), w[None, :])
+            y, yp, ypp = Y[0], YP[0], YPP[0]
+        else:
+            y, yp = self.Cy @ w, self.Cyp @ w
+            ypp = self.Cypp @ w if rate else None
+        g = self._gbuf
+        self.mode.guard_fn(t, y, yp, self.p, g)
+        self.nres += 1
+        if not rate:
+            return g.copy(), None
+        eps = self._eps
+        gp, gm = np.zeros(self.m), np.zeros(self.m)
+        self.mode.guard_fn(t + eps, y + eps * yp, yp + eps * ypp, self.p, gp)
+        self.mode.guard_fn(t - eps, y - eps * yp, yp - eps * ypp, self.p, gm)
+        return g.copy(), (gp - gm) / (2 * eps)
+
+    def _propagators(self, h):
+        """Powers ``Phi^i`` (i = 0..WINDOW) of ``Phi = expm(Aug h)``, and the ladder
+        ``E_m = expm(Aug h / 2^m) - I`` (m = 0..LADDER).
+
+        ``E_LADDER`` is a third-order Taylor polynomial (``||Aug h / 2^60||`` is far
+        below rounding), and ``E_(m-1) = 2 E_m + E_m^2`` doubles the step exactly:
+        scaling and squaring carried on ``expm - I``, so that no digit of a short
+        step is lost against the identity.  Cached per (matrix, h) on the mode.
+        """
+        key = (self.key, h)
+        got = self.cache.get(key)
+        if got is None:
+            X = self.aug * (h / 2.0 ** LADDER)
+            X2 = X @ X
+            E = X + X2 / 2 + X2 @ X / 6
+            ladder = [None] * (LADDER + 1)
+            ladder[LADDER] = E
+            for m in range(LADDER - 1, -1, -1):
+                E = 2 * E + E @ E
+                ladder[m] = E
+            phi = np.eye(self.N) + ladder[0]
+            powers = np.empty((WINDOW + 1, self.N, self.N))
+            powers[0] = np.eye(self.N)
+            for i in range(1, WINDOW + 1):
+                powers[i] = powers[i - 1] @ phi
+            got = self.cache[key] = (powers, np.array(ladder))
+        return got
+
+    def _advance(self, W, delta, h, ladder):
+        """States ``W`` (points by N) advanced by ``0 <= delta < h`` each.
+
+        The base-64 digits of ``delta / h`` pick one power of
+        ``expm(Aug h / 64^l)`` per level ``l`` (tables built once per (matrix, h)
+        from the ladder): nine batched products reach 2^-54 h.
+        """
+        tables = self._tables(h, ladder)
+        W = np.array(W, dtype=float, ndmin=2)
+        frac = np.array(delta, dtype=float, ndmin=1) / h
+        scale = h
+        for table in tables:
+            if scale <= self._taylor_span:
+                # the rest is shorter than the span where the degree-4 Taylor
+                # polynomial of expm is exact to rounding
+                rest = (frac * scale)[:, None]
+                term, out = W, W.copy()
+                for j in range(1, 5):
+                    term = (term @ self.aug.T) * (rest / j)
+                    out += term
+                return out
+            frac = frac * 64.0
+            scale /= 64.0
+            q = np.minimum(frac.astype(np.int64), 63)
+            frac = frac - q
+            if np.any(q):
+                W = np.einsum("kij,kj->ki", table[q], W)
+            if not np.any(frac > 0):
+                break
+        return W
+
+    def _tables(self, h, ladder):
+        key = (self.key, h, "tables")
+        got = self.cache.get(key)
+        if got is None:
+            got = []
+            eye = np.eye(self.N)
+            for lvl in range(1, 10):
+                step = eye + ladder[6 * lvl]
+                table = np.empty((64, self.N, self.N))
+                table[0] = eye
+                for q in range(1, 64):
+                    table[q] = table[q - 1] @ step
+                got.append(table)
+            self.cache[key] = got
+        return got
+
+    def _grid_step(self, tau_end):
+        omega = max(self.omegas)
+        for ex, ez, al, be, *_ in self.sweeps:
+            omega = max(omega, abs(be), abs(be + 2 * al * tau_end))
+        if omega > 0:
+            h = 2 * math.pi / omega / GRID_PER_PERIOD
+        elif self.red.slow > 0:
+            h = 1.0 / self.red.slow
+        else:
+            h = max(tau_end - (self.tcur - self.t0), 1e-300) / 4
+        return 2.0 ** math.floor(math.log2(h))
+
+    # -- guards -------------------------------------------------------------------------
+    def _guards(self, tau, Y, YP, YPP):
+        """Guard values and rates along the closed form (guards by points)."""
+        t = self.t0 + tau
+        eps = self._eps
+        k = tau.size
+        tt = np.concatenate([t, t + eps, t - eps])
+        yy = np.vstack([Y, Y + eps * YP, Y - eps * YP]).T
+        yyp = np.vstack([YP, YP + eps * YPP, YP - eps * YPP]).T
+        g = self.garr(tt, yy, yyp, self.p)
+        self.nres += 3 * k
+        return g[:, :k], (g[:, k:2 * k] - g[:, 2 * k:]) / (2 * eps)
+
+    # -- stepping -----------------------------------------------------------------------
+    def step(self, tstop):
+        """Advance to the first root before ``tstop`` (ROOT_RETURN), to ``tstop``
+        (TSTOP_RETURN) or, with ``max_step``, by that much (SUCCESS).
+
+        The guards are scanned one window ahead of what is returned (never past
+        ``tstop``): short steps (``max_step``) are then served from the stored
+        closed form without a new scan.
+        """
+        tstop = float(tstop)
+        target = min(tstop, self.tcur + self.max_step) if self.max_step > 0 else tstop
+        tau_stop, tau_target = tstop - self.t0, target - self.t0
+        if self.first_window and np.any(self.offsets):
+            hit = self._leaving_zero(self._grid_step(tau_stop))
+            if hit is not None:
+                self.first_window = False
+                Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
+                return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
+        while True:
+            if self._root is not None and self._root[0] <= tau_target:
+                tau_r, w_r, flags = self._root
+                self._root = None
+                self.tcur = self.t0 + tau_r
+                Y, YP, _ = self._states(np.array([tau_r]), w_r[None, :])
+                return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
+            if self._root is not None or self._front >= tau_target:
+                ys, yps = self.interpolate_many([target])
+                self.tcur = target
+                status = TSTOP_RETURN if target >= tstop else SUCCESS
+                return StepResult(target, ys[0], yps[0], status)
+            self._scan_window(tau_stop)
+
+    def _scan_window(self, tau_stop):
+        """Grid and scan of the next window from the frontier (at most WINDOW steps
+        of ``h``, never past ``tau_stop``); stores the first root found."""
+        tau_a, w_a = self._front, self._wfront
+        h = self._grid_step(tau_stop)
+        k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
+        taus = tau_a + h * np.arange(k + 1)
+        powers, ladder = self._propagators(h)
+        self._eps = 1e-4 * h
+        W = np.einsum("kij,j->ki", powers[:k + 1], w_a)
+        extra = []
+        if self.first_window and self.red.fast.size:
+            lam = self.red.fast[self.red.fast * h > 1.0]
+            if lam.size:
+                pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
+                extra = pts[pts < h]
+        if taus[-1] < tau_stop and not (k == WINDOW and tau_a + h * k < tau_stop):
+            extra = np.concatenate([extra, [tau_stop]])
+        if len(extra):
+            ex = np.asarray(extra, float)
+            # each extra instant from the grid point before it
+            base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
+            We = self._advance(W[base], ex - taus[base], h, ladder)
+            taus = np.concatenate([taus, ex])
+            W = np.vstack([W, We])
+            order = np.argsort(taus, kind="stable")
+            taus, W = taus[order], W[order]
+            keep = np.concatenate([[True], np.diff(taus) > 0])
+            taus, W = taus[keep], W[keep]
+        self.first_window = False
+        self.history.append((taus, W, h, ladder))
+        found = self._scan(taus, W, h, ladder) if self.m else None
+        if found is not None:
+            self._root = found
+            self._front, self._wfront = found[0], found[1]
+        else:
+            self._front, self._wfront = float(taus[-1]), W[-1]
+
+    def _leaving_zero(self, h):
+        """Flags of guards born on their firing side within tolerance (the loop shifted
+        them) whose rate (or, at rest, acceleration) carries them further out at once:
+        they cross at the restart instant itself (a bit hit while it just touches the
+        medium), not a band later."""
+        self._eps = 1e-4 * h
+        g, r = self._point(0.0, self.w0, rate=True)
+        side, rate = self.dirs * g, self.dirs * r
+        off = np.abs(self.offsets)
+        now = (off > 0) & (side >= 0) & (rate * h > 2 * off)
+        if self.fast:
+            # at rest on the surface and accelerated out (a bit pushed into the
+            # medium it just touches by a force step): second order decides
+            accel = self.dirs * (self.gw_rate @ (self.aug @ self.w0))
+            now |= ((off > 0) & (side >= 0) & (np.abs(rate) * h <= 2 * off)
+                    & (accel * h * h / 2 > 2 * off))
+        if not np.any(now):
+            return None
+        return np.where(now, self.dirs, 0.0)
+
+    def _scan(self, taus, W, h, ladder):
+        """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
+        if self.fast:
+            g, rate = (W @ self.gw.T + self.gc).T, (W @ self.gw_rate.T).T
+            self.nres += taus.size
+        else:
+            Y, YP, YPP = self._states(taus, W)
+            g, rate = self._guards(taus, Y, YP, YPP)
+        d = self.dirs[:, None]
+        off = self.offsets[:, None]
+        raw = d * g
+        s = d * (g - off)
+        rs = d * rate
+        live = np.flatnonzero(self.offsets)
+        release = {}
+        for k in live:
+            out = np.flatnonzero(raw[k] < -2.0 * abs(self.offsets[k]))
+            if out.size:
+                release[k] = float(taus[out[0]])
+                s[k, out[0]:] = raw[k, out[0]:]
+        best = None
+        npts = taus.size
+        for k in range(self.m):
+            sk, rk = s[k], rs[k]
+            cross = np.flatnonzero((sk[:-1] <= 0) & (sk[1:] > 0))
+            first = int(cross[0]) if cross.size else npts
+            # maxima between grid points with both ends on the non-firing side
+            peak = np.flatnonzero((rk[:-1] > 0) & (rk[1:] < 0) & (sk[:-1] <= 0) & (sk[1:] <= 0))
+            peak = peak[peak < first]
+            if peak.size:
+                span = float(sk.max() - sk.min())
+                tol = 1e-2 * span + 1e-300
+                dt = np.diff(taus)[peak]
+                est = self._hermite_max(sk[peak], sk[peak + 1], rk[peak] * dt,
+                                        rk[peak + 1] * dt)
+                for i in peak[est > -tol]:
+                    if best is not None and taus[i] >= best[0]:
+                        break
+                    te, we = self._bisect(k, taus[i], W[i], taus[i + 1], h, ladder,
+                                          release, rate_mode=True)
+                    ge, _ = self._point(te, we)
+                    if self._shifted(k, te, ge[k], release) > 0:
+                        first = -1
+                        hit = self._bisect(k, taus[i], W[i], te, h, ladder, release)
+                        if best is None or hit[0] < best[0]:
+                            best = (*hit, k)
+                        break
+            if 0 <= first < npts - 1 and (best is None or taus[first] < best[0]):
+                hit = self._bisect(k, taus[first], W[first], taus[first + 1], h, ladder,
+                                   release)
+                if best is None or hit[0] < best[0]:
+                    best = (*hit, k)
+        # offsets released before the end of what is consumed
+        t_end = best[0] if best is not None else taus[-1]
+        for k, tau_k in release.items():
+            if tau_k <= t_end:
+                self.offsets[k] = 0.0
+        if best is None:
+            return None
+        tau_r, w_r, k_first = best
+        g_r, _ = self._point(tau_r, w_r)
+        flags = np.zeros(self.m)
+        for k in range(self.m):
+            # the guard whose crossing was isolated has fired, whatever the last
+            # digit of its value re-evaluated here; the others if they are out too
+            if k == k_first or self._shifted(k, tau_r, g_r[k], release) > 0:
+                flags[k] = self.dirs[k]
+        return tau_r, w_r, flags
+
+    def _shifted(self, k, tau, gval, release):
+        """``direction * (guard - offset)`` of guard ``k`` at ``tau`` (the offset
+        dropped from the grid instant ``release[k]`` on)."""
+        off = self.offsets[k]
+        if k in release and tau >= release[k]:
+            off = 0.0
+        return self.dirs[k] * (gval - off)
+
+    @staticmethod
+    def _hermite_max(a, b, da, db):
+        """Largest value of the cubic Hermite interpolants on [0, 1] (8 samples)."""
+        s = np.linspace(0.0, 1.0, 9)[:, None]
+        s2, s3 = s * s, s * s * s
+        val = ((2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + s) * da
+               + (-2 * s3 + 3 * s2) * b + (s3 - s2) * db)
+        return val.max(axis=0)
+
+    def _bisect(self, k, tau_l, w_l, tau_r, h, ladder, release, rate_mode=False):
+        """Bisection on the closed form inside ``[tau_l, tau_r]`` (``tau_r - tau_l <= h``).
+
+        Finds the first instant where guard ``k`` (shifted) is on its firing side
+        (or, with ``rate_mode``, where its rate in the firing direction turns
+        negative: the maximum).  Midpoints are ``tau_l + h / 2^m`` so that the
+        propagators of the ladder apply.  Returns ``(tau, w)`` of the right end of
+        the final bracket.
+        """
+        if not rate_mode:
+            return self._section(k, tau_l, w_l, tau_r, h, ladder, release)
+        w_r = None
+        for m in range(1, LADDER + 1):
+            step = h / 2.0 ** m
+            mid = tau_l + step
+            if mid >= tau_r:
+                continue
+            if step <= 2.0 ** -53 * abs(self.t0 + tau_l):
+                break       # below the resolution of the instant
+            if not rate_mode and step <= self._taylor_span:
+                return self._falsi(k, tau_l, w_l, tau_r, release)
+            w_mid = w_l + ladder[m] @ w_l
+            g, r = self._point(mid, w_mid, rate=rate_mode)
+            if rate_mode:
+                on = self.dirs[k] * r[k] <= 0
+            else:
+                on = self._shifted(k, mid, g[k], release) > 0
+            if on:
+                tau_r, w_r = mid, w_mid
+            else:
+                tau_l, w_l = mid, w_mid
+        if w_r is None:
+            w_r = self._advance(w_l, tau_r - tau_l, h, ladder)[0]
+        return tau_r, w_r
+
+    def _span(self, tau):
+        """Brackets up to this length are exact for the degree-4 Taylor polynomials."""
+        rho = 1e-4 / self._taylor_span if math.isfinite(self._taylor_span) else 0.0
+        for ex, ez, al, be, *_ in self.sweeps:
+            rho = max(rho, abs(be + 2 * al * tau), math.sqrt(abs(2 * al)))
+        return 1e-4 / rho if rho > 0 else math.inf
+
+    def _sigma(self, tau):
+        """Per sweep: ``sin theta`` and its first four derivatives at ``tau``."""
+        out = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            th, d1, d2 = al * tau * tau + be * tau + ph, 2 * al * tau + be, 2 * al
+            e = complex(math.cos(th), math.sin(th))
+            ders = [e, 1j * d1 * e, (1j * d2 - d1 * d1) * e,
+                    (-3 * d1 * d2 - 1j * d1 ** 3) * e,
+                    (-3 * d2 * d2 + d1 ** 4 - 6j * d1 * d1 * d2) * e]
+            out.append([z.imag for z in ders])
+        return out
+
+    def _sweep_taylor(self, tau_l):
+        """Taylor terms (degree 4, by ``d^j``) of the sweeps' response at ``tau_l``:
+        ``x_sw^(j+1) = A x_sw^(j) + sum e_x sigma^(j)``."""
+        xs, _ = self._sweep(np.array([tau_l]))
+        sig = self._sigma(tau_l)
+        ders = [xs[0]]
+        for j in range(4):
+            nxt = self.red.A @ ders[-1]
+            for (ex, *_), sg in zip(self.sweeps, sig):
+                nxt = nxt + ex * sg[j]
+            ders.append(nxt)
+        return np.array([d / math.factorial(j) for j, d in enumerate(ders)])
+
+    def _point_sweep(self, tau, w, xsw):
+        """Guard values from the augmented state and a given sweep response ``xsw``."""
+        sig = self._sigma(tau)
+        xp = self.red.A @ xsw
+        y = self.Cy @ w + self.Ey @ xsw
+        for (ex, ez, *_), sg in zip(self.sweeps, sig):
+            xp = xp + ex * sg[0]
+        yp = self.Cyp @ w + self.Ey @ xp
+        alg = self.red.alg
+        for (ex, ez, *_), sg in zip(self.sweeps, sig):
+            y[alg] += ez * sg[0]
+            yp[alg] += ez * sg[1]
+        g = np.zeros(self.m)
+        self.mode.guard_fn(self.t0 + tau, y, yp, self.p, g)
+        self.nres += 1
+        return g
+
+    def _section(self, k, tau_l, w_l, tau_r, h, ladder, release):
+        """Root of guard ``k`` in ``[tau_l, tau_r]`` (``<= h``): rounds of 63 points
+        evaluated at once (``expm(Aug h j / 64^r)`` from the tables) shrink the
+        bracket 64-fold each, down to the span where :meth:`_falsi` is exact."""
+        tables = self._tables(h, ladder)
+        j = np.arange(1, 64)
+        for r, table in enumerate(tables):
+            if tau_r - tau_l <= self._span(tau_r) or r == len(tables) - 1:
+                break
+            step = h / 64.0 ** (r + 1)
+            taus = tau_l + step * j
+            inside = taus < tau_r
+            if not np.any(inside):
+                continue
+            taus = taus[inside]
+            W = np.einsum("kij,j->ki", table[j[inside]], w_l)
+            if self.fast:
+                g = W @ self.gw[k] + self.gc[k]
+            else:
+                Y, YP, _ = self._states(taus, W)
+                g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
+            self.nres += taus.size
+            off = np.where(taus >= release.get(k, math.inf), 0.0, self.offsets[k])
+            on = np.flatnonzero(self.dirs[k] * (g - off) > 0)
+            if on.size:
+                i = int(on[0])
+                tau_r = taus[i]
+                if i > 0:
+                    tau_l, w_l = taus[i - 1], W[i - 1]
+            else:
+                tau_l, w_l = taus[-1], W[-1]
+        return self._falsi(k, tau_l, w_l, tau_r, release)
+
+    def _falsi(self, k, tau_l, w_l, tau_r, release):
+        """Illinois regula falsi on a bracket short enough (``rho (tau_r - tau_l) <=
+        1e-4``, ``rho`` the largest rate of the mode and forcing) that the Taylor
+        polynomial of degree 4 of ``expm(Aug d) w_l`` is exact to rounding."""
+        terms = [w_l]
+        for j in range(1, 5):
+            terms.append(self.aug @ terms[-1] / j)
+        terms = np.array(terms)
+        sweep_terms = self._sweep_taylor(tau_l) if self.sweeps else None
+
+        def state(d):
+            return terms.T @ (d ** np.arange(5))
+
+        def value(tau):
+            d = tau - tau_l
+            if self.fast:
+                gk = float(self.gw[k] @ state(d) + self.gc[k])
+                return self._shifted(k, tau, gk, release)
+            if sweep_terms is None:
+                g, _ = self._point(tau, state(d))
+            else:
+                g = self._point_sweep(tau, state(d), sweep_terms.T @ (d ** np.arange(5)))
+            return self._shifted(k, tau, g[k], release)
+
+        a, b = tau_l, tau_r
+        fa, fb = value(a), value(b)
+        if not fb > 0:
+            return tau_r, state(tau_r - tau_l)
+        side = 0
+        for _ in range(60):
+            if b - a <= 2.0 ** -52 * abs(self.t0 + b):
+                break
+            c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            fc = value(c)
+            if fc > 0:
+                b, fb = c, fc
+                if side == +1:
+                    fa *= 0.5
+                side = +1
+            else:
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+        return b, state(b - tau_l)
+
+    def interpolate_many(self, times):
+        """``(y, y')`` at instants inside the current segment (points by unknowns)."""
+        taus = np.asarray(times, float) - self.t0
+        out_W = np.empty((taus.size, self.N))
+        starts = np.array([w[0][0] for w in self.history])
+        which = np.clip(np.searchsorted(starts, taus, side="right") - 1, 0, None)
+        for j in np.unique(which):
+            sel = np.flatnonzero(which == j)
+            tg, W, h, ladder = self.history[j]
+            i = np.clip(np.searchsorted(tg, taus[sel], side="right") - 1, 0, None)
+            out_W[sel] = self._advance(W[i], np.maximum(taus[sel] - tg[i], 0.0), h, ladder)
+        Y, YP, _ = self._states(taus, out_W)
+        return Y, YP
+
+    def interpolate(self, t):
+        Y, YP = self.interpolate_many([float(t)])
+        return StepResult(float(t), Y[0], YP[0], SUCCESS)
+
+
+register("exact", ExactSolver)
