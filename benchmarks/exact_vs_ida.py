@@ -7,7 +7,7 @@ rtol 1e-8, with an error below 1e-12).
 The case: impulses of 600 N s at 15 Hz on k3 = 5 MN/m, D = 140 kN, zeta = 0.5,
 m1 = 10 kg, W = 0, 2 s from rest (29 blows, 145 events), outputs on 2001 evenly
 spaced instants.  Reference: the event-driven closed form of
-``tests/hybrid_exact.py`` (no vibrolib, no ODE solver; switching instants by
+``tests/references/scene_a.py`` (no vibrolib, no ODE solver; switching instants by
 Brent's method to ~1e-16 s).  Errors: largest |x3 - ref| and |x4 - ref| on the
 output grid relative to max |ref|, and the largest event-time difference [s].
 
@@ -34,7 +34,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 
 import vibrolib as vl  # noqa: E402,F401
-from hybrid_exact import SceneAExact  # noqa: E402
+from references.scene_a import SceneAExact  # noqa: E402
 from vibrolib.scenes import penetration, run  # noqa: E402
 from vibrolib.solvers import exact as exact_module  # noqa: E402
 

@@ -2,7 +2,7 @@
 
 References, each with its tolerance:
 
-* scene A (impulse, pulse): the event-driven closed form of tests/hybrid_exact.py
+* scene A (impulse, pulse): the event-driven closed form of tests/references/scene_a.py
   (independent of vibrolib), 1e-10 relative in x3, x3', x4 and in event times;
 * scene A under all four excitations: IDA at rtol 1e-10 (its own error is
   ~1e-7 relative on these runs), 1e-6 relative in x3, x4 and 1e-8 s in event times;
@@ -26,7 +26,7 @@ import scipy.linalg as sla
 
 import vibrolib as vl
 from vibrolib.scenes import penetration, run
-from hybrid_exact import SceneAExact
+from references.scene_a import SceneAExact
 
 M1, K3, D = 10.0, 5e6, 1e5
 EXACT = dict(solver="exact", rtol=1e-12, atol=1e-14, max_step=0.0)

@@ -385,7 +385,10 @@ class _Run:
         (``solver.offsets``, released again when it moves back out of the band).
         """
         fastest = self.scales.fastest
-        if not math.isfinite(fastest) or not mode.rate_index:
+        if not math.isfinite(fastest) or not mode.rate_index or \
+                t - self.t_restart <= self.instant(t):
+            # (at a restart a guard on its surface is the settling's business: an
+            # integrator that isolates roots itself fires it at once, correctly)
             return []
         rates = self.guard_rates(mode, t, y, yp)
         band = self.bands(mode, t, y, yp)
