@@ -113,7 +113,7 @@ def test_csv_output(capsys, tmp_path):
 @pytest.mark.parametrize("argv, message", [
     (["--set", "foo=1"], r"unknown parameter 'foo' for penetration \(excitation=impulse\); "
                          r"valid parameters: excitation, m1, k3, D, zeta, W, I, f"),
-    (["--set", "k3=-1"], r"parameter k3 = -1 is out of range; valid: > 0 \[N/m\]"),
+    (["--set", "k3=-1"], r"parameter k3 = -1 is out of range; valid: > 0 and <= 1e\+12 \[N/m\]"),
     (["--set", "k3=abc"], r"invalid value for parameter k3: 'abc' is not a finite number"),
     (["--set", "excitation=hammer"], r"invalid value for parameter excitation: 'hammer'; "
                                      r"valid values: impulse, pulse, sweep, sine"),
@@ -177,18 +177,23 @@ class FakeStream:
 
 def test_progress_bar_only_on_a_terminal():
     quiet = FakeStream(tty=False)
-    bar = ProgressBar("x", stream=quiet, delay=0.0)
+    bar = ProgressBar("x", stream=quiet, delay=0.0, mininterval=0.0)
     bar.simulation(0.5, 1.0)
     bar.close()
     assert quiet.text == ""
     tty = FakeStream(tty=True)
-    bar = ProgressBar("run", stream=tty, delay=0.0)
+    bar = ProgressBar("run", stream=tty, delay=0.0, mininterval=0.0)
     bar.simulation(0.5, 1.0)
-    assert "run [" in tty.text and "50.0%" in tty.text and "t = 0.5 / 1 s" in tty.text
+    assert "run" in tty.text and " 50.0%" in tty.text and "t = 0.5 / 1 s" in tty.text
     bar.close()
     hidden = FakeStream(tty=True)
     ProgressBar("run", enabled=False, stream=hidden, delay=0.0).update(0.5)   # --quiet
     assert hidden.text == ""
+    cases = FakeStream(tty=True)
+    bar = ProgressBar("sweep", stream=cases, delay=0.0, mininterval=0.0, total=4, unit="case")
+    bar.advance(1, "1 done, 0 failed, 2 running")
+    assert "1/4" in cases.text and "1 done, 0 failed, 2 running" in cases.text
+    bar.close()
 
 
 # ----------------------------------------------------------------------------- figures

@@ -18,62 +18,111 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
-import time
+import threading
 
 from .errors import ParameterError, SimulationError, VibrolibError
+from .ui import ProgressBar, UsageError, c_stdout_to
 
+# the numerical libraries (sympy, scipy, SUNDIALS) are imported inside the commands,
+# after the signal handlers are in place: Ctrl-C while they load ends cleanly
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_PIPE = 128 + 13            # what a shell reports for a writer killed by SIGPIPE
+
+__all__ = ["main", "build_parser", "UsageError", "ProgressBar", "parse_settings"]
 
 
-class UsageError(Exception):
-    """A mistake in the command line (exit status 2)."""
+# ----------------------------------------------------------------------------- signals
+class Signals:
+    """SIGINT and SIGTERM during a command: the first one interrupts, later ones wait.
 
-
-# ----------------------------------------------------------------------------- progress
-class ProgressBar:
-    """A one-line progress bar on stderr, shown only on a terminal.
-
-    It appears once a task has run for ``delay`` seconds (short runs stay
-    silent) and is hidden when stderr is not a TTY or with ``--quiet``.
+    The first signal raises :class:`KeyboardInterrupt` wherever Python is (inside
+    :func:`vibrolib.simulate` the run stops and returns its partial result with
+    status ``"interrupted"``).  Once the outputs are being written
+    (:meth:`hold`), and after the first signal, further signals are only
+    recorded, so that a second Ctrl-C or a SIGTERM cannot lose the partial
+    JSON and CSV.
     """
 
-    def __init__(self, label: str, enabled: bool = True, delay: float = 1.0, stream=None):
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.label, self.delay = label, delay
-        self.t0 = time.perf_counter()
-        self.shown = False
+    def __init__(self):
+        self.received = None        # the first signal's number
+        self.armed = False
+        self._saved = {}
 
-    def update(self, fraction: float, detail: str = ""):
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.t0
-        if elapsed < self.delay:
-            return
-        fraction = min(max(fraction, 0.0), 1.0)
-        width = 30
-        filled = int(round(fraction * width))
-        bar = "#" * filled + "." * (width - filled)
-        self.stream.write(f"\r{self.label} [{bar}] {100 * fraction:5.1f}%  {detail}"
-                          f"  {elapsed:6.1f} s ")
-        self.stream.flush()
-        self.shown = True
+    def _handler(self, signum, frame):
+        if self.received is None:
+            self.received = signum
+        if self.armed:
+            self.armed = False
+            raise KeyboardInterrupt
 
-    def simulation(self, t, t_end):
-        """``progress`` callback for :func:`vibrolib.simulate`."""
-        self.update(t / t_end if t_end else 1.0, f"t = {t:.4g} / {t_end:.4g} s")
+    def install(self):
+        """Handle the signals; recording only until :meth:`arm`."""
+        self.received, self.armed = None, False
+        if threading.current_thread() is not threading.main_thread():
+            return self                 # signal handlers live in the main thread only
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._saved[sig] = signal.signal(sig, self._handler)
+        return self
 
-    def close(self):
-        if self.shown:
-            self.stream.write("\r" + " " * 100 + "\r")
-            self.stream.flush()
+    def arm(self):
+        """From now on the first signal interrupts (or has already: then interrupt now)."""
+        if self.received is not None:
+            raise KeyboardInterrupt
+        self.armed = True
+
+    def hold(self):
+        """From now on, signals are recorded but do not interrupt."""
+        self.armed = False
+
+    def restore(self):
+        self.armed = False
+        for sig, old in self._saved.items():
+            signal.signal(sig, old)
+        self._saved = {}
+
+    def exit_status(self) -> int:
+        return 128 + (self.received or signal.SIGINT)
+
+
+SIGNALS = Signals()
+
+
+# ----------------------------------------------------------------------------- outputs
+def check_output_file(path: str, option: str = "--out"):
+    """Refuse, before any run, an output file that cannot be written."""
+    if os.path.isdir(path):
+        raise UsageError(f"{option} {path!r} is a directory; give a file name, e.g. "
+                         f"{os.path.join(path, 'run.csv')!r}")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"{option} {path!r}: the folder {folder!r} does not exist; create it "
+                         "or give a path in an existing folder")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"{option} {path!r}: the folder {folder!r} is not writable")
+
+
+def check_output_dir(path: str, option: str = "--out"):
+    """Refuse an output directory that is an existing file (a missing one is created)."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UsageError(f"{option} {path!r} is a file, not a directory; give a directory "
+                         "for the PNG files (it is created if missing)")
+
+
+def _debug_from_env() -> bool:
+    """``VIBROLIB_DEBUG`` means on only for 1, true or yes (``0`` is off)."""
+    return os.environ.get("VIBROLIB_DEBUG", "").strip().lower() in ("1", "true", "yes", "on")
 
 
 # ----------------------------------------------------------------------------- scenes
-def _scenes():
-    from .scenes import SCENES
-    return SCENES
+def _scene(name):
+    """The registered scene ``name`` (:class:`~vibrolib.scenes.base.SceneEntry`)."""
+    from .scenes import find
+    try:
+        return find(name)
+    except ParameterError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _format_value(value) -> str:
@@ -82,28 +131,41 @@ def _format_value(value) -> str:
 
 def cmd_scenes(args) -> int:
     """``vibrolib scenes``: every scene with its parameters, defaults and units."""
-    from .scenes.self_excited import SCALING
+    from .scenes import registry
     out = []
-    for scene in _scenes().values():
+    for scene in registry().values():
         out.append(f"{scene.name}: {scene.summary}")
-        out.append(f"  {scene.choice} = " + " | ".join(scene.classes)
-                   + f"   (default {scene.default})")
-        if scene.name == "self-excited":
-            out.append("  f = 10 [Hz]   target impact frequency: selects k1 k2 c2 v v_s g k_c c_c "
-                       "by the scaling rule (a = f/10: stiffness a^2, damping a, velocity 1/a, "
-                       "length 1/a^2); 5, 10, 15 Hz give the table of SCENES.md")
+        if scene.choice:
+            out.append(f"  {scene.choice} = " + " | ".join(scene.classes)
+                       + f"   (default {scene.default})")
+        for name, option in scene.build_options.items():
+            default = next(cls._declarations[name].default for cls in scene.classes.values()
+                           if name in cls.build_options)
+            out.append(f"  {name} = {_format_value(default)} [{option.unit}]   "
+                       f"{option.description}")
         for choice, cls in scene.classes.items():
-            out.append(f"  {scene.choice}={choice}:")
+            if scene.choice:
+                out.append(f"  {scene.choice}={choice}:")
             system = cls(scene.name.replace("-", "_"))
-            for name, decl in scene.parameters(choice).items():
-                scaled = " (scaled with f)" if scene.name == "self-excited" and \
-                    name in SCALING else ""
+            for name, decl in cls.declared_parameters().items():
                 out.append(f"    {name:6s} = {_format_value(system.value(name)):>10s} "
-                           f"[{decl.unit}]  {decl.description}{scaled}")
+                           f"[{decl.unit}]  {decl.description}"
+                           + system.parameter_note(name))
         out.append("")
     out.append("Set any of them with: vibrolib simulate SCENE --set NAME=VALUE")
     print("\n".join(out))
     return EXIT_OK
+
+
+def parse_pairs(pairs, option="--set") -> dict:
+    """``NAME=VALUE`` texts -> ``{name: text}``."""
+    raw = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise UsageError(f"{option} {pair!r}: expected NAME=VALUE, e.g. {option} k3=2e6")
+        name, value = pair.split("=", 1)
+        raw[name.strip()] = value.strip()
+    return raw
 
 
 def parse_settings(scene, pairs) -> tuple[str, dict, dict]:
@@ -111,45 +173,22 @@ def parse_settings(scene, pairs) -> tuple[str, dict, dict]:
 
     Raises :class:`UsageError` naming the parameter and listing the valid ones.
     """
-    raw = {}
-    for pair in pairs or []:
-        if "=" not in pair:
-            raise UsageError(f"--set {pair!r}: expected NAME=VALUE, e.g. --set k3=2e6")
-        name, value = pair.split("=", 1)
-        raw[name.strip()] = value.strip()
-    choice = raw.pop(scene.choice, scene.default)
-    if choice not in scene.classes:
-        raise UsageError(f"invalid value for parameter {scene.choice}: {choice!r}; valid "
-                         f"values: " + ", ".join(scene.classes))
-    declared = scene.parameters(choice)
-    valid = scene.settable(choice)
-    options, params = {}, {}
-    for name, text in raw.items():
-        if name not in valid:
-            from .errors import did_you_mean
-            raise UsageError(f"unknown parameter '{name}'{did_you_mean(name, valid)} for "
-                             f"{scene.name} ({scene.choice}={choice}); valid parameters: "
-                             + ", ".join(valid))
-        try:
-            number = float(text)
-        except ValueError:
-            number = None
-        if number is None or not math.isfinite(number):
-            where = declared[name] if name in declared else None
-            unit = f" [{where.unit}]" if where is not None else " [Hz]"
-            raise UsageError(f"invalid value for parameter {name}: {text!r} is not a finite "
-                             f"number; expected a number{unit}")
-        if name in scene.build_options:
-            if not number > 0:
-                raise UsageError(f"invalid value for parameter {name}: {text} is out of range; "
-                                 "valid: > 0 [Hz]")
-            options[name] = number
-        else:
-            try:
-                params[name] = declared[name].check(number, f"parameter {name}")
-            except ParameterError as exc:
-                raise UsageError(f"invalid value for {exc}") from None
-    return choice, options, params
+    try:
+        return scene.resolve(parse_pairs(pairs))
+    except ParameterError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def check_tolerances(args):
+    for name, value in (("--rtol", args.rtol), ("--atol", args.atol)):
+        if not (math.isfinite(value) and value > 0):
+            raise UsageError(f"invalid value for {name}: {value:g}; valid: a positive number")
+    if not args.rtol <= 0.1:
+        raise UsageError(f"invalid value for --rtol: {args.rtol:g}; valid: 1e-14 .. 0.1")
+    if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
+        raise UsageError(f"invalid value for --t-end: {args.t_end:g}; valid: > 0 [s]")
+    if args.max_steps is not None and args.max_steps < 1:
+        raise UsageError(f"invalid value for --max-steps: {args.max_steps}; valid: >= 1")
 
 
 def _window(text, t_end):
@@ -180,88 +219,59 @@ def _clean(value):
 
 def cmd_simulate(args) -> int:
     """``vibrolib simulate SCENE ...``: one run, its metrics, optionally JSON and CSV."""
-    from .scenes import metrics, run
+    from .scenes import metrics, model_for, report as make_report, run
     from .scenes.common import parameter_values
-    scenes = _scenes()
-    if args.scene not in scenes:
-        raise UsageError(f"unknown scene '{args.scene}'; valid scenes: " + ", ".join(scenes))
-    scene = scenes[args.scene]
+    scene = _scene(args.scene)
     choice, options, params = parse_settings(scene, args.set)
-    for name, value in (("--rtol", args.rtol), ("--atol", args.atol)):
-        if not (math.isfinite(value) and value > 0):
-            raise UsageError(f"invalid value for {name}: {value:g}; valid: a positive number")
-    if not args.rtol <= 0.1:
-        raise UsageError(f"invalid value for --rtol: {args.rtol:g}; valid: 1e-14 .. 0.1")
-    if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
-        raise UsageError(f"invalid value for --t-end: {args.t_end:g}; valid: > 0 [s]")
+    if args.out:
+        check_output_file(args.out)
+    check_tolerances(args)
+    # assembled with the defaults, the values passed at run time: exactly what a
+    # sweep does, so that its rows equal separate runs
     try:
-        model = scene.builder(choice, **options, **params)
+        model = model_for(scene.scene_class(choice), options)
     except ParameterError as exc:
         raise UsageError(f"invalid parameters: {exc}") from None
     system = model.system
-    value = parameter_values(system)
-    t_end = args.t_end if args.t_end is not None else system.default_t_end(value)
+    t_end = args.t_end if args.t_end is not None else \
+        system.default_t_end(parameter_values(system, params))
     window = _window(args.window, t_end)
-    if args.max_steps is not None and args.max_steps < 1:
-        raise UsageError(f"invalid value for --max-steps: {args.max_steps}; valid: >= 1")
     bar = ProgressBar(f"{scene.name}", enabled=not args.quiet)
     try:
         # SUNDIALS prints its warnings on the C stdout: keep stdout for our report
-        with _c_stdout_to_stderr(True):
-            result = run(model, t_end, rtol=args.rtol, atol=args.atol, solver=args.solver,
-                         progress=bar.simulation, on_failure="return",
+        with c_stdout_to("stderr"):
+            result = run(model, t_end, params=params, rtol=args.rtol, atol=args.atol,
+                         solver=args.solver, progress=bar.simulation, on_failure="return",
                          max_steps=args.max_steps)
     except ParameterError as exc:
         raise UsageError(str(exc)) from None
     finally:
+        SIGNALS.hold()          # a second Ctrl-C or a SIGTERM must not lose the outputs
         bar.close()
-    report = {
-        "scene": scene.name,
-        "params": {scene.choice: choice, **{k: getattr(system, k) for k in scene.build_options},
-                   **{k: system.value(k) for k in scene.parameters(choice)}},
-        "t_end": t_end,
-        "final": metrics.final_values(model, result) if result.t.size else {},
-        "metrics": metrics.scene_metrics(model, result, window) if result.t.size else {},
-        "events": len(result.events),
-        "stats": {k: result.stats.as_dict()[k]
-                  for k in ("steps", "residual_evals", "jacobian_evals", "runtime_s")},
-        "solver": {"name": args.solver, "rtol": args.rtol, "atol": args.atol},
-    }
-    if not result.success:
-        report["error"] = result.message
+    report = make_report(scene, choice, model, params, result, t_end, window,
+                         solver=args.solver, rtol=args.rtol, atol=args.atol)
     if args.out:
         result.to_csv(args.out, metrics.output_names(model))
     if args.json:
         print(json.dumps(_clean(report), allow_nan=False))
     else:
         print(_human(report))
+    sys.stdout.flush()
+    if result.status == "interrupted":
+        reached = report["t_reached"]
+        print("vibrolib: interrupted" + (f" at t = {reached:.6g} s" if reached is not None else "")
+              + (f"; partial output written to {args.out}" if args.out else ""),
+              file=sys.stderr)
+        return SIGNALS.exit_status()
     if not result.success:
         print(f"vibrolib: the simulation failed: {result.message}", file=sys.stderr)
         if args.out:
             print(f"vibrolib: partial output written to {args.out}", file=sys.stderr)
         return EXIT_FAILED
+    if SIGNALS.received is not None:        # arrived while the outputs were written
+        print("vibrolib: interrupted (the run had finished; output complete)", file=sys.stderr)
+        return SIGNALS.exit_status()
     return EXIT_OK
-
-
-class _c_stdout_to_stderr:
-    """Send what C libraries write to file descriptor 1 to stderr (when ``active``)."""
-
-    def __init__(self, active: bool):
-        self.active = active
-
-    def __enter__(self):
-        if self.active:
-            sys.stdout.flush()
-            self.saved = os.dup(1)
-            os.dup2(2, 1)
-        return self
-
-    def __exit__(self, *exc):
-        if self.active:
-            sys.stdout.flush()
-            os.dup2(self.saved, 1)
-            os.close(self.saved)
-        return False
 
 
 def _human(report) -> str:
@@ -284,11 +294,60 @@ def _human(report) -> str:
     return "\n".join(lines)
 
 
+def cmd_sweep(args) -> int:
+    """``vibrolib sweep SCENE --grid NAME=v1,v2 ...``: a parameter study, one row per case."""
+    from .sweep import SweepInterrupted, sweep, table_cases
+    scene = _scene(args.scene)
+    if args.out:
+        check_output_file(args.out)
+    check_tolerances(args)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"invalid value for --workers: {args.workers}; valid: >= 1")
+    grid = {}
+    for pair in args.grid:
+        if "=" not in pair or not pair.split("=", 1)[1].strip():
+            raise UsageError(f"--grid {pair!r}: expected NAME=V1,V2,..., e.g. --grid "
+                             "k3=1e6,2e6,5e6")
+        name, values = pair.split("=", 1)
+        if name.strip() in grid:
+            raise UsageError(f"--grid {name.strip()} given twice; list all its values in one "
+                             "--grid")
+        grid[name.strip()] = [v.strip() for v in values.split(",")]
+    fixed = parse_pairs(args.set)
+    try:
+        rows = table_cases(args.table) if args.table else [{}]
+        from .sweep import grid_cases
+        combos = grid_cases(grid) if grid else [{}]
+        cases = [{**row, **combo} for row in rows for combo in combos]
+        window = _window(args.window, args.t_end or math.inf)
+        with c_stdout_to("stderr"):
+            table = sweep(scene.name, cases, fixed=fixed, workers=args.workers,
+                          executor=args.scheduler, t_end=args.t_end, window=window,
+                          rtol=args.rtol, atol=args.atol, solver=args.solver,
+                          max_steps=args.max_steps, out=args.out, progress=not args.quiet)
+    except ParameterError as exc:
+        raise UsageError(str(exc)) from None
+    except SweepInterrupted as exc:
+        where = f", written to {args.out}; run the same command again to compute the rest" \
+            if args.out else ""
+        print(f"vibrolib: sweep interrupted: {len(exc.rows)} of {len(exc.rows) + exc.remaining}"
+              f" cases finished{where}", file=sys.stderr)
+        return SIGNALS.exit_status()
+    failed = int((table["status"] != "ok").sum())
+    if args.out is None:
+        table.to_csv(sys.stdout, index=False, float_format=None)
+    if not args.quiet or failed:
+        print(f"vibrolib: {len(table)} cases, {len(table) - failed} ok, {failed} failed"
+              + (f"; rows in {args.out}" if args.out else ""), file=sys.stderr)
+    return EXIT_FAILED if failed else EXIT_OK
+
+
 def cmd_figures(args) -> int:
     """``vibrolib figures``: render the paper's figures 3 to 15 as PNG files."""
     from .figures import render_all
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"invalid value for --jobs: {args.jobs}; valid: >= 1")
+    check_output_dir(args.out)
     written = render_all(args.out, quick=args.quick, jobs=args.jobs, quiet=args.quiet,
                          only=args.only)
     if not args.quiet:
@@ -327,6 +386,35 @@ def build_parser() -> argparse.ArgumentParser:
                    help=argparse.SUPPRESS)
     p.set_defaults(func=cmd_simulate)
 
+    p = sub.add_parser("sweep", help="a parameter study: one run per case, one row each")
+    p.add_argument("scene", help="a scene of 'vibrolib scenes'")
+    p.add_argument("--grid", action="append", default=[], metavar="NAME=V1,V2,...",
+                   help="values of one parameter (repeatable: every combination)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a value common to every case (repeatable)")
+    p.add_argument("--table", default=None, metavar="FILE.csv",
+                   help="cases as CSV rows, one column per parameter (and t_end)")
+    p.add_argument("--t-end", type=float, default=None, metavar="S",
+                   help="end time [s] of every run (default: the scene's)")
+    p.add_argument("--rtol", type=float, default=1e-8, help="IDA relative tolerance (1e-8)")
+    p.add_argument("--atol", type=float, default=1e-10, help="IDA absolute tolerance (1e-10)")
+    p.add_argument("--window", default=None, metavar="T1:T2",
+                   help="metrics window [s] (default: the second half of each run)")
+    p.add_argument("--solver", default="ida", metavar="NAME", help="integrator (ida)")
+    p.add_argument("--max-steps", type=int, default=None, metavar="N",
+                   help="step budget of each run (a case over it fails, its row kept)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="local worker processes (default: up to 2; 1: this process)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on a Dask cluster, e.g. tcp://10.0.0.1:8786 (pip install "
+                        "'vibrolib[dask]')")
+    p.add_argument("--out", default=None, metavar="FILE.csv",
+                   help="results CSV, written as cases finish; an existing one is resumed")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                   help=argparse.SUPPRESS)
+    p.set_defaults(func=cmd_sweep)
+
     p = sub.add_parser("figures", help="render the paper's figures 3-15 as PNG files")
     p.add_argument("--out", default="figures", metavar="DIR", help="output directory")
     p.add_argument("--quick", action="store_true",
@@ -342,15 +430,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _import_numerics():
+    """Import what every command needs: the scenes, and through them sympy, scipy, IDA."""
+    from . import scenes  # noqa: F401
+
+
 def main(argv=None) -> int:
+    """Run one command; returns the exit status (0 ok, 1 failed run, 2 usage, 130 Ctrl-C)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
-    debug = args.debug or bool(os.environ.get("VIBROLIB_DEBUG"))
+    debug = args.debug or _debug_from_env()
+    SIGNALS.install()
     try:
-        return args.func(args)
+        # a signal while the numerical libraries load is only recorded (interrupting
+        # an import leaves half-initialised modules and numpy turns it into an
+        # ImportError); it ends the command right after
+        _import_numerics()
+        SIGNALS.arm()
+        code = args.func(args)
+        sys.stdout.flush()          # a closed pipe shows here, not at the interpreter's exit
+        return code
     except UsageError as exc:
         if debug:
             raise
@@ -362,8 +464,20 @@ def main(argv=None) -> int:
         print(f"vibrolib: error: {exc}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
+        # while importing or assembling (a run itself returns its partial result)
+        if debug:
+            raise
         print("vibrolib: interrupted", file=sys.stderr)
-        return 130
+        return SIGNALS.exit_status()
+    except BrokenPipeError:
+        # the reader closed stdout (``| head -c 5``): stop quietly, and keep Python's
+        # final flush of stdout from failing again at exit
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_PIPE
+    finally:
+        SIGNALS.restore()
 
 
 if __name__ == "__main__":

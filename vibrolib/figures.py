@@ -20,14 +20,30 @@ from __future__ import annotations
 import math
 import os
 import queue
-import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
 import numpy as np
 
+from .ui import ProgressBar, UsageError, c_stdout_to, mute_c_stdout
+
 SWEEP_TOL = (1e-6, 1e-8)    # rtol, atol of the sweeps
 RUN_TOL = (1e-8, 1e-10)     # rtol, atol of everything else
+
+
+def _default(scene_class, name) -> float:
+    """A scene parameter's default (the figures use the scenes' own bit masses)."""
+    return scene_class.declared_parameters()[name].default
+
+
+def _m1_a() -> float:
+    from .scenes import SweepPenetration
+    return _default(SweepPenetration, "m1")
+
+
+def _m1_b() -> float:
+    from .scenes import CoupledSelfExcited
+    return _default(CoupledSelfExcited, "m1")
 
 
 @dataclass(frozen=True)
@@ -67,11 +83,8 @@ _progress_queue = None
 def _init_worker(q):
     global _progress_queue
     _progress_queue = q
-    # SUNDIALS prints warnings on the C stdout (a guard resting at zero at the
-    # first step, harmless here); the figures' output is the files
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.close(devnull)
+    # the figures' output is the files: SUNDIALS' C-stdout warnings are muted
+    mute_c_stdout()
 
 
 def _reporter(key):
@@ -94,7 +107,7 @@ def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None):
     """
     from .scenes import metrics, penetration, run
     if c3 is not None:
-        zeta = c3 / (2 * math.sqrt(k3 * 10.0))
+        zeta = c3 / (2 * math.sqrt(k3 * _m1_a()))
     model = penetration("sweep", k3=k3, rate=rate, f0=f0, zeta=zeta, W=SWEEP["W"],
                         F0=SWEEP["F0"], D=SWEEP["D"])
     t_end = (f1 - f0) / rate
@@ -197,9 +210,10 @@ def _sweep_jobs(k3s, rates, band, c3=None):
             for k3 in k3s for r in rates}
 
 
-def _linear_amplitude(freq, k3, zeta, m1=10.0, F0=SWEEP["F0"]):
+def _linear_amplitude(freq, k3, zeta, m1=None, F0=SWEEP["F0"]):
     """Steady-state amplitudes of the linear oscillator (plug stuck, in contact):
     psi = F0 / k3 A(r), alpha = 2 pi f psi, A = 1 / sqrt((1 - r^2)^2 + (2 zeta r)^2)."""
+    m1 = _m1_a() if m1 is None else m1
     r = freq / (math.sqrt(k3 / m1) / (2 * math.pi))
     psi = F0 / k3 / np.sqrt((1 - r ** 2) ** 2 + (2 * zeta * r) ** 2)
     return psi, 2 * np.pi * freq * psi
@@ -253,7 +267,7 @@ class Fig03(Figure):
         ax2.set_ylabel("velocity amplitude of alpha3 = x3' [m/s]")
         _twin_legend(ax, ax2, fontsize=7, loc="upper right")
         ax.set_title("Fig. 3  Amplitude-frequency response, sweep sine\n"
-                     f"k3 = 5 MN/m, m1 = 10 kg, zeta = {SWEEP['zeta']}, F0 = "
+                     f"k3 = 5 MN/m, m1 = {_m1_a():g} kg, zeta = {SWEEP['zeta']}, F0 = "
                      f"{SWEEP['F0'] / 1e3:g} kN on W = {SWEEP['W'] / 1e3:g} kN, D = "
                      f"{SWEEP['D'] / 1e3:g} kN"
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
@@ -274,7 +288,7 @@ class Fig04(Figure):
     def draw(self, fig, data, s):
         ax = fig.add_subplot(111)
         ax2 = ax.twinx()
-        f_n = math.sqrt(5e6 / 10.0) / (2 * math.pi)
+        f_n = math.sqrt(5e6 / _m1_a()) / (2 * math.pi)
         for c, rate in zip(["C0", "C1", "C2"], s.sweep_rates):
             d = data[_sweep_key(5e6, rate, s.sweep_band)]
             ax.plot(d["freq"], d["alpha"], color=c, lw=1.0,
@@ -299,7 +313,11 @@ class Fig04(Figure):
 
 
 K3_SWEEP = (1e6, 2e6, 5e6)
-C3_FIXED = 2 * SWEEP["zeta"] * math.sqrt(5e6 * 10.0)   # zeta = 0.1 at 5 MN/m
+
+
+def _c3_fixed() -> float:
+    """The dashpot of zeta = 0.1 at 5 MN/m [N s/m] (Fig. 6b keeps it for every k3)."""
+    return 2 * SWEEP["zeta"] * math.sqrt(5e6 * _m1_a())
 
 
 class Fig05(Figure):
@@ -334,13 +352,14 @@ class Fig06(Figure):
 
     def jobs(self, s):
         out = _sweep_jobs(K3_SWEEP, [s.k3_rate], s.k3_band)
-        out.update(_sweep_jobs(K3_SWEEP[:-1], [s.k3_rate], s.k3_band, c3=C3_FIXED))
+        out.update(_sweep_jobs(K3_SWEEP[:-1], [s.k3_rate], s.k3_band, c3=_c3_fixed()))
         return out
 
     def draw(self, fig, data, s):
         axes = fig.subplots(1, 2, sharey=True)
         for ax, c3, label in ((axes[0], None, f"(a) same damping ratio zeta = {SWEEP['zeta']}"),
-                              (axes[1], C3_FIXED, f"(b) same dashpot c3 = {C3_FIXED:.0f} N s/m")):
+                              (axes[1], _c3_fixed(),
+                               f"(b) same dashpot c3 = {_c3_fixed():.0f} N s/m")):
             for c, ls, k3 in zip(["C0", "C1", "C2"], ["-", "--", "-"], K3_SWEEP):
                 key = _sweep_key(k3, s.k3_rate, s.k3_band, c3 if k3 != 5e6 else None)
                 d = data[key]
@@ -470,8 +489,8 @@ class _RopFigure(Figure):
         ax.set_ylabel("rate of penetration ROP [m/s]")
         ax.legend(fontsize=8, title="dotted: onset P / N_peak (no-slip peak force)",
                   title_fontsize=7)
-        ax.set_title(self.heading + "\nk3 = 5 MN/m, pulses 300 kN x 2 ms, m1 = 10 kg, P/D "
-                     "varied through D" + _quick_note(s, f"{s.rop_points} points, "
+        ax.set_title(self.heading + f"\nk3 = 5 MN/m, pulses 300 kN x 2 ms, m1 = "
+                     f"{_m1_a():g} kg, P/D varied through D" + _quick_note(s, f"{s.rop_points} points, "
                                                          f"{s.rop_blows} blows per run"),
                      fontsize=9)
         _footer(fig, RUN_FOOTER + f"; ROP over the second half of {s.rop_blows} blows")
@@ -544,7 +563,9 @@ class Fig12(Figure):
         _footer(fig, RUN_FOOTER + "; metrics over the second half")
 
 
-SE_C3 = 2 * 0.5 * math.sqrt(3e6 * 1.0)   # the coupled default's dashpot: zeta 0.5 at 3 MN/m
+def _se_c3() -> float:
+    """The coupled default's dashpot [N s/m]: zeta 0.5 at 3 MN/m."""
+    return 2 * 0.5 * math.sqrt(3e6 * _m1_b())
 
 
 class Fig13(Figure):
@@ -558,7 +579,7 @@ class Fig13(Figure):
             for D in s.se_D:
                 out[f"se13 k3={k3:g} D={D:g} c3"] = (job_self_excited, dict(
                     f=15.0, periods=s.se_periods, k3=k3, D=D,
-                    zeta=SE_C3 / (2 * math.sqrt(k3 * 1.0))))
+                    zeta=_se_c3() / (2 * math.sqrt(k3 * _m1_b()))))
                 out[f"se13 k3={k3:g} D={D:g} zeta"] = (job_self_excited, dict(
                     f=15.0, periods=s.se_periods, k3=k3, D=D))
         out.update({f"se13 lam={lam:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
@@ -575,7 +596,7 @@ class Fig13(Figure):
                          color=c, marker="o" if kind == "c3" else None, ms=3, label=label)
         ax1.set_xlabel("P/D (P: mean impact force; D varied)")
         ax1.set_ylabel("rate of penetration ROP [mm/s]")
-        ax1.legend(fontsize=7, title=f"solid: same dashpot c3 = {SE_C3:.0f} N s/m\n"
+        ax1.legend(fontsize=7, title=f"solid: same dashpot c3 = {_se_c3():.0f} N s/m\n"
                                      "dotted: same zeta = 0.5", title_fontsize=6)
         ax1.set_title(f"(a) D = {min(s.se_D):g}-{max(s.se_D):g} N", fontsize=8)
         pts = [data[f"se13 lam={lam:g}"]["metrics"] for lam in s.se_lam]
@@ -681,7 +702,6 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .cli import ProgressBar, UsageError
     settings = QUICK if quick else FULL
     numbers = sorted(FIGURES)
     if only is not None:
@@ -714,23 +734,17 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
         global _progress_queue
         q = queue.Queue()
         _progress_queue = q
-        sys.stdout.flush()
-        saved = os.dup(1)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 1)          # as in the workers: C stdout muted while computing
-        os.close(devnull)
         try:
-            for key in order:
-                fn, kwargs = tasks[key]
-                results[key] = fn(key, **kwargs)
-                done_fraction[key] = 1.0
-                while not q.empty():
-                    q.get_nowait()
-                report()
+            with c_stdout_to("devnull"):        # as in the workers
+                for key in order:
+                    fn, kwargs = tasks[key]
+                    results[key] = fn(key, **kwargs)
+                    done_fraction[key] = 1.0
+                    while not q.empty():
+                        q.get_nowait()
+                    report()
         finally:
             _progress_queue = None
-            os.dup2(saved, 1)
-            os.close(saved)
     else:
         import multiprocessing as mp
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None

@@ -20,47 +20,15 @@ the run::
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import vibrolib as vl
 
 from . import metrics
-from .common import parameter_values, scene_parameters
+from .base import BuildOption, Scene, SceneEntry, find, model_for, registry
+from .common import parameter_values
 from .penetration import (EXCITATIONS, ImpulsePenetration, Penetration, PulsePenetration,
                           SinePenetration, SweepPenetration, penetration)
 from .self_excited import (TUNED_10HZ, VARIANTS, CoupledSelfExcited, RigidSelfExcited,
                            SelfExcited, self_excited, tuned_set)
-
-
-@dataclass(frozen=True)
-class Scene:
-    """A scene as the command line sees it: a builder and its structural choice."""
-
-    name: str
-    builder: object
-    choice: str                 # "excitation" or "variant"
-    classes: dict               # choice value -> System class
-    default: str
-    summary: str
-    build_options: tuple = ()   # numeric build-time options (self-excited: f)
-
-    def parameters(self, choice: str) -> dict:
-        """``{name: Parameter}`` of the scene for one choice, in declaration order."""
-        return scene_parameters(self.classes[choice])
-
-    def settable(self, choice: str) -> list[str]:
-        return [self.choice, *self.build_options, *self.parameters(choice)]
-
-
-SCENES = {
-    "penetration": Scene(
-        "penetration", penetration, "excitation", EXCITATIONS, "impulse",
-        "scene A: a bit driven into a visco-elasto-plastic medium (paper Fig. 2)"),
-    "self-excited": Scene(
-        "self-excited", self_excited, "variant", VARIANTS, "coupled",
-        "scene B: the self-excited percussive-rotary drill (paper Fig. 1, reconstructed)",
-        build_options=("f",)),
-}
 
 
 def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
@@ -98,8 +66,38 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
                        on_failure=on_failure, solver=solver, **options)
 
 
+def report(entry, choice, model, params, result, t_end, window=None, *, solver="ida",
+           rtol=1e-8, atol=1e-10) -> dict:
+    """What ``vibrolib simulate --json`` prints for a run (and a sweep's row holds).
+
+    Keys: ``scene``, ``params`` (all, defaults filled in, with the choice and
+    the build options), ``t_end``, ``final``, ``metrics`` (over ``window``,
+    default the second half), ``t_reached`` (the last instant computed),
+    ``events``, ``stats``, ``solver``, and ``error`` for a failed run.
+    """
+    from .base import full_parameters
+    stats = result.stats.as_dict()
+    out = {
+        "scene": entry.name,
+        "params": full_parameters(entry, choice, {}, params, model),
+        "t_end": t_end,
+        "final": metrics.final_values(model, result) if result.t.size else {},
+        "metrics": metrics.scene_metrics(model, result, window, params) if result.t.size
+        else {},
+        "t_reached": float(result.t[-1]) if result.t.size else None,
+        "events": len(result.events),
+        "stats": {k: stats[k] for k in ("steps", "residual_evals", "jacobian_evals",
+                                        "runtime_s")},
+        "solver": {"name": solver, "rtol": rtol, "atol": atol},
+    }
+    if not result.success:
+        out["error"] = result.message
+    return out
+
+
 __all__ = [
-    "SCENES", "Scene", "run", "metrics", "penetration", "self_excited", "tuned_set",
+    "Scene", "SceneEntry", "BuildOption", "registry", "find", "model_for", "report",
+    "run", "metrics", "penetration", "self_excited", "tuned_set",
     "TUNED_10HZ", "Penetration", "ImpulsePenetration", "PulsePenetration",
     "SweepPenetration", "SinePenetration", "SelfExcited", "RigidSelfExcited",
     "CoupledSelfExcited", "EXCITATIONS", "VARIANTS", "parameter_values",

@@ -13,8 +13,6 @@ import math
 
 import numpy as np
 
-from .penetration import Penetration
-from .self_excited import CoupledSelfExcited, SelfExcited
 
 
 def default_window(result, window=None) -> tuple[float, float]:
@@ -115,32 +113,18 @@ def cycle_amplitudes(times, values, phase, min_points=8):
 
 # ----------------------------------------------------------------------------- per scene
 def final_values(model, result) -> dict:
-    """State variables at the end of the run (left limits), by short name."""
-    system = model.system
-    names = {}
-    if isinstance(system, Penetration):
-        names = {"x3": "bit.s", "v3": "bit.v", "x4": "medium.plug.s"}
-    elif isinstance(system, SelfExcited):
-        if isinstance(system, CoupledSelfExcited):
-            names = {"x3": "bit_z.s", "v3": "bit_z.v", "x4": "medium.plug.s"}
-        names.update({"striker.s": "striker.s", "striker.v": "striker.v",
-                      "bit_x.s": "bit_x.s", "bit_x.v": "bit_x.v"})
-    return {key: result.final(name) for key, name in names.items()}
+    """State variables at the end of the run (left limits), by the scene's short names."""
+    return {key: result.final(name) for key, name in model.system.final_variables().items()}
 
 
 def output_names(model) -> list[str]:
     """The variables a scene writes to CSV (besides ``t``)."""
-    system = model.system
-    if isinstance(system, Penetration):
-        return ["bit.s", "bit.v", "medium.plug.s", "medium.spring.F"]
-    names = ["bit_x.s", "bit_x.v", "friction.f", "striker.s", "striker.v", "contact.F"]
-    if isinstance(system, CoupledSelfExcited):
-        names += ["bit_z.s", "bit_z.v", "medium.plug.s", "medium.spring.F"]
-    return names
+    return list(model.system.output_variables())
 
 
 def scene_metrics(model, result, window=None, params=None) -> dict:
-    """The metrics of a scene's run over the window (see the module docstring).
+    """The metrics of a scene's run over the window: the scene's own
+    (:meth:`~vibrolib.scenes.base.Scene.metrics`), and ``window`` [s].
 
     Penetration: ``rop`` [m/s], ``p_over_d`` (P: the mean excitation force,
     ``I f`` or ``F0 tau f``, 0 for sine and sweep), ``slip_episodes`` (plug
@@ -151,29 +135,11 @@ def scene_metrics(model, result, window=None, params=None) -> dict:
     """
     from .common import parameter_values
     system = model.system
-    value = parameter_values(system, params)
     t1, t2 = default_window(result, window)
-    out = {}
-    if isinstance(system, Penetration):
-        out["rop"] = rop(result, window)
-        out["p_over_d"] = system.mean_force(value) / value("D")
-        out["slip_episodes"] = int(event_times(result, "medium.plug", "yield", window).size)
+    if reached(result, t2):
+        out = system.metrics(result, (t1, t2), parameter_values(system, params))
     else:
-        coupled = isinstance(system, CoupledSelfExcited)
-        mean_force = time_average(result, "contact.F", window)
-        out["rop"] = rop(result, window) if coupled else None
-        out["p_over_d"] = (mean_force / value("D")
-                           if coupled and mean_force is not None else None)
-        out["slip_episodes"] = (int(event_times(result, "medium.plug", "yield", window).size)
-                                if coupled else None)
-        out["impacts"] = int(event_times(result, "contact", "touch", window).size)
-        out["impact_frequency"] = impact_frequency(result, window)
-        out["peak_contact_force"] = peak(result, "contact.F", window)
-        out["mean_contact_force"] = mean_force
-        out["min_medium_force"] = minimum(result, "medium.spring.F", window) if coupled \
-            else None
-    if not reached(result, t2):
         # a failed run: the window is not covered, report nothing rather than a part
-        out = {key: None for key in out}
+        out = {key: None for key in system.METRICS}
     out["window"] = [t1, t2]
     return out

@@ -44,6 +44,7 @@ Example::
 
 from __future__ import annotations
 
+import abc
 import math
 
 import numpy as np
@@ -51,10 +52,11 @@ import sympy as sp
 
 import vibrolib as vl
 
+from .base import Scene
 from .common import parameter_values
 
 
-class Penetration(vl.System):
+class Penetration(Scene):
     """Bit, medium, dashpot, thrust and rock; subclasses add the excitation.
 
     Parameters
@@ -75,12 +77,23 @@ class Penetration(vl.System):
     ``medium.plug.s`` (x4), ``medium.spring.F`` (N, the medium force).
     """
 
+    # the bounds keep every run within what double precision and IDA can resolve
+    # (and well beyond the paper's ranges): 1e300 N/m or 1e-300 kg are refused
     m1 = vl.Parameter(10.0, "kg", "bit mass (assumed; the paper gives none)",
-                      min=0.0, min_open=True)
-    k3 = vl.Parameter(5e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
-    D = vl.Parameter(1e5, "N", "threshold force of the plug", min=0.0, min_open=True)
-    zeta = vl.Parameter(0.5, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0)
-    W = vl.Parameter(0.0, "N", "static thrust into the rock", min=0.0)
+                      min=1e-6, max=1e6)
+    k3 = vl.Parameter(5e6, "N/m", "stiffness of the medium", min=0.0, min_open=True,
+                      max=1e12)
+    D = vl.Parameter(1e5, "N", "threshold force of the plug", min=0.0, min_open=True,
+                     max=1e12)
+    zeta = vl.Parameter(0.5, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0,
+                        max=1e3)
+    W = vl.Parameter(0.0, "N", "static thrust into the rock", min=0.0, max=1e12)
+
+    scene = "penetration"
+    summary = "scene A: a bit driven into a visco-elasto-plastic medium (paper Fig. 2)"
+    choice = "excitation"
+    default_choice = "impulse"
+    METRICS = ("rop", "p_over_d", "slip_episodes")
 
     excitation = ""
     """Name of the excitation (set by each subclass)."""
@@ -97,9 +110,9 @@ class Penetration(vl.System):
         return {"bit.s": min(value("W"), value("D")) / value("k3"), "bit.v": 0.0,
                 "medium.plug.s": 0.0}
 
+    @abc.abstractmethod
     def source(self):
         """The excitation component (one flange, pushing the bit)."""
-        raise NotImplementedError("use one of the excitation subclasses")
 
     def build(self):
         bit = vl.Mass("bit", m=self.m1)
@@ -116,9 +129,25 @@ class Penetration(vl.System):
         return [bit, medium, dashpot, thrust, source, rock], connections, {}
 
     # -- what the metrics need ------------------------------------------------
-    def mean_force(self, value) -> float:
-        """P [N]: the time average of the excitation force, for P/D."""
+    @classmethod
+    def output_variables(cls):
+        return ["bit.s", "bit.v", "medium.plug.s", "medium.spring.F"]
+
+    @classmethod
+    def final_variables(cls):
+        return {"x3": "bit.s", "v3": "bit.v", "x4": "medium.plug.s"}
+
+    def mean_force(self, value, result=None, window=None) -> float:
+        """P [N]: the time average of the excitation force, for P/D (0 for a sine)."""
         return 0.0
+
+    def metrics(self, result, window, value) -> dict:
+        """ROP [m/s], P/D and the number of plug yields over the window."""
+        from . import metrics as m
+        return {"rop": m.rop(result, window),
+                "p_over_d": self.mean_force(value) / value("D"),
+                "slip_episodes": int(m.event_times(result, "medium.plug", "yield",
+                                                   window).size)}
 
     def default_t_end(self, value) -> float:
         """A run long enough to show the scene [s]: ten periods."""
@@ -138,13 +167,13 @@ class ImpulsePenetration(Penetration):
 
     excitation = "impulse"
     I = vl.Parameter(600.0, "N s", "impulse per blow (300 kN over 2 ms)",  # noqa: E741
-                     min=0.0)
-    f = vl.Parameter(10.0, "Hz", "blow frequency", min=0.0, min_open=True)
+                     min=0.0, max=1e9)
+    f = vl.Parameter(10.0, "Hz", "blow frequency", min=0.0, min_open=True, max=1e5)
 
     def source(self):
         return vl.ImpulseTrain("blows", I=self.I, T=1 / self.f)
 
-    def mean_force(self, value):
+    def mean_force(self, value, result=None, window=None):
         return value("I") * value("f")
 
 
@@ -152,14 +181,14 @@ class PulsePenetration(Penetration):
     """Rectangular pulses ``F0`` lasting ``tau``, starting at ``t = n / f``."""
 
     excitation = "pulse"
-    F0 = vl.Parameter(3e5, "N", "pulse force", min=0.0)
+    F0 = vl.Parameter(3e5, "N", "pulse force", min=0.0, max=1e12)
     tau = vl.Parameter(0.002, "s", "pulse duration", min=0.0, min_open=True)
-    f = vl.Parameter(10.0, "Hz", "pulse frequency", min=0.0, min_open=True)
+    f = vl.Parameter(10.0, "Hz", "pulse frequency", min=0.0, min_open=True, max=1e5)
 
     def source(self):
         return vl.PulseTrain("pulses", F0=self.F0, tau=self.tau, T=1 / self.f)
 
-    def mean_force(self, value):
+    def mean_force(self, value, result=None, window=None):
         return value("F0") * value("tau") * value("f")
 
 
@@ -173,19 +202,20 @@ class HarmonicPenetration(Penetration):
     linear oscillator) then reaches ``D`` only near the resonance.
     """
 
-    zeta = vl.Parameter(0.1, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0)
+    zeta = vl.Parameter(0.1, "1", "damping ratio, c3 = 2 zeta sqrt(k3 m1)", min=0.0,
+                        max=1e3)
     W = vl.Parameter(6.5e4, "N", "static thrust into the rock (keeps the bit on the medium)",
-                     min=0.0)
-    F0 = vl.Parameter(1e4, "N", "force amplitude", min=0.0)
+                     min=0.0, max=1e12)
+    F0 = vl.Parameter(1e4, "N", "force amplitude", min=0.0, max=1e12)
 
 
 class SweepPenetration(HarmonicPenetration):
     """Swept sine ``F0 sin(2 pi (f0 t + rate t^2 / 2))`` on a static thrust ``W``."""
 
     excitation = "sweep"
-    f0 = vl.Parameter(20.0, "Hz", "frequency at t = 0", min=0.0)
+    f0 = vl.Parameter(20.0, "Hz", "frequency at t = 0", min=0.0, max=1e5)
     rate = vl.Parameter(1.0, "Hz/s", "sweep rate (paper: 0.25, 0.5, 1)",
-                        min=0.0, min_open=True)
+                        min=0.0, min_open=True, max=1e6)
 
     def source(self):
         return vl.SweptSine("sweep", F0=self.F0, f0=self.f0, rate=self.rate)
@@ -205,17 +235,30 @@ class SweepPenetration(HarmonicPenetration):
         """
         f0, rate = value("f0"), value("rate")
         cycles = f0 * t_end + rate * t_end ** 2 / 2
+        if cycles * per_cycle > MAX_SAMPLES:
+            # refuse before allocating: t_end = 1e5 s at 1 Hz/s would be 8e10 samples
+            room = MAX_SAMPLES / per_cycle
+            longest = 2 * room / (f0 + math.sqrt(f0 ** 2 + 2 * rate * room))
+            raise vl.ParameterError(
+                f"sweep: t_end = {t_end:g} s would store {cycles * per_cycle:.3g} output "
+                f"samples ({per_cycle} per cycle, {cycles:.3g} cycles from {f0:g} Hz at "
+                f"{rate:g} Hz/s); the limit is {MAX_SAMPLES:.0e}: valid t_end <= "
+                f"{longest:.4g} s, or a faster rate")
         phase = np.arange(int(cycles * per_cycle) + 1) / per_cycle
         # f0 t + rate t^2 / 2 = phase, solved without cancellation
         times = 2 * phase / (f0 + np.sqrt(f0 ** 2 + 2 * rate * phase))
         return times[times <= t_end]
 
 
+MAX_SAMPLES = 4_000_000
+"""Most output instants a sweep stores (16 per cycle; about 0.6 GB of states)."""
+
+
 class SinePenetration(HarmonicPenetration):
     """Harmonic force ``F0 sin(2 pi f t)`` on a static thrust ``W``."""
 
     excitation = "sine"
-    f = vl.Parameter(15.0, "Hz", "frequency", min=0.0, min_open=True)
+    f = vl.Parameter(15.0, "Hz", "frequency", min=0.0, min_open=True, max=1e5)
 
     def source(self):
         return vl.Sine("sine", F0=self.F0, f=self.f)

@@ -59,10 +59,13 @@ one per stick-slip cycle.
 
 from __future__ import annotations
 
+import abc
+
 import sympy as sp
 
 import vibrolib as vl
 
+from .base import BuildOption, Scene
 from .common import parameter_values
 
 TUNED_10HZ = {"k1": 4457.95, "k2": 1114.49, "c2": 0.5341, "v": 0.126255, "v_s": 0.042085,
@@ -73,16 +76,21 @@ SCALING = {"k1": 2, "k2": 2, "k_c": 2, "c2": 1, "c_c": 1, "v": -1, "v_s": -1, "g
 """Exponent of ``a = f / 10`` in the scaling of each tuned parameter."""
 
 
+F_RANGE = (0.1, 1000.0)
+"""Valid target frequencies [Hz] of the scaling rule (tuned at 5-15 Hz; beyond these
+bounds the scaled stiffnesses and gaps leave what a run can resolve)."""
+
+
 def tuned_set(f: float) -> dict:
     """The parameters tuned for one impact per stick-slip cycle at ``f`` [Hz]."""
-    if not (isinstance(f, (int, float)) and f > 0):
+    if not (isinstance(f, (int, float)) and F_RANGE[0] <= f <= F_RANGE[1]):
         raise vl.ParameterError(f"self-excited: parameter f = {f!r} is out of range; valid: "
-                                "> 0 [Hz]")
+                                f"{F_RANGE[0]:g} .. {F_RANGE[1]:g} [Hz]")
     a = f / 10.0
     return {name: value * a ** SCALING[name] for name, value in TUNED_10HZ.items()}
 
 
-class SelfExcited(vl.System):
+class SelfExcited(Scene):
     """The machine of Fig. 1 on an anvil; subclasses say what the anvil is.
 
     Parameters
@@ -107,21 +115,37 @@ class SelfExcited(vl.System):
         v, v_s, g, k_c, c_c (:func:`tuned_set`), nothing else.
     """
 
-    m1 = vl.Parameter(1.0, "kg", "bit mass (each axis)", min=0.0, min_open=True)
-    m2 = vl.Parameter(0.16, "kg", "striker mass", min=0.0, min_open=True)
-    lam = vl.Parameter(1.0, "1", "lever ratio")
-    Fs = vl.Parameter(20.0, "N", "static friction force", min=0.0, min_open=True)
-    Fk = vl.Parameter(15.0, "N", "kinetic friction force", min=0.0)
+    # bounds: far beyond the lab scale, within what a run can resolve
+    m1 = vl.Parameter(1.0, "kg", "bit mass (each axis)", min=1e-6, max=1e6)
+    m2 = vl.Parameter(0.16, "kg", "striker mass", min=1e-6, max=1e6)
+    lam = vl.Parameter(1.0, "1", "lever ratio", min=-1e3, max=1e3)
+    Fs = vl.Parameter(20.0, "N", "static friction force", min=0.0, min_open=True, max=1e12)
+    Fk = vl.Parameter(15.0, "N", "kinetic friction force", min=0.0, max=1e12)
     v_s = vl.Parameter(TUNED_10HZ["v_s"], "m/s", "velocity scale of the friction law",
-                       min=0.0, min_open=True)
-    k1 = vl.Parameter(TUNED_10HZ["k1"], "N/m", "main spring, drive to bit", min=0.0)
-    k2 = vl.Parameter(TUNED_10HZ["k2"], "N/m", "secondary spring, bit to lever", min=0.0)
-    c2 = vl.Parameter(TUNED_10HZ["c2"], "N s/m", "striker dashpot to the housing", min=0.0)
-    v = vl.Parameter(TUNED_10HZ["v"], "m/s", "drive velocity")
-    g = vl.Parameter(TUNED_10HZ["g"], "m", "gap between striker and bit", min=0.0)
-    k_c = vl.Parameter(TUNED_10HZ["k_c"], "N/m", "contact stiffness", min=0.0, min_open=True)
-    c_c = vl.Parameter(TUNED_10HZ["c_c"], "N s/m", "contact damping", min=0.0)
+                       min=0.0, min_open=True, max=1e3)
+    k1 = vl.Parameter(TUNED_10HZ["k1"], "N/m", "main spring, drive to bit", min=0.0,
+                      max=1e12)
+    k2 = vl.Parameter(TUNED_10HZ["k2"], "N/m", "secondary spring, bit to lever", min=0.0,
+                      max=1e12)
+    c2 = vl.Parameter(TUNED_10HZ["c2"], "N s/m", "striker dashpot to the housing", min=0.0,
+                      max=1e9)
+    v = vl.Parameter(TUNED_10HZ["v"], "m/s", "drive velocity", min=-1e3, max=1e3)
+    g = vl.Parameter(TUNED_10HZ["g"], "m", "gap between striker and bit", min=0.0, max=1.0)
+    k_c = vl.Parameter(TUNED_10HZ["k_c"], "N/m", "contact stiffness", min=0.0, min_open=True,
+                       max=1e12)
+    c_c = vl.Parameter(TUNED_10HZ["c_c"], "N s/m", "contact damping", min=0.0, max=1e9)
     f = vl.Option(10.0, "target impact frequency [Hz]: selects the tuned set")
+
+    scene = "self-excited"
+    summary = "scene B: the self-excited percussive-rotary drill (paper Fig. 1, reconstructed)"
+    choice = "variant"
+    default_choice = "coupled"
+    build_options = {"f": BuildOption(
+        "Hz", *F_RANGE, "target impact frequency: selects k1 k2 c2 v v_s g k_c c_c by the "
+        "scaling rule (a = f/10: stiffness a^2, damping a, velocity 1/a, length 1/a^2); 5, "
+        "10, 15 Hz give the table of SCENES.md")}
+    METRICS = ("rop", "p_over_d", "slip_episodes", "impacts", "impact_frequency",
+               "peak_contact_force", "mean_contact_force", "min_medium_force")
 
     variant = ""
     """Name of the variant (set by each subclass)."""
@@ -129,9 +153,9 @@ class SelfExcited(vl.System):
     def __init__(self, name: str = "self_excited", f: float = 10.0, **params):
         super().__init__(name, f=f, **{**tuned_set(f), **params})
 
+    @abc.abstractmethod
     def anvil(self):
         """``(components, connections, bit_z flange, housing flange)`` of the z axis."""
-        raise NotImplementedError("use RigidSelfExcited or CoupledSelfExcited")
 
     def build(self):
         # x axis: drive, main spring, bit, friction on the rock
@@ -176,8 +200,32 @@ class SelfExcited(vl.System):
         """Fastest time scale of the run [Hz] (for the solver's largest step)."""
         return 10.0 * self.f
 
-    def output_times(self, value, t_end):
-        return None
+    def parameter_note(self, name):
+        return " (scaled with f)" if name in SCALING else ""
+
+    @classmethod
+    def output_variables(cls):
+        return ["bit_x.s", "bit_x.v", "friction.f", "striker.s", "striker.v", "contact.F"]
+
+    @classmethod
+    def final_variables(cls):
+        return {"striker.s": "striker.s", "striker.v": "striker.v", "bit_x.s": "bit_x.s",
+                "bit_x.v": "bit_x.v"}
+
+    def mean_force(self, value, result=None, window=None):
+        """P [N]: the mean contact force over the window (``None`` without a run)."""
+        from . import metrics as m
+        return None if result is None else m.time_average(result, "contact.F", window)
+
+    def metrics(self, result, window, value) -> dict:
+        """Impacts, their frequency and forces; the medium's metrics are ``None`` (rigid)."""
+        from . import metrics as m
+        return {"rop": None, "p_over_d": None, "slip_episodes": None,
+                "impacts": int(m.event_times(result, "contact", "touch", window).size),
+                "impact_frequency": m.impact_frequency(result, window),
+                "peak_contact_force": m.peak(result, "contact.F", window),
+                "mean_contact_force": self.mean_force(value, result, window),
+                "min_medium_force": None}
 
 
 class RigidSelfExcited(SelfExcited):
@@ -198,11 +246,13 @@ class CoupledSelfExcited(SelfExcited):
     """
 
     variant = "coupled"
-    k3 = vl.Parameter(3e6, "N/m", "stiffness of the medium", min=0.0, min_open=True)
+    k3 = vl.Parameter(3e6, "N/m", "stiffness of the medium", min=0.0, min_open=True,
+                      max=1e12)
     zeta = vl.Parameter(0.5, "1", "damping ratio of bit_z, c3 = 2 zeta sqrt(k3 m1)",
-                        min=0.0)
-    D = vl.Parameter(40.0, "N", "threshold force of the plug", min=0.0, min_open=True)
-    W = vl.Parameter(20.0, "N", "static thrust on the bit", min=0.0)
+                        min=0.0, max=1e3)
+    D = vl.Parameter(40.0, "N", "threshold force of the plug", min=0.0, min_open=True,
+                     max=1e12)
+    W = vl.Parameter(20.0, "N", "static thrust on the bit", min=0.0, max=1e12)
 
     def anvil(self):
         bit_z = vl.Mass("bit_z", m=self.m1)
@@ -216,6 +266,28 @@ class CoupledSelfExcited(SelfExcited):
                  vl.connect(medium.flange_b, dashpot.flange_b, rock.flange)]
         return ([bit_z, medium, dashpot, thrust, rock, housing], links, bit_z.flange_a,
                 housing.flange)
+
+    @classmethod
+    def output_variables(cls):
+        return super().output_variables() + ["bit_z.s", "bit_z.v", "medium.plug.s",
+                                             "medium.spring.F"]
+
+    @classmethod
+    def final_variables(cls):
+        return {"x3": "bit_z.s", "v3": "bit_z.v", "x4": "medium.plug.s",
+                **super().final_variables()}
+
+    def metrics(self, result, window, value) -> dict:
+        """Those of the machine, and the medium's: ROP, P/D, yields, least medium force."""
+        from . import metrics as m
+        out = super().metrics(result, window, value)
+        mean_force = out["mean_contact_force"]
+        out.update(rop=m.rop(result, window),
+                   p_over_d=None if mean_force is None else mean_force / value("D"),
+                   slip_episodes=int(m.event_times(result, "medium.plug", "yield",
+                                                   window).size),
+                   min_medium_force=m.minimum(result, "medium.spring.F", window))
+        return out
 
     def initial_values(self, params=None) -> dict:
         """At rest; the bit in static equilibrium on the medium, ``x3 = W / k3``."""
