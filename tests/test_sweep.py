@@ -24,8 +24,8 @@ from vibrolib.scenes import Scene, parameter_values, registry
 
 SW = __import__("vibrolib.sweep", fromlist=["run_case"])     # the module (vl.sweep is the function)
 
-COMPARED = ["rop", "p_over_d", "slip_episodes", "x3", "v3", "x4", "events", "steps",
-            "residual_evals", "jacobian_evals", "t_reached"]
+COMPARED = ["rop", "p_over_d", "slip_episodes", "peak_medium_force", "x3", "v3", "x4",
+            "events", "steps", "residual_evals", "jacobian_evals", "t_reached"]
 
 
 # ----------------------------------------------------------------------------- a new scene

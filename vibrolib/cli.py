@@ -346,10 +346,10 @@ def cmd_figures(args) -> int:
     """``vibrolib figures``: render the paper's figures 3 to 15 as PNG files."""
     from .figures import render_all
     if args.jobs is not None and args.jobs < 1:
-        raise UsageError(f"invalid value for --jobs: {args.jobs}; valid: >= 1")
+        raise UsageError(f"invalid value for --workers: {args.jobs}; valid: >= 1")
     check_output_dir(args.out)
     written = render_all(args.out, quick=args.quick, jobs=args.jobs, quiet=args.quiet,
-                         only=args.only)
+                         only=args.only, scheduler=args.scheduler)
     if not args.quiet:
         for path in written:
             print(path)
@@ -419,8 +419,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="figures", metavar="DIR", help="output directory")
     p.add_argument("--quick", action="store_true",
                    help="coarse sweeps and grids: all figures in under 2 minutes")
-    p.add_argument("--jobs", type=int, default=None, metavar="N",
+    p.add_argument("--workers", "--jobs", dest="jobs", type=int, default=None, metavar="N",
                    help="worker processes (default: up to 2)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the parameter studies (Figs. 10, 11, 13) on a Dask cluster")
     p.add_argument("--only", default=None, metavar="LIST",
                    help="comma-separated figure numbers, e.g. 3,4,12")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no file list")

@@ -158,17 +158,6 @@ def job_history(key, excitation, t_end, names, **params):
     return dict(t=res.t, **{n: res[n] for n in names})
 
 
-def job_rop(key, excitation, blows, **params):
-    """ROP [m/s] over the second half of ``blows`` periods, and P/D."""
-    from .scenes import metrics, penetration, run
-    model = penetration(excitation, **params)
-    value = model.system.value
-    res = run(model, blows / value("f"), rtol=RUN_TOL[0], atol=RUN_TOL[1],
-              progress=_reporter(key))
-    return dict(rop=metrics.rop(res), p_over_d=model.system.mean_force(value) / value("D"),
-                peak=float(np.max(res["medium.spring.F"])))
-
-
 def job_self_excited(key, f, periods, names=(), **params):
     """A run of the coupled self-excited scene: metrics and optional time series."""
     from .scenes import metrics, run, self_excited
@@ -194,6 +183,11 @@ class Figure:
 
     def jobs(self, s: Settings) -> dict:
         """``{key: (function, kwargs)}``; equal keys are computed once."""
+        return {}
+
+    def sweeps(self, s: Settings) -> dict:
+        """``{key: (scene, cases)}``: parameter studies run by :func:`vibrolib.sweep`
+        (their rows, a DataFrame, are ``data[key]``); equal keys are computed once."""
         return {}
 
     def draw(self, fig, data: dict, s: Settings):
@@ -461,26 +455,25 @@ class _RopFigure(Figure):
     def grid(self, s):
         return np.geomspace(0.02, 1.0, s.rop_points)
 
-    def jobs(self, s):
-        out = {}
-        for f in ROP_FREQUENCIES:
-            P = ROP_F0 * PULSES["tau"] * f
-            for x in self.grid(s):
-                out[f"rop zeta={self.ZETA} f={f:g} x={x:.5g}"] = (
-                    job_rop, dict(excitation="pulse", blows=s.rop_blows, k3=ROP_K3, F0=ROP_F0,
-                                  tau=PULSES["tau"], f=f, zeta=self.ZETA, D=P / x))
-            out[f"rop zeta={self.ZETA} f={f:g} peak"] = (
-                job_rop, dict(excitation="pulse", blows=4, k3=ROP_K3, F0=ROP_F0,
-                              tau=PULSES["tau"], f=f, zeta=self.ZETA, D=1e12))
-        return out
+    def sweeps(self, s):
+        base = dict(excitation="pulse", k3=ROP_K3, F0=ROP_F0, tau=PULSES["tau"],
+                    zeta=self.ZETA)
+        cases = [dict(base, f=f, D=ROP_F0 * PULSES["tau"] * f / x, t_end=s.rop_blows / f)
+                 for f in ROP_FREQUENCIES for x in self.grid(s)]
+        # the no-slip peak force (D out of reach) over four whole blows
+        peaks = [dict(base, f=f, D=1e12, t_end=4 / f, window_start=0.0, window_end=4 / f)
+                 for f in ROP_FREQUENCIES]
+        return {f"rop zeta={self.ZETA}": ("penetration", cases),
+                f"rop zeta={self.ZETA} peak": ("penetration", peaks)}
 
     def draw(self, fig, data, s):
         ax = fig.add_subplot(111)
+        rows, peaks = data[f"rop zeta={self.ZETA}"], data[f"rop zeta={self.ZETA} peak"]
         for c, f in zip(["C0", "C1", "C2"], ROP_FREQUENCIES):
-            pts = [data[f"rop zeta={self.ZETA} f={f:g} x={x:.5g}"] for x in self.grid(s)]
-            ax.plot([p["p_over_d"] for p in pts], [p["rop"] for p in pts], "o-", color=c,
-                    ms=3, label=f"{f:g} blows/s (P = {ROP_F0 * PULSES['tau'] * f / 1e3:g} kN)")
-            peak = data[f"rop zeta={self.ZETA} f={f:g} peak"]["peak"]
+            pts = rows[rows["f"] == f]
+            ax.plot(pts["p_over_d"], pts["rop"], "o-", color=c, ms=3,
+                    label=f"{f:g} blows/s (P = {ROP_F0 * PULSES['tau'] * f / 1e3:g} kN)")
+            peak = float(peaks.loc[peaks["f"] == f, "peak_medium_force"].iloc[0])
             ax.axvline(ROP_F0 * PULSES["tau"] * f / peak, color=c, ls=":", lw=0.8)
         ax.axvline(0.2, color="0.5", lw=0.6)
         ax.text(0.2, 0.0, " P/D = 0.2", fontsize=7, color="0.3")
@@ -490,10 +483,11 @@ class _RopFigure(Figure):
         ax.legend(fontsize=8, title="dotted: onset P / N_peak (no-slip peak force)",
                   title_fontsize=7)
         ax.set_title(self.heading + f"\nk3 = 5 MN/m, pulses 300 kN x 2 ms, m1 = "
-                     f"{_m1_a():g} kg, P/D varied through D" + _quick_note(s, f"{s.rop_points} points, "
-                                                         f"{s.rop_blows} blows per run"),
+                     f"{_m1_a():g} kg, P/D varied through D"
+                     + _quick_note(s, f"{s.rop_points} points, {s.rop_blows} blows per run"),
                      fontsize=9)
-        _footer(fig, RUN_FOOTER + f"; ROP over the second half of {s.rop_blows} blows")
+        _footer(fig, RUN_FOOTER + f"; ROP over the second half of {s.rop_blows} blows; "
+                     "computed by vibrolib.sweep")
 
 
 class Fig10(_RopFigure):
@@ -568,30 +562,34 @@ def _se_c3() -> float:
     return 2 * 0.5 * math.sqrt(3e6 * _m1_b())
 
 
+def _se13_cases(s):
+    """``[(tag, case)]`` of Fig. 13, in the order of the sweep's rows."""
+    periods = dict(variant="coupled", f=15.0, t_end=s.se_periods / 15.0)
+    out = []
+    for k3 in s.se_k3:
+        for D in s.se_D:
+            out.append((("c3", k3, D), dict(periods, k3=k3, D=D,
+                                            zeta=_se_c3() / (2 * math.sqrt(k3 * _m1_b())))))
+            out.append((("zeta", k3, D), dict(periods, k3=k3, D=D)))
+    out += [(("lam", lam), dict(periods, lam=lam)) for lam in s.se_lam]
+    return out
+
+
 class Fig13(Figure):
     number = 13
     title = "Self-excited drilling: ROP against P/D"
     paper = "Fig. 13: ROP against P/D for several k3 at 15 Hz; harder media drill faster"
 
-    def jobs(self, s):
-        out = {}
-        for k3 in s.se_k3:
-            for D in s.se_D:
-                out[f"se13 k3={k3:g} D={D:g} c3"] = (job_self_excited, dict(
-                    f=15.0, periods=s.se_periods, k3=k3, D=D,
-                    zeta=_se_c3() / (2 * math.sqrt(k3 * _m1_b()))))
-                out[f"se13 k3={k3:g} D={D:g} zeta"] = (job_self_excited, dict(
-                    f=15.0, periods=s.se_periods, k3=k3, D=D))
-        out.update({f"se13 lam={lam:g}": (job_self_excited, dict(f=15.0, periods=s.se_periods,
-                                                                 lam=lam))
-                    for lam in s.se_lam})
-        return out
+    def sweeps(self, s):
+        return {"se13": ("self-excited", [case for _, case in _se13_cases(s)])}
 
     def draw(self, fig, data, s):
+        rows = data["se13"]
+        row = {tag: rows.iloc[i] for i, (tag, _) in enumerate(_se13_cases(s))}
         ax1, ax2 = fig.subplots(1, 2)
         for c, k3 in zip(["C0", "C1", "C2", "C3"], s.se_k3):
             for kind, ls, label in (("c3", "-", f"k3 = {k3 / 1e6:g} MN/m"), ("zeta", ":", None)):
-                pts = [data[f"se13 k3={k3:g} D={D:g} {kind}"]["metrics"] for D in s.se_D]
+                pts = [row[(kind, k3, D)] for D in s.se_D]
                 ax1.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], ls,
                          color=c, marker="o" if kind == "c3" else None, ms=3, label=label)
         ax1.set_xlabel("P/D (P: mean impact force; D varied)")
@@ -599,7 +597,7 @@ class Fig13(Figure):
         ax1.legend(fontsize=7, title=f"solid: same dashpot c3 = {_se_c3():.0f} N s/m\n"
                                      "dotted: same zeta = 0.5", title_fontsize=6)
         ax1.set_title(f"(a) D = {min(s.se_D):g}-{max(s.se_D):g} N", fontsize=8)
-        pts = [data[f"se13 lam={lam:g}"]["metrics"] for lam in s.se_lam]
+        pts = [row[("lam", lam)] for lam in s.se_lam]
         ax2.plot([p["p_over_d"] for p in pts], [1e3 * p["rop"] for p in pts], "s-", color="C4",
                  ms=3)
         for lam, p in zip(s.se_lam, pts):
@@ -611,7 +609,8 @@ class Fig13(Figure):
                      + _quick_note(s, f"{len(s.se_k3)} media, {len(s.se_D)} "
                                       f"thresholds, {s.se_periods} periods"), fontsize=9)
         fig.subplots_adjust(wspace=0.3)
-        _footer(fig, RUN_FOOTER + "; metrics over the second half of each run")
+        _footer(fig, RUN_FOOTER + "; metrics over the second half of each run; computed by "
+                     "vibrolib.sweep")
 
 
 def _phase(ax, x, v, t, split, xlabel, ylabel):
@@ -687,16 +686,32 @@ def _weight(fn, kwargs) -> float:
     return 0.5
 
 
+def _study(scene, cases, workers, scheduler, quiet):
+    """The rows of one parameter study; a failed case stops the figures (no gap)."""
+    from .errors import SimulationError
+    from .sweep import sweep
+    with c_stdout_to("devnull"):
+        rows = sweep(scene, cases, rtol=RUN_TOL[0], atol=RUN_TOL[1], workers=workers,
+                     executor=scheduler, progress=not quiet)
+    failed = rows[rows["status"] != "ok"]
+    if len(failed):
+        raise SimulationError(f"figures: {len(failed)} of {len(rows)} runs of {scene} failed; "
+                              f"the first: {failed['error'].iloc[0]}")
+    return rows
+
+
 def _run_job(key, fn, kwargs):
     return key, fn(key, **kwargs)
 
 
 def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None,
-               progress_stream=None) -> list[str]:
+               progress_stream=None, scheduler=None) -> list[str]:
     """Compute and write the figures; returns the paths written.
 
     ``jobs`` worker processes (default: up to 2); ``only``: figure numbers
-    (e.g. ``"3,4,12"`` or ``[3, 4]``).
+    (e.g. ``"3,4,12"`` or ``[3, 4]``); ``scheduler``: a Dask scheduler's
+    address (or a ``dask.distributed.Client``) for the parameter studies of
+    Figs. 10, 11 and 13, which run through :func:`vibrolib.sweep`.
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -714,14 +729,18 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
             raise UsageError(f"--only: no figure {bad[0]}; valid: "
                              + ", ".join(str(n) for n in numbers))
         numbers = sorted(set(wanted))
-    tasks = {}
+    tasks, studies = {}, {}
     for n in numbers:
         tasks.update(FIGURES[n].jobs(settings))
+        studies.update(FIGURES[n].sweeps(settings))
+    jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
+    # the parameter studies (Figs. 10, 11, 13) first, each with its own bar over cases
+    study_rows = {key: _study(scene, cases, jobs, scheduler, quiet)
+                  for key, (scene, cases) in studies.items()}
     weights = {k: _weight(fn, kw) for k, (fn, kw) in tasks.items()}
     total = sum(weights.values()) or 1.0
     done_fraction = {k: 0.0 for k in tasks}
     bar = ProgressBar("figures", enabled=not quiet, stream=progress_stream)
-    jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
     results = {}
 
     def report(label=""):
@@ -767,6 +786,7 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
                         done_fraction[key] = fraction
                 report()
     bar.close()
+    results.update(study_rows)
     os.makedirs(out_dir, exist_ok=True)
     written = []
     for n in numbers:

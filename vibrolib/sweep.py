@@ -302,6 +302,14 @@ def prepare(scene, grid_or_table=None, *, fixed=None, t_end=None, window=None, r
                                  "it in one place")
         values = {**fixed, **case}
         case_t_end = values.pop("t_end", t_end)
+        case_window = window
+        if "window_start" in values or "window_end" in values:
+            try:
+                case_window = (float(values.pop("window_start")),
+                               float(values.pop("window_end")))
+            except (KeyError, ValueError):
+                raise ParameterError(f"case {number}: window_start and window_end must both be "
+                                     "given, in seconds") from None
         try:
             choice, options, params = entry.resolve(values)
         except ParameterError as exc:
@@ -319,7 +327,7 @@ def prepare(scene, grid_or_table=None, *, fixed=None, t_end=None, window=None, r
         metric_columns.update(dict.fromkeys(cls.METRICS))
         final_columns.update(dict.fromkeys(cls.final_variables()))
         tasks.append(dict(scene=entry.name, cls=cls, choice=choice, options=options,
-                          params=params, t_end=case_t_end, window=window, rtol=rtol,
+                          params=params, t_end=case_t_end, window=case_window, rtol=rtol,
                           atol=atol, solver=solver, max_steps=max_steps, number=number))
     columns = list(param_columns) + [c for c in metric_columns if c not in param_columns] \
         + [c for c in final_columns if c not in param_columns and c not in metric_columns]
@@ -336,7 +344,8 @@ def prepare(scene, grid_or_table=None, *, fixed=None, t_end=None, window=None, r
             defaults[key] = _defaults(task["cls"], task["options"])
         full = {**defaults[key], **task["params"]}
         task["case_id"] = _case_id(entry.name, task["choice"], task["options"], full,
-                                   task["t_end"], window, rtol, atol, solver, max_steps)
+                                   task["t_end"], task["window"], rtol, atol, solver,
+                                   max_steps)
         task["columns"] = columns
     return entry, tasks, columns
 
@@ -365,8 +374,8 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
         slowest) or a table of cases (a list of ``{name: value}``, a DataFrame,
         or a CSV file's path, one column per parameter).  Names are those of
         ``vibrolib simulate --set`` (the choice, e.g. ``excitation``, build
-        options such as ``f``, parameters); a column ``t_end`` [s] sets each
-        case's horizon.
+        options such as ``f``, parameters); columns ``t_end``, ``window_start``
+        and ``window_end`` [s] set a case's horizon and metrics window.
     fixed : dict, optional
         Values common to every case (``--set``).
     metrics : sequence of str, optional

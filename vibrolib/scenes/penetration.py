@@ -93,7 +93,7 @@ class Penetration(Scene):
     summary = "scene A: a bit driven into a visco-elasto-plastic medium (paper Fig. 2)"
     choice = "excitation"
     default_choice = "impulse"
-    METRICS = ("rop", "p_over_d", "slip_episodes")
+    METRICS = ("rop", "p_over_d", "slip_episodes", "peak_medium_force")
 
     excitation = ""
     """Name of the excitation (set by each subclass)."""
@@ -142,12 +142,14 @@ class Penetration(Scene):
         return 0.0
 
     def metrics(self, result, window, value) -> dict:
-        """ROP [m/s], P/D and the number of plug yields over the window."""
+        """ROP [m/s], P/D, the number of plug yields and the largest medium force [N]
+        over the window."""
         from . import metrics as m
         return {"rop": m.rop(result, window),
                 "p_over_d": self.mean_force(value) / value("D"),
                 "slip_episodes": int(m.event_times(result, "medium.plug", "yield",
-                                                   window).size)}
+                                                   window).size),
+                "peak_medium_force": m.peak(result, "medium.spring.F", window)}
 
     def default_t_end(self, value) -> float:
         """A run long enough to show the scene [s]: ten periods."""
