@@ -254,3 +254,62 @@ def test_a_two_worker_dask_cluster_gives_the_serial_rows():
     cols = [c for c in serial.columns if c != "runtime_s"]
     pd.testing.assert_frame_equal(rows[cols], serial[cols])
     pd.testing.assert_frame_equal(by_address[cols], serial[cols])
+
+
+# ----------------------------------------------------------------------------- a dying worker
+class Fragile(Oscillator):
+    """The oscillator, whose worker process dies the first time it runs k = 500 N/m."""
+
+    scene = "fragile"
+    summary = "an oscillator that kills its worker once (a test scene)"
+
+    def initial_values(self, params=None):
+        import os
+        flag = os.environ.get("VIBROLIB_TEST_FRAGILE")
+        if flag and (params or {}).get("k") == 500.0 and not os.path.exists(flag):
+            open(flag, "w").close()
+            os._exit(3)                     # the worker process dies mid-case
+        return super().initial_values(params)
+
+
+@pytest.mark.slow
+def test_a_case_whose_worker_died_is_run_again(tmp_path, monkeypatch):
+    flag = tmp_path / "died"
+    monkeypatch.setenv("VIBROLIB_TEST_FRAGILE", str(flag))
+    rows = sweep_fn(Fragile, {"k": [200.0, 500.0, 800.0]}, workers=2)
+    assert flag.exists()                                  # a worker did die
+    assert list(rows["status"]) == ["ok"] * 3 and list(rows["k"]) == [200.0, 500.0, 800.0]
+    for _, row in rows.iterrows():
+        assert row["amplitude"] == pytest.approx(row["v0"] / math.sqrt(row["k"] / row["m"]),
+                                                 rel=1e-5)
+
+
+# ----------------------------------------------------------------------------- figures
+def test_the_rop_figures_are_sweeps_over_d():
+    from vibrolib.figures import FIGURES, QUICK, ROP_F0, ROP_FREQUENCIES
+    studies = FIGURES[10].sweeps(QUICK)
+    scene, cases = studies["rop zeta=0.5"]
+    assert scene == "penetration" and len(cases) == 3 * QUICK.rop_points
+    for case in cases:
+        P = ROP_F0 * case["tau"] * case["f"]
+        assert case["excitation"] == "pulse" and case["zeta"] == 0.5
+        assert 0.02 * (1 - 1e-12) <= P / case["D"] <= 1.0 + 1e-12
+        assert case["t_end"] == pytest.approx(QUICK.rop_blows / case["f"])
+    _, peaks = studies["rop zeta=0.5 peak"]
+    assert [p["f"] for p in peaks] == list(ROP_FREQUENCIES)
+    assert all(p["window_start"] == 0 and p["window_end"] == p["t_end"] for p in peaks)
+    scene, cases = FIGURES[13].sweeps(QUICK)["se13"]
+    assert scene == "self-excited" and all(c["f"] == 15.0 for c in cases)
+
+
+@pytest.mark.slow
+def test_figure_10_through_the_sweep(tmp_path):
+    from vibrolib.figures import FIGURES, QUICK, render_all
+    from vibrolib.sweep import sweep
+    written = render_all(str(tmp_path), quick=True, only="10", jobs=2, quiet=True)
+    assert written == [str(tmp_path / "fig10.png")] and (tmp_path / "fig10.png").stat().st_size \
+        > 10000
+    scene, cases = FIGURES[10].sweeps(QUICK)["rop zeta=0.5"]
+    rows = sweep(scene, cases[:QUICK.rop_points], rtol=1e-8, atol=1e-10, workers=1)
+    rop = list(rows["rop"])
+    assert rop == sorted(rop) and rop[-1] > 0.05     # A2: ROP rises with P/D (10 blows/s)
