@@ -5,11 +5,14 @@
     vibrolib scenes
     vibrolib simulate penetration --set excitation=pulse --set F0=2.5e5 --json
     vibrolib simulate self-excited --set f=15 --t-end 2 --out run.csv
+    vibrolib sweep penetration --grid k3=1e6,2e6,5e6 --grid I=200,400,600 --out r.csv
     vibrolib figures --out figures --quick
 
-Exit status: 0 on success, 1 when a simulation fails (its partial output is
-still written), 2 for a usage error (unknown parameter, invalid value).  User
-errors print one message, no traceback (``--debug`` shows it).
+Exit status: 0 on success, 1 when a simulation (or a case of a sweep) fails
+(its partial output is still written), 2 for a usage error (unknown
+parameter, invalid value, an output path that cannot be written), 128 + the
+signal after Ctrl-C (130) or SIGTERM (143), 141 when stdout's reader went
+away.  User errors print one message, no traceback (``--debug`` shows it).
 """
 
 from __future__ import annotations

@@ -258,7 +258,7 @@ class _DaskExecutor:
         return self.inner.submit(fn, *args)
 
     def shutdown(self, wait=True, cancel_futures=False):
-        self.inner.shutdown(wait=wait)
+        self.inner.shutdown(wait=wait)          # wait=False cancels what runs
         if self.owned_client:
             self.client.close()
 
@@ -445,6 +445,7 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
         bar.advance(1, f"{counts['done']} ok, {counts['failed']} failed")
 
     pool, owned, _ = _executor(executor, workers)
+    state = {"pool": pool}          # a local pool whose worker died is replaced
     try:
         if pool is None:
             with c_stdout_to("stderr"):
@@ -454,29 +455,34 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
                         raise KeyboardInterrupt
                     finish(task, row)
         else:
-            _run_parallel(pool, owned, todo, finish, retries, bar, counts, workers)
+            _run_parallel(state, owned, todo, finish, retries, bar, counts, workers)
     except KeyboardInterrupt:
         bar.close()
-        if pool is not None and owned and hasattr(pool, "_processes"):
-            _stop_pool(pool)
-            pool = None
+        pool = state.pop("pool")
+        if pool is not None and owned:
+            if hasattr(pool, "_processes"):
+                _stop_pool(pool)
+            else:
+                pool.shutdown(wait=False, cancel_futures=True)
         frame = _frame(pd, tasks, rows, columns)
         raise SweepInterrupted(frame, len(tasks) - len(frame)) from None
     finally:
         bar.close()
         if writer is not None:
             writer.close()
+        pool = state.get("pool")
         if pool is not None and owned:
             pool.shutdown(wait=True, cancel_futures=True)
     return _frame(pd, tasks, rows, columns)
 
 
-def _run_parallel(pool, owned, todo, finish, retries, bar, counts, workers):
-    """Submit every case, collect rows as they finish; rebuild a pool whose worker died."""
+def _run_parallel(state, owned, todo, finish, retries, bar, counts, workers):
+    """Submit every case, collect rows as they finish; replace a pool whose worker died."""
     from concurrent.futures.process import BrokenProcessPool
     attempts = {t["case_id"]: 0 for t in todo}
     waiting = list(todo)
     while waiting:
+        pool = state["pool"]
         futures = {pool.submit(run_case, t): t for t in waiting}
         waiting = []
         while futures:
@@ -510,10 +516,9 @@ def _run_parallel(pool, owned, todo, finish, retries, bar, counts, workers):
             pool.shutdown(wait=False, cancel_futures=True)
             import multiprocessing as mp
             from concurrent.futures import ProcessPoolExecutor
-            new = ProcessPoolExecutor(max_workers=pool._max_workers,
-                                      mp_context=mp.get_context("spawn"),
-                                      initializer=_init_worker)
-            pool.__dict__.update(new.__dict__)      # the caller keeps its reference
+            state["pool"] = ProcessPoolExecutor(max_workers=pool._max_workers,
+                                                mp_context=mp.get_context("spawn"),
+                                                initializer=_init_worker)
 
 
 def _lost_row(task, message):
