@@ -1,7 +1,15 @@
 """Sweep benchmark: scene A over a grid of cases, serial, on a local pool, on Dask.
 
     python benchmarks/sweep.py                     # 200 cases, 3 repetitions
-    python benchmarks/sweep.py --cases 40 --repeats 1 --t-end 0.1
+    python benchmarks/sweep.py --cases 20 --repeats 1 --t-end 0.1
+
+Measured on the shared 2-core machine (load average 11.5), ``--cases 20
+--repeats 1 --t-end 0.1``::
+
+    executor   wall s       range s  ratio  case s  overhead/case s  table KiB  max diff
+    serial      97.92  97.92-97.92    1.00   1.973            2.923        9.5         0
+    pool 2      52.42  52.42-52.42    0.54   1.040            2.101        9.5         0
+    dask 2      54.15  54.15-54.15    0.55   1.896            1.760        9.5         0
 
 The cases: scene A (``penetration``, impulses of I at f = 15 Hz) over a grid of
 k3 (1-5 MN/m) and I (200-600 N s), ``--cases`` of them (10 values of I per
