@@ -118,9 +118,12 @@ def test_sweep_rows_equal_separate_simulate_runs(capfd, tmp_path):
         rows = list(csv.DictReader(fh))
     assert len(rows) == 9
     expected = [(k3, I) for k3 in (1e6, 2e6, 5e6) for I in (200.0, 400.0, 600.0)]
-    assert [(float(r["k3"]), float(r["I"])) for r in rows] == expected
+    # the file holds the rows in the order they finished (two workers)
+    by_case = {(float(r["k3"]), float(r["I"])): r for r in rows}
+    assert sorted(by_case) == expected
     slipped = 0
-    for row, (k3, I) in zip(rows, expected):
+    for k3, I in expected:
+        row = by_case[(k3, I)]
         rep = simulate_json(capfd, "penetration", "--set", f"k3={k3:g}", "--set", f"I={I:g}",
                             "--set", "f=15", "--t-end", "0.2")
         for name, value in rep["params"].items():
