@@ -316,3 +316,41 @@ def test_figure_10_through_the_sweep(tmp_path):
     rows = sweep(scene, cases[:QUICK.rop_points], rtol=1e-8, atol=1e-10, workers=1)
     rop = list(rows["rop"])
     assert rop == sorted(rop) and rop[-1] > 0.05     # A2: ROP rises with P/D (10 blows/s)
+
+
+# ----------------------------------------------------------------------------- Ctrl-C, for real
+@pytest.mark.slow
+def test_ctrl_c_on_the_command_line_then_the_same_command_again(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    out = tmp_path / "r.csv"
+    cmd = [sys.executable, "-m", "vibrolib", "sweep", "penetration", "--grid",
+           "k3=1e6,2e6,3e6,4e6,5e6,6e6", "--set", "f=20", "--t-end", "0.1", "--workers", "1",
+           "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+    deadline = time.monotonic() + 600                   # a safety net only
+    while proc.poll() is None and time.monotonic() < deadline:
+        if out.exists() and len(out.read_text().splitlines()) >= 3:   # header + 2 rows
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=600)
+    first = out.read_text().splitlines()
+    done = len(first) - 1
+    assert proc.returncode == 130, err
+    assert 2 <= done < 6 and "Traceback" not in err
+    assert f"sweep interrupted: {done} of 6 cases finished, written to {out}; run the same " \
+           "command again to compute the rest" in err
+    again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert again.returncode == 0, again.stderr
+    lines = out.read_text().splitlines()
+    assert lines[:len(first)] == first and len(lines) == 1 + 6      # only the missing rows
+    rows = list(csv.DictReader(io.StringIO("\n".join(lines))))
+    assert sorted(float(r["k3"]) for r in rows) == [1e6, 2e6, 3e6, 4e6, 5e6, 6e6]
+    assert len({r["case_id"] for r in rows}) == 6
