@@ -3,7 +3,7 @@
 Most tests call ``vibrolib.cli.main(argv)`` in-process (fast); two run the
 installed console script and ``python -m vibrolib`` as subprocesses.  The
 JSON numbers are compared with the independent reference of
-scenes_reference.py (rtol 1e-8 runs: positions within 1e-6 relative).
+references/scene_a.py (rtol 1e-8 runs: positions within 1e-6 relative).
 """
 
 import csv
@@ -17,7 +17,7 @@ import pytest
 
 from vibrolib.cli import ProgressBar, main
 
-from scenes_reference import SceneA, impulse_train
+from references.scene_a import SceneA, impulse_train
 
 KEYS = {"scene", "params", "t_end", "final", "metrics", "events", "stats"}
 

@@ -418,6 +418,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=argparse.SUPPRESS)
     p.set_defaults(func=cmd_sweep)
 
+    from .work_precision import add_parser as add_work_precision
+    add_work_precision(sub)
+
     p = sub.add_parser("figures", help="render the paper's figures 3-15 as PNG files")
     p.add_argument("--out", default="figures", metavar="DIR", help="output directory")
     p.add_argument("--quick", action="store_true",

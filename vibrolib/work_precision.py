@@ -42,18 +42,13 @@ COLUMNS = ("solver", "rtol", "cpu_s", "cpu_min_s", "cpu_max_s", "steps", "events
 
 
 def _build(scene_name, params):
-    from .scenes import SCENES
-    if scene_name not in SCENES:
-        raise ParameterError(f"unknown scene '{scene_name}'; valid scenes: "
-                             + ", ".join(SCENES))
-    scene = SCENES[scene_name]
-    params = dict(params or {})
-    choice = params.pop(scene.choice, scene.default)
-    if choice not in scene.classes:
-        raise ParameterError(f"invalid value for parameter {scene.choice}: {choice!r}; "
-                             "valid values: " + ", ".join(scene.classes))
-    options = {k: params.pop(k) for k in list(params) if k in scene.build_options}
-    return scene.builder(choice, **options, **params)
+    """The scene's model with ``params`` (names as in ``simulate --set``) built in."""
+    import vibrolib as vl
+    from .scenes import find
+    entry = find(scene_name)
+    choice, options, values = entry.resolve(dict(params or {}))
+    cls = entry.scene_class(choice)
+    return vl.assemble(cls(scene_name.replace("-", "_"), **options, **values))
 
 
 def _atol(rtol):
@@ -241,12 +236,10 @@ def add_parser(subparsers):
 
 
 def cmd_work_precision(args) -> int:
-    from .cli import EXIT_OK, UsageError, _c_stdout_to_stderr, _scenes, parse_settings
-    scenes = _scenes()
-    if args.scene not in scenes:
-        raise UsageError(f"unknown scene '{args.scene}'; valid scenes: " + ", ".join(scenes))
-    scene = scenes[args.scene]
-    choice, options, params = parse_settings(scene, args.set)
+    from .cli import EXIT_OK, _scene, parse_pairs
+    from .ui import UsageError, c_stdout_to
+    _scene(args.scene)
+    settings = parse_pairs(args.set)
     try:
         rtols = [float(x) for x in args.rtols.split(",") if x.strip()]
     except ValueError:
@@ -254,8 +247,8 @@ def cmd_work_precision(args) -> int:
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
     try:
         # SUNDIALS writes warnings on the C stdout: the table alone goes to stdout
-        with _c_stdout_to_stderr(True):
-            rows = run_work_precision(args.scene, {scene.choice: choice, **options, **params},
+        with c_stdout_to("stderr"):
+            rows = run_work_precision(args.scene, settings,
                                       rtols, solvers, args.reference, args.out, args.t_end,
                                       args.repeat, verbose=False)
     except ParameterError as exc:
