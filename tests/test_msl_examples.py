@@ -139,9 +139,9 @@ def test_compare_braking_force():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="vibrolib issue 8 item 1: t_eval samples stored "
-                                       "under the wrong instant (the lead is fixing it)")
 def test_compare_braking_force_on_the_modelica_grid():
+    """On Modelica's output grid (issue 8 item 1: 212 of 50001 samples used to be the
+    state of a later root, worst 0.35 m/s): the closed forms to 1e-6 m/s."""
     out = example("compare_braking_force").main(grid=True)
     assert max(out["errors"][:3]) < 1e-6
 
