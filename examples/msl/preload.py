@@ -95,8 +95,9 @@ def expected():
 def main():
     model = build()
     t_eval = np.linspace(0.0, STOP, int(round(STOP / INTERVAL)) + 1)
-    # rtol 1e-10 with atol 1e-9: tighter atol (1e-10) stops at t = 47 s in a
-    # re-initialisation at round-off (vibrolib issue 8, item 4)
+    # rtol 1e-10 with atol 1e-9 (a tighter atol used to stop at t = 47 s in a
+    # re-initialisation at round-off, vibrolib issue 8 item 4; it now converges to
+    # the rounding floor of the residuals and runs at atol 1e-10 as well)
     res = vl.simulate(model, STOP, t_eval=t_eval, rtol=1e-10, atol=1e-9,
                       init={"spool.s": 0.01475, "spool.v": 0.0, "springPlateA.s": -0.093,
                             "springPlateA.v": 0.0, "springPlateB.s": -0.06925,
