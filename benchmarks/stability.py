@@ -3,6 +3,7 @@
     python benchmarks/stability.py              # the full matrix (about 15 min on 2 cores)
     python benchmarks/stability.py --quick      # a subset (about 2 min)
     python benchmarks/stability.py --only 'zeta|grazing' --csv out.csv
+    python benchmarks/stability.py --skip '10 000'   # all but the 25-minute case
 
 One factor at a time around a base case, plus a few corners (not a full
 factorial).  Scene A's base: impulses I = 600 N s at f = 15 Hz on m1 = 10 kg,
@@ -191,7 +192,7 @@ def cases_a():
         a_case("corner k3 = 1e6, D = 5e4, zeta = 1", k3=1e6, D=5e4, zeta=1.0, quick=True),
         a_case("corner k3 = 1e6, D = 3e5, zeta = 1.5", k3=1e6, D=3e5, zeta=1.5),
         a_case("10 000 blows (f = 100 Hz, 100 s, rtol 1e-6)", f=100.0, t_end=100.005,
-               rtol=1e-6, max_steps=20_000_000, max_wall_time=900.0,
+               rtol=1e-6, max_steps=20_000_000, max_wall_time=1500.0,
                note="each blow: slip, arrest, separation, contact"),
     ]
     return out
@@ -547,6 +548,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="the quick subset")
     ap.add_argument("--only", help="regular expression on the case names")
+    ap.add_argument("--skip", help="regular expression: cases not to run")
     ap.add_argument("--repeat", type=int, default=3, help="runs of a fast case (median)")
     ap.add_argument("--csv", default=os.path.join(HERE, "stability.csv"))
     args = ap.parse_args(argv)
@@ -554,6 +556,8 @@ def main(argv=None):
     cases = all_cases(args.quick)
     if args.only:
         cases = [c for c in cases if re.search(args.only, c.name)]
+    if args.skip:
+        cases = [c for c in cases if not re.search(args.skip, c.name)]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# vibrolib stability matrix: {len(cases)} cases, load average {load:.2f}; "
           f"cases under {FAST:g} s: median of {args.repeat} runs, slower: one run\n")
