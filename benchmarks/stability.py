@@ -15,8 +15,8 @@ events, the error and the energy-balance residual.
 
 * Error, scene A: against :mod:`scene_a_exact` (closed form, event-driven,
   no vibrolib inside): ``err_x`` = max(|dx3|, |dx4|) at t_end over the motion's
-  scale (max of |x3|, |x4| at the end and the peak of one blow's elastic
-  excursion); ``err_t`` = largest difference of the yield / arrest instants
+  scale (max of |x3|, |x4| at the end and the elastic excursion of one blow:
+  its peak for an impulse, F0 / k3 for a pulse); ``err_t`` = largest difference of the yield / arrest instants
   [s] (the sequences must agree, else the verdict is WRONG); the columns
   "y+a/sep" give the numbers of yield + arrest events and of separations
   (library and reference).
@@ -34,7 +34,9 @@ events, the error and the energy-balance residual.
 Verdict (``verdict`` column):
 
 * ``correct``: reached t_end, same yield/arrest sequence as the reference and
-  ``err_x <= max(1e3 * rtol, 1e-9)``;
+  ``err_x <= max(1e3 * rtol, 1e-9) + 10 atol / scale`` (``scale`` the motion's
+  size in metres); a motion smaller than 100 atol is correct only with a
+  warning that says so (issue 8, item 6);
 * ``WRONG``: reached t_end with another event sequence or a larger error (a
   silent wrong value);
 * ``diagnosed``: stopped with a diagnostic (the status, the exception class
@@ -61,6 +63,7 @@ import os
 import re
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -265,10 +268,12 @@ def simulate_case(case, rtol=None, atol=None):
     atol = case.atol_value if atol is None else atol
     t0 = time.perf_counter()
     try:
-        with c_stdout_to_stderr():
+        with c_stdout_to_stderr(), warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             res = run(model, case.t_end, params=params, rtol=rtol, atol=atol,
                       on_failure="return", max_steps=case.max_steps,
                       max_wall_time=case.max_wall_time, **options)
+        res.warnings_seen = [str(w.message) for w in caught]
         return res, None, time.perf_counter() - t0
     except (vl.VibrolibError, ValueError, OverflowError, ZeroDivisionError) as exc:
         return None, exc, time.perf_counter() - t0
@@ -334,8 +339,13 @@ def _reference_two_blows(case, kw):
 
 
 def _motion_scale(kw, ref):
-    one = SceneAExact(**{**kw, "D": 1e300}) if kw["excitation"] == "impulse" else None
-    peak = one.peak_force_single_impulse(1.0) / kw["k3"] if one is not None else 0.0
+    """The size of the motion [m]: the elastic excursion of one blow (impulses: its
+    peak with the plug held; pulses: the static deflection F0 / k3) or the final
+    x3, x4 if larger."""
+    if kw["excitation"] == "impulse":
+        peak = SceneAExact(**{**kw, "D": 1e300}).peak_force_single_impulse(1.0) / kw["k3"]
+    else:
+        peak = kw["F0"] / kw["k3"]
     return max(abs(ref.final[0]), abs(ref.final[2]), peak, 1e-300)
 
 
@@ -482,12 +492,21 @@ def run_case(case, repeat=3, reference=True):
         lib_n, ref_n = None, None
         if res.success:
             err_x, err_t, match, lib_n, ref_n = compare_a(case, res, ref)
-            row.update(err_x=err_x, err_t=err_t, energy=energy_residual_a(case, res))
-            ok = (match or case.any_events) and err_x <= row["tol"]
+            row.update(err_x=err_x, err_t=err_t, energy=energy_residual_a(case, res),
+                       scale=ref.scale)
+            # the error allowed: relative to the motion, plus what atol allows
+            allowed = row["tol"] + 10 * case.atol_value / ref.scale
+            ok = (match or case.any_events) and err_x <= allowed
             row["verdict"] = "correct" if ok else "WRONG"
-        else:
-            ref_n = (sum(1 for _, k in ref.events if k in ("yield", "arrest")),
-                     sum(1 for _, k in ref.events if k == "separate"))
+            seen = " ".join(getattr(res, "warnings_seen", []))
+            if ref.scale < 100 * case.atol_value:
+                # motion this small is not resolved at this atol: correct only with a
+                # warning that says so (issue 8, item 6)
+                warned = bool(re.search(r"atol|toleran", seen))
+                row["verdict"] = "correct" if warned else "WRONG"
+                row["note"] = (row["note"] + "; " if row["note"] else "") + \
+                    f"motion {ref.scale:.2g} m < 100 atol, " + ("warned" if warned else
+                                                                "no warning")
         if lib_n:
             row["events_lib"] = f"{lib_n[0]}/{lib_n[1]}"
         row["events_ref"] = f"{ref_n[0]}/{ref_n[1]}"
@@ -505,7 +524,7 @@ def run_case(case, repeat=3, reference=True):
 
 # ----------------------------------------------------------------------------- output
 COLUMNS = ["name", "verdict", "status", "error_class", "wall_s", "timing", "steps", "events",
-           "err_x", "err_t", "energy", "events_lib", "events_ref", "ref", "rtol", "atol",
+           "err_x", "err_t", "energy", "scale", "events_lib", "events_ref", "ref", "rtol", "atol",
            "t_end", "paper", "tol", "message", "note"]
 
 

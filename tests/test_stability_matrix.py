@@ -9,6 +9,8 @@ and a wall budget, and asserts one of:
   scale, and the energy balance (input work = dashpot + plastic work + change
   of kinetic and elastic energy) closes within ``ENERGY_TOL`` of the input
   work;
+  (plus ``10 atol`` over that scale; a motion below 100 atol must come with a
+  warning);
 * diagnosed: the run stopped and its diagnostic names the cause (``match``).
 
 Cases that currently fail wrongly inside the paper's range (a false failure,
@@ -65,6 +67,9 @@ EXPECT = {
     "D = 1e+03": "correct",
     "D = 5e+04": "correct",
     "D = 3e+05": "correct",
+    "I = 1e-06": ("xfail", "issue 8 item 6: the motion (1.4e-10 m) is below atol = 1e-10; "
+                  "the run succeeds without a warning and misses all 4 separations"),
+    "I = 1e-03": "correct",
     "I = 1e+00": "correct",
     "I = 1e+04": "correct",
     "m1 = 1e+00": "correct",
@@ -109,6 +114,40 @@ def test_matrix_case(name, expect):
     assert row["verdict"] == "correct", detail
     if case.scene == "A" and row["energy"] is not None:
         assert abs(row["energy"]) <= ENERGY_TOL, detail
+
+
+# ----------------------------------------------------------------------------- event logs
+SEPARATIONS = {
+    # critical and slightly overdamped: after a slip the bit creeps back towards
+    # the medium surface, psi -> 0 from above without ever crossing (reference: no
+    # separation); the library logs separations at psi ~ 1e-17 m (and with pulses
+    # this state later becomes the false ChatteringError of "pulse zeta = 1")
+    "zeta = 1": "issue 8 item 2: spurious separation logged when the bit creeps to rest "
+                "on the medium surface at critical damping (lib 1, reference 0)",
+    "zeta = 1.01": "issue 8 item 2: spurious separation at zeta = 1.01 (lib 1, reference 0)",
+    "f = 5, zeta = 1": "issue 8 item 2: spurious separations at critical damping, 5 Hz "
+                       "(lib 2, reference 0)",
+    # the second blow drives the bit 4.9e-8 m (490 atol) into the medium: a shallow
+    # contact that the library does not see (no touch, no separation logged)
+    "grazing contact -1e-06 of the gap": "missed shallow contact: penetration 4.9e-8 m "
+                                         "(490 atol) not detected (lib 1 separation, "
+                                         "reference 2)",
+}
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=r))
+    for n, r in SEPARATIONS.items()] + [pytest.param("A base", id="A base"),
+                                        pytest.param("grazing contact +1e-06 of the gap",
+                                                     id="grazing contact +1e-06")])
+def test_separations_match_the_reference(name):
+    """Contacts and separations are part of the result (the event log): their count
+    must equal the reference's, as for yields and arrests."""
+    row = S.run_case(CASES[name], repeat=1)
+    assert row["status"] == "ok", row["message"]
+    lib_seps = int(row["events_lib"].split("/")[1])
+    ref_seps = int(row["events_ref"].split("/")[1])
+    assert lib_seps == ref_seps, f"{name}: {lib_seps} separations, reference {ref_seps}"
 
 
 # ----------------------------------------------------------------------------- the reference
