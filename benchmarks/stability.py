@@ -23,7 +23,8 @@ events, the error and the energy-balance residual.
 * Error, scene B: no independent reference exists (the friction law is not
   linear); ``err_x`` is the difference to vibrolib itself at rtol 1e-10
   (self-convergence, marked "self" in ``ref``) of the striker position and,
-  coupled, of x4, and the impact counts must agree.
+  coupled, of x4, each over max(its largest value, 100 atol), and the impact
+  counts must agree.
 * Energy, scene A: work of the excitation and the thrust against dashpot
   dissipation + plastic work D * (x4 change) + change of kinetic and elastic
   energy, relative to the input work.  The dissipation ``c3 int x3'^2 dt`` is
@@ -437,11 +438,14 @@ def energy_residual_a(case, res):
 def compare_b(case, res):
     ref, exc, _ = simulate_case(case, rtol=1e-10, atol=1e-12)
     if exc is not None or ref is None or not ref.success:
-        return None, None, "self-ref failed"
+        why = str(exc) if exc is not None else (ref.message if ref is not None else "")
+        return None, None, "self-ref failed: " + first_line(why)[:200]
     names = ["striker.s"] + (["medium.plug.s"] if case.kind == "coupled" else [])
     err = 0.0
     for n in names:
-        scale = max(np.max(np.abs(ref[n])), 1e-300)
+        # a variable that does not move (the plug at 50 Hz: 1e-26 m) is compared
+        # on the scale of the absolute tolerance, not of its own round-off
+        scale = max(np.max(np.abs(ref[n])), 100 * case.atol_value)
         err = max(err, abs(res.final(n) - ref.final(n)) / scale)
     imp = sum(1 for e in res.events if e.component == "contact" and e.guard == "touch")
     imp_ref = sum(1 for e in ref.events if e.component == "contact" and e.guard == "touch")
