@@ -511,6 +511,9 @@ def run_case(case, repeat=3, reference=True):
                 row["note"] = (row["note"] + "; " if row["note"] else "") + \
                     f"motion {ref.scale:.2g} m < 100 atol, " + ("warned" if warned else
                                                                 "no warning")
+        else:
+            ref_n = (sum(1 for _, k in ref.events if k in ("yield", "arrest")),
+                     sum(1 for _, k in ref.events if k == "separate"))
         if lib_n:
             row["events_lib"] = f"{lib_n[0]}/{lib_n[1]}"
         row["events_ref"] = f"{ref_n[0]}/{ref_n[1]}"
