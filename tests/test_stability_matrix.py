@@ -7,8 +7,8 @@ and a wall budget, and asserts one of:
   the closed-form reference (benchmarks/scene_a_exact.py, no vibrolib inside),
   x3 and x4 at t_end agree within ``max(1e3 rtol, 1e-9)`` of the motion's
   scale, and the energy balance (input work = dashpot + plastic work + change
-  of kinetic and elastic energy) closes within ``ENERGY_TOL`` of the input
-  work;
+  of kinetic and elastic energy) closes within ``max(ENERGY_TOL, 10 rtol)``
+  of the input work;
   (plus ``10 atol`` over that scale; a motion below 100 atol must come with a
   warning);
 * diagnosed: the run stopped and its diagnostic names the cause (``match``).
@@ -36,8 +36,9 @@ import stability as S  # noqa: E402
 from scene_a_exact import Mode, SceneAExact  # noqa: E402
 
 ENERGY_TOL = 1e-5
-"""Energy residual allowed, relative to the input work (measured: 1e-9 .. 2e-7 at
-rtol 1e-8; the quadrature of the dissipation is O(h^4) per step)."""
+"""Energy residual allowed, relative to the input work, or 10 rtol if larger
+(measured: 1e-9 .. 2e-7 at rtol 1e-8, 1.4e-6 at 1e-6, 2.5e-4 at 1e-4; the
+quadrature of the dissipation is O(h^4) per step)."""
 
 CASES = {c.name: c for c in S.all_cases()}
 
@@ -113,7 +114,7 @@ def test_matrix_case(name, expect):
     assert row["status"] == "ok", detail
     assert row["verdict"] == "correct", detail
     if case.scene == "A" and row["energy"] is not None:
-        assert abs(row["energy"]) <= ENERGY_TOL, detail
+        assert abs(row["energy"]) <= max(ENERGY_TOL, 10 * case.rtol), detail
 
 
 # ----------------------------------------------------------------------------- event logs
