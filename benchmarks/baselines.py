@@ -13,7 +13,8 @@ Contestants, each at rtol 1e-6, 1e-8, 1e-10 with atol = rtol * 1e-2:
   (``sksundae.ida.IDA``): per mode a numpy residual in implicit form on
   ``y = [x3, v3]`` (``x3' - v3 = 0``, ``m1 v3' + c3 v3 + N - W = 0`` with the
   medium force ``N = k3 (x3 - x4)`` stuck, ``D`` slipping, 0 open; the same
-  unknowns as vibrolib's modes), its analytic 2x2 Jacobian, root functions for yield, arrest, separation and
+  unknowns as vibrolib's modes), its analytic 2x2 Jacobian, root functions
+  for yield, arrest, separation and
   contact, IDA in its normal mode with ``tstop`` at the next blow, a restart
   (``init_step``) with consistent ``y'`` after every blow and event.  One IDA
   object per mode, made once.

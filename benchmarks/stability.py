@@ -1,7 +1,8 @@
 """Stability matrix: scenes A and B across stiff and extreme cases (issue 8, item 11).
 
-    python benchmarks/stability.py              # the full matrix (about 15 min on 2 cores)
-    python benchmarks/stability.py --quick      # a subset (about 2 min)
+    python benchmarks/stability.py              # the full matrix (~20 min, plus up to
+                                                # 25 min for the 10 000-blow case)
+    python benchmarks/stability.py --quick      # a subset (~4 min on 2 loaded cores)
     python benchmarks/stability.py --only 'zeta|grazing' --csv out.csv
     python benchmarks/stability.py --skip '10 000'   # all but the 25-minute case
 
@@ -16,7 +17,8 @@ events, the error and the energy-balance residual.
 * Error, scene A: against :mod:`scene_a_exact` (closed form, event-driven,
   no vibrolib inside): ``err_x`` = max(|dx3|, |dx4|) at t_end over the motion's
   scale (max of |x3|, |x4| at the end and the elastic excursion of one blow:
-  its peak for an impulse, F0 / k3 for a pulse); ``err_t`` = largest difference of the yield / arrest instants
+  its peak for an impulse, F0 / k3 for a pulse); ``err_t`` = largest
+  difference of the yield / arrest instants
   [s] (the sequences must agree, else the verdict is WRONG); the columns
   "y+a/sep" give the numbers of yield + arrest events and of separations
   (library and reference).

@@ -169,7 +169,8 @@ def test_reference_free_oscillation_matches_closed_forms():
             exact = t * np.exp(-w0 * t)
             rate = (1 - w0 * t) * np.exp(-w0 * t)
         else:
-            r1, r2 = -w0 * (zeta - math.sqrt(zeta ** 2 - 1)), -w0 * (zeta + math.sqrt(zeta ** 2 - 1))
+            root = math.sqrt(zeta ** 2 - 1)
+            r1, r2 = -w0 * (zeta - root), -w0 * (zeta + root)
             exact = (np.exp(r1 * t) - np.exp(r2 * t)) / (r1 - r2)
             rate = (r1 * np.exp(r1 * t) - r2 * np.exp(r2 * t)) / (r1 - r2)
         assert np.max(np.abs(x - exact)) <= 1e-14 / w0
