@@ -44,8 +44,8 @@ Verdict (``verdict`` column):
   silent wrong value);
 * ``diagnosed``: stopped with a diagnostic (the status, the exception class
   and the message say why); ``FALSE FAILURE`` when the case lies in the
-  paper's range (k3 1-5 MN/m, D 50-300 kN, zeta 0.5-1.5, the other factors at
-  their base) and at rtol >= 1e-10, where a failure is not acceptable;
+  paper's range (k3 1-5 MN/m, D 50-300 kN, zeta 0.5-1.5, f 5-25 Hz, the other
+  factors at their base) and at rtol >= 1e-10, where a failure is not acceptable;
 * ``budget``: the case's step or wall budget ran out (every run has both);
 * ``refused``: the input was rejected before the run (ParameterError).
 
@@ -78,7 +78,8 @@ from scene_a_exact import SceneAExact  # noqa: E402
 
 BASE_A = dict(m1=10.0, k3=5e6, D=1.4e5, zeta=0.5, W=0.0, I=600.0, f=15.0)
 BASE_PULSE = dict(m1=10.0, k3=5e6, D=1.4e5, zeta=0.5, W=0.0, F0=3e5, tau=0.002, f=15.0)
-PAPER = dict(k3=(1e6, 5e6), D=(5e4, 3e5), zeta=(0.5, 1.5))
+PAPER = dict(k3=(1e6, 5e6), D=(5e4, 3e5), zeta=(0.5, 1.5), f=(5.0, 25.0))
+"""The paper's range (SCENES.md; f: the blow frequencies of issue 8, item 2)."""
 FAST = 1.0          # s: cases faster than this are timed as a median of several runs
 
 
@@ -170,6 +171,10 @@ def cases_a():
     for f, t_end in ((5.0, 0.7), (25.0, 0.3)):
         for zeta in (0.99, 1.0, 1.01):
             out.append(a_case(f"f = {f:g}, zeta = {zeta:g}", t_end=t_end, f=f, zeta=zeta))
+    for f, t_end in ((5.0, 0.7), (10.0, 0.35), (25.0, 0.3)):
+        for zeta in (0.9, 0.99, 1.0, 1.01, 1.1):
+            out.append(a_case(f"pulse f = {f:g}, zeta = {zeta:g}", kind="pulse", t_end=t_end,
+                              f=f, zeta=zeta))
     for D in (1.0, 1e3, 5e4, 3e5, 1e7, 1e9):
         out.append(a_case(f"D = {D:.0e}", D=D, quick=D in (1.0, 3e5)))
     for I in (1e-6, 1e-3, 1.0, 1e4, 1e6):

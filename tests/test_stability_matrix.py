@@ -64,6 +64,25 @@ EXPECT = {
     "pulse zeta = 1.01": "correct",
     "pulse zeta = 1.1": "correct",
     "pulse zeta = 1.5": "correct",
+    "pulse f = 5, zeta = 0.9": "correct",
+    "pulse f = 5, zeta = 0.99": "correct",
+    "pulse f = 5, zeta = 1": "correct",
+    "pulse f = 5, zeta = 1.01": ("xfail", "issue 8 item 2: false ChatteringError of "
+                                 "medium.spring.touch at a pulse rise (critical damping: "
+                                 "the bit rests on the medium surface)"),
+    "pulse f = 5, zeta = 1.1": "correct",
+    "pulse f = 10, zeta = 0.9": "correct",
+    "pulse f = 10, zeta = 0.99": "correct",
+    "pulse f = 10, zeta = 1": ("xfail", "issue 8 item 2: false ChatteringError of "
+                                 "medium.spring.touch at a pulse rise (critical damping: "
+                                 "the bit rests on the medium surface)"),
+    "pulse f = 10, zeta = 1.01": "correct",
+    "pulse f = 10, zeta = 1.1": "correct",
+    "pulse f = 25, zeta = 0.9": "correct",
+    "pulse f = 25, zeta = 0.99": "correct",
+    "pulse f = 25, zeta = 1": "correct",
+    "pulse f = 25, zeta = 1.01": "correct",
+    "pulse f = 25, zeta = 1.1": "correct",
     "D = 1e+00": "correct",
     "D = 1e+03": "correct",
     "D = 5e+04": "correct",
