@@ -59,23 +59,18 @@ EXPECT = {
     "zeta = 3": "correct",
     "zeta = 10": "correct",
     "pulse zeta = 0.5": "correct",
-    "pulse zeta = 1": ("xfail", "issue 8 item 2: false ChatteringError at critical damping "
-                       "(the bit rests on the medium surface when the pulse rises)"),
+    "pulse zeta = 1": "correct",      # was a false ChatteringError (issue 8 item 2)
     "pulse zeta = 1.01": "correct",
     "pulse zeta = 1.1": "correct",
     "pulse zeta = 1.5": "correct",
     "pulse f = 5, zeta = 0.9": "correct",
     "pulse f = 5, zeta = 0.99": "correct",
     "pulse f = 5, zeta = 1": "correct",
-    "pulse f = 5, zeta = 1.01": ("xfail", "issue 8 item 2: false ChatteringError of "
-                                 "medium.spring.touch at a pulse rise (critical damping: "
-                                 "the bit rests on the medium surface)"),
+    "pulse f = 5, zeta = 1.01": "correct",      # was a false ChatteringError (issue 8 item 2)
     "pulse f = 5, zeta = 1.1": "correct",
     "pulse f = 10, zeta = 0.9": "correct",
     "pulse f = 10, zeta = 0.99": "correct",
-    "pulse f = 10, zeta = 1": ("xfail", "issue 8 item 2: false ChatteringError of "
-                                 "medium.spring.touch at a pulse rise (critical damping: "
-                                 "the bit rests on the medium surface)"),
+    "pulse f = 10, zeta = 1": "correct",      # was a false ChatteringError (issue 8 item 2)
     "pulse f = 10, zeta = 1.01": "correct",
     "pulse f = 10, zeta = 1.1": "correct",
     "pulse f = 25, zeta = 0.9": "correct",
@@ -138,15 +133,9 @@ def test_matrix_case(name, expect):
 
 # ----------------------------------------------------------------------------- event logs
 SEPARATIONS = {
-    # critical and slightly overdamped: after a slip the bit creeps back towards
-    # the medium surface, psi -> 0 from above without ever crossing (reference: no
-    # separation); the library logs separations at psi ~ 1e-17 m (and with pulses
-    # this state later becomes the false ChatteringError of "pulse zeta = 1")
-    "zeta = 1": "issue 8 item 2: spurious separation logged when the bit creeps to rest "
-                "on the medium surface at critical damping (lib 1, reference 0)",
-    "zeta = 1.01": "issue 8 item 2: spurious separation at zeta = 1.01 (lib 1, reference 0)",
-    "f = 5, zeta = 1": "issue 8 item 2: spurious separations at critical damping, 5 Hz "
-                       "(lib 2, reference 0)",
+    # (critical and slightly overdamped runs used to log separations at psi ~ 1e-17 m,
+    # where the bit creeps back towards the surface without crossing it: fixed, the
+    # creeping crossing is re-armed; they are checked below as plain cases)
     # the second blow drives the bit 4.9e-8 m (490 atol) into the medium: a shallow
     # contact that the library does not see (no touch, no separation logged)
     "grazing contact -1e-06 of the gap": "missed shallow contact: penetration 4.9e-8 m "
@@ -157,7 +146,8 @@ SEPARATIONS = {
 
 @pytest.mark.parametrize("name", [
     pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=r))
-    for n, r in SEPARATIONS.items()] + [pytest.param("A base", id="A base"),
+    for n, r in SEPARATIONS.items()] + [pytest.param(n, id=n) for n in (
+        "zeta = 1", "zeta = 1.01", "f = 5, zeta = 1")] + [pytest.param("A base", id="A base"),
                                         pytest.param("grazing contact +1e-06 of the gap",
                                                      id="grazing contact +1e-06")])
 def test_separations_match_the_reference(name):
