@@ -360,6 +360,16 @@ def cmd_figures(args) -> int:
 
 
 # ----------------------------------------------------------------------------- main
+def _run_options(p, runs: str):
+    """Tolerances, metrics window and integrator: the same for simulate and sweep."""
+    p.add_argument("--rtol", type=float, default=1e-8, help="relative tolerance (1e-8)")
+    p.add_argument("--atol", type=float, default=1e-10, help="absolute tolerance (1e-10)")
+    p.add_argument("--window", default=None, metavar="T1:T2",
+                   help=f"metrics window [s] (default: the second half of {runs})")
+    p.add_argument("--solver", default="ida", metavar="NAME",
+                   help="integrator: ida, or exact for networks whose every mode is linear")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="vibrolib", description="Scenes and figures of the vibro-impact penetration paper.")
@@ -375,11 +385,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a parameter value (repeatable); also excitation=..., variant=..., f=...")
     p.add_argument("--t-end", type=float, default=None, metavar="S",
                    help="end time [s] (default: the scene's)")
-    p.add_argument("--rtol", type=float, default=1e-8, help="IDA relative tolerance (1e-8)")
-    p.add_argument("--atol", type=float, default=1e-10, help="IDA absolute tolerance (1e-10)")
-    p.add_argument("--window", default=None, metavar="T1:T2",
-                   help="metrics window [s] (default: the second half of the run)")
-    p.add_argument("--solver", default="ida", metavar="NAME", help="integrator (ida)")
+    _run_options(p, "the run")
     p.add_argument("--max-steps", type=int, default=None, metavar="N",
                    help="stop (as a failed run, output kept) after N solver steps")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -399,11 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="cases as CSV rows, one column per parameter (and t_end)")
     p.add_argument("--t-end", type=float, default=None, metavar="S",
                    help="end time [s] of every run (default: the scene's)")
-    p.add_argument("--rtol", type=float, default=1e-8, help="IDA relative tolerance (1e-8)")
-    p.add_argument("--atol", type=float, default=1e-10, help="IDA absolute tolerance (1e-10)")
-    p.add_argument("--window", default=None, metavar="T1:T2",
-                   help="metrics window [s] (default: the second half of each run)")
-    p.add_argument("--solver", default="ida", metavar="NAME", help="integrator (ida)")
+    _run_options(p, "each run")
     p.add_argument("--max-steps", type=int, default=None, metavar="N",
                    help="step budget of each run (a case over it fails, its row kept)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
