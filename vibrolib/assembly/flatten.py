@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
 
 from ..components.base import Component
 from ..components.composite import Composite
@@ -123,32 +126,27 @@ class FlatModel:
 
     # -- connections ------------------------------------------------------------
     def _connection_equations(self):
-        """Connection sets by union-find over every connect() of every composite:
+        """Connection sets as the connected components of the graph of every
+        connect() of every composite (scipy.sparse.csgraph):
         ``connect(a, b)`` and ``connect(b, c)`` make one node, exactly as
         ``connect(a, b, c)`` (the equations do not depend on how it was written).
         Each set equates its across variables and sums its flow variables to zero,
         for any connector class; an unconnected port gets ``flow = 0``."""
-        parent: dict[int, int] = {}
-        flanges: dict[int, Connector] = {}
-
-        def find(i):
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
-        for comp in self.leaves:
-            for fl in comp.ports().values():
-                parent[id(fl)] = id(fl)
-                flanges[id(fl)] = fl
+        flanges: list[Connector] = [fl for comp in self.leaves for fl in comp.ports().values()]
+        index = {id(fl): i for i, fl in enumerate(flanges)}
+        rows, cols = [], []
         for comp in self.composites:
             for conn in comp.connections:
-                first = conn.flanges[0]
+                first = index[id(conn.flanges[0])]
                 for fl in conn.flanges[1:]:
-                    parent[find(id(fl))] = find(id(first))
+                    rows.append(first)
+                    cols.append(index[id(fl)])
+        n = len(flanges)
+        graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+        _, labels = connected_components(graph, directed=False)
         sets: dict[int, list[Connector]] = {}
-        for key in parent:
-            sets.setdefault(find(key), []).append(flanges[key])
+        for i, label in enumerate(labels):      # in the order of the flanges
+            sets.setdefault(int(label), []).append(flanges[i])
         for members in sets.values():
             if len({type(fl) for fl in members}) > 1:
                 # each connect() is of one class, so only merging can mix them

@@ -24,7 +24,7 @@ from .eliminate import (eliminate, eliminate_algebraic, linear_form, safe_coeffi
                         substitute)
 from .flatten import FlatModel
 from .index import reduce_index
-from .structure import check_structure, maximum_matching
+from .structure import bipartite_matching, check_structure
 
 
 @dataclass
@@ -94,7 +94,7 @@ class CompiledMode:
                 elif s in links:
                     row.add(links[s])
             adj.append(sorted(row))
-        match_eq, match_var = maximum_matching(adj, len(y_syms))
+        match_eq, match_var = bipartite_matching(adj, len(y_syms))
         if -1 in match_eq:
             bad = [self.origins[e].describe() for e, v in enumerate(match_eq) if v == -1]
             raise StructuralError(f"{self.model.mode_label(self.key)}: the reduced DAE is "

@@ -38,6 +38,29 @@ def maximum_matching(adj: list[list[int]], n_var: int, order=None):
     return match_eq, match_var
 
 
+def bipartite_matching(adj, n_var: int):
+    """A maximum matching of equations to variables by scipy's Hopcroft-Karp
+    (``scipy.sparse.csgraph.maximum_bipartite_matching``), for callers that need
+    the matching only; Pantelides (index.py) and the initial-value matching keep
+    :func:`augment_path`, whose search state they extend.  ``(match_eq,
+    match_var)`` with -1 for unmatched."""
+    import numpy as np
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+    n_eq = len(adj)
+    if n_eq == 0 or n_var == 0:
+        return [-1] * n_eq, [-1] * n_var
+    rows = [e for e, row in enumerate(adj) for _ in row]
+    cols = [v for row in adj for v in row]
+    graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_eq, n_var))
+    match_eq = [int(v) for v in maximum_bipartite_matching(graph, perm_type="column")]
+    match_var = [-1] * n_var
+    for e, v in enumerate(match_eq):
+        if v >= 0:
+            match_var[v] = e
+    return match_eq, match_var
+
+
 def augment_path(e0, adj, match_eq, match_var, seen, stamp, allowed=None,
                  visited_eqs=None, visited_vars=None) -> bool:
     """Search an augmenting path from equation ``e0``; apply it if found.
