@@ -136,18 +136,17 @@ SEPARATIONS = {
     # (critical and slightly overdamped runs used to log separations at psi ~ 1e-17 m,
     # where the bit creeps back towards the surface without crossing it: fixed, the
     # creeping crossing is re-armed; they are checked below as plain cases)
-    # the second blow drives the bit 4.9e-8 m (490 atol) into the medium: a shallow
-    # contact that the library does not see (no touch, no separation logged)
-    "grazing contact -1e-06 of the gap": "missed shallow contact: penetration 4.9e-8 m "
-                                         "(490 atol) not detected (lib 1 separation, "
-                                         "reference 2)",
+    # (the second blow of "grazing contact -1e-06 of the gap" drives the bit 1.5e-8 m
+    # into the medium, about one guard band: its separation used to be lost, the
+    # restart shift of the 'separate' guard being released only two bands out)
 }
 
 
 @pytest.mark.parametrize("name", [
     pytest.param(n, id=n, marks=pytest.mark.xfail(strict=True, reason=r))
     for n, r in SEPARATIONS.items()] + [pytest.param(n, id=n) for n in (
-        "zeta = 1", "zeta = 1.01", "f = 5, zeta = 1")] + [pytest.param("A base", id="A base"),
+        "zeta = 1", "zeta = 1.01", "f = 5, zeta = 1",
+        "grazing contact -1e-06 of the gap")] + [pytest.param("A base", id="A base"),
                                         pytest.param("grazing contact +1e-06 of the gap",
                                                      id="grazing contact +1e-06")])
 def test_separations_match_the_reference(name):

@@ -7,6 +7,7 @@ checks the corrected behaviour against an independent reference or a closed form
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -249,8 +250,23 @@ def test_progress_callback_that_raises_keeps_the_partial_run():
     assert "progress callback raised RuntimeError: display gone" in res.message
 
 
-@pytest.mark.parametrize("name,value", [("k3", 1e300), ("m1", 1e-300)])
-def test_absurd_parameters_are_named(name, value):
-    res = run(penetration("impulse"), 0.2, params={name: value}, on_failure="return")
+@pytest.mark.parametrize("name,value,valid", [("k3", 1e300, "<= 1e+12"),
+                                              ("m1", 1e-300, ">= 1e-06")])
+def test_absurd_scene_parameters_are_named(name, value, valid):
+    with pytest.raises(vl.ParameterError, match=re.escape(f"parameter {name} = {value:g} is "
+                                                          "out of range; valid: ")
+                       + ".*" + re.escape(valid)):
+        run(penetration("impulse"), 0.2, params={name: value})
+
+
+def test_absurd_time_scale_names_the_parameter():
+    """A network whose fastest time scale is absurd for the run (a 1e-300 kg mass on
+    a 1 MN/m spring: 1e-153 s) is refused before the first step, naming it."""
+    mass, spring, wall = vl.Mass("mass", m=1e-300), vl.Spring("spring", k=1e6), \
+        vl.Fixed("wall")
+    model = vl.assemble(vl.System("s", components=[mass, spring, wall],
+                                  connections=[vl.connect(wall.flange, spring.flange_a),
+                                               vl.connect(spring.flange_b, mass.flange_a)]))
+    res = vl.simulate(model, 1.0, init={"mass.v": 1.0}, on_failure="return")
     assert not res.success
-    assert f"{name} = {value:g}" in res.message and "fastest time scale" in res.message
+    assert "mass.m = 1e-300" in res.message and "fastest time scale" in res.message

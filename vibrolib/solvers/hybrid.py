@@ -396,9 +396,12 @@ class _Run:
         out = []
         for gi in fired:
             k = gi.index
-            if k in rates and abs(rates[k]) * fastest < band[k]:
+            # a tenth of the band: the integration's own tolerance (a shallow contact
+            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
+            tol = 0.1 * band[k]
+            if k in rates and abs(rates[k]) * fastest < tol:
                 d = mode.directions[k]
-                self.solvers[mode.key].offsets[k] = g[k] + d * band[k]
+                self.solvers[mode.key].offsets[k] = g[k] + d * tol
                 out.append(gi)
         return out
 
@@ -1034,7 +1037,9 @@ class _Run:
 
     def _release_offsets(self, mode, solver, t, y, yp) -> bool:
         """Drop the restart shift of guards that have left their band on the non-firing
-        side (at a step end, so IDA's last guard value keeps its sign).  Returns whether
+        side (at a step end, so IDA's last guard value keeps its sign).  One band is
+        enough: with two, a shallow contact that penetrates 1.5e-8 m at a band of
+        1.2e-8 m never released its 'separate' guard and the separation was lost.  Returns whether
         any shift is left.  A guard shifted for good would fire late every time (a
         bouncing ball would fall a band below the floor and gain energy).  The shift's
         size is the guard's band at the restart, so the band need not be recomputed."""
@@ -1043,7 +1048,7 @@ class _Run:
             return False
         g = self.guard_values(mode, t, y, yp)
         for k in live:
-            if mode.directions[k] * g[k] < -2.0 * abs(solver.offsets[k]):
+            if mode.directions[k] * g[k] < -abs(solver.offsets[k]):
                 solver.offsets[k] = 0.0
                 # it left its band: the next firing is a new crossing, not Zeno
                 self.within_band[mode.guards[k].label] = 0

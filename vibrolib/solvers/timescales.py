@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.linalg as sla
 
 DENSE_LIMIT = 200
 
@@ -45,7 +44,7 @@ def fastest_rate(mode, t, y, yp, p) -> float:
         if not (np.all(np.isfinite(Jy)) and np.all(np.isfinite(Jyp))):
             return 0.0
         if mode.n <= DENSE_LIMIT:
-            lam = sla.eigvals(_ode_matrix(mode, Jy, Jyp))
+            lam = np.linalg.eigvals(_ode_matrix(mode, Jy, Jyp))
             lam = lam[np.isfinite(lam)]
             return float(np.max(np.abs(lam))) if lam.size else 0.0
         return _power_estimate(mode, Jy, Jyp)
