@@ -270,3 +270,28 @@ def test_absurd_time_scale_names_the_parameter():
     res = vl.simulate(model, 1.0, init={"mass.v": 1.0}, on_failure="return")
     assert not res.success
     assert "mass.m = 1e-300" in res.message and "fastest time scale" in res.message
+
+
+def test_scene_default_tolerances_follow_the_motion():
+    """scenes.run(atol=None): a tenth of rtol times the scene's own displacement,
+    velocity and force (scaled by the blow), so tiny blows are resolved without
+    asking: the same contacts and separations as the reference, no warning."""
+    from vibrolib.scenes import default_atol
+    from vibrolib.scenes.common import parameter_values
+    model = penetration("impulse")
+    small = default_atol(model, parameter_values(model.system, {"I": 1e-6}), 1e-8)
+    big = default_atol(model, parameter_values(model.system, {}), 1e-8)
+    omega = math.sqrt(5e6 / 10.0)
+    assert small["bit.s"] == pytest.approx(0.1 * 1e-8 * 1e-6 * omega / 5e6)
+    assert big["bit.s"] / small["bit.s"] == pytest.approx(600.0 / 1e-6)
+    res = run(model, 0.35, params={"I": 1e-6}, rtol=1e-10)
+    assert res.success and res.warnings == []
+    ref = SceneA(10.0, 5e6, 1e5, 0.5, 0.0).run(0.35, impulses=impulse_train(1e-6, 10.0, 0.35))
+    # (the reference selects the first contact at the first blow as a mode, not an
+    # event; its atol of 1e-15 m is 1e-5 of this motion: event times to ~1e-7 s)
+    blows = {0.1, 0.2, 0.3}
+    for guard in ("touch", "separate"):
+        got = [e.t for e in res.events if e.guard == guard
+               and not any(abs(e.t - b) < 1e-12 for b in blows)]
+        assert np.allclose(got, ref.times(guard), rtol=0, atol=2e-7), guard
+    assert len([e for e in res.events if e.guard == "separate"]) == 3

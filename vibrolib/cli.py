@@ -292,6 +292,8 @@ def _human(report) -> str:
     lines.append(f"events:  {report['events']}   steps {st['steps']}, residuals "
                  f"{st['residual_evals']}, Jacobians {st['jacobian_evals']}, "
                  f"{st['runtime_s']:.3g} s wall")
+    for text in report.get("warnings", ()):
+        lines.append(f"WARNING: {text}")
     if "error" in report:
         lines.append(f"FAILED:  {report['error']}")
     return "\n".join(lines)

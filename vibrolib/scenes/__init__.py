@@ -31,7 +31,23 @@ from .self_excited import (TUNED_10HZ, VARIANTS, CoupledSelfExcited, RigidSelfEx
                            SelfExcited, self_excited, tuned_set)
 
 
-def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
+def default_atol(model, value, rtol):
+    """Absolute tolerances scaled to the scene: a tenth of ``rtol`` times the
+    scene's magnitude of each variable's unit (:meth:`Scene.motion_scales`);
+    1e-10 where the scene names none."""
+    scales = model.system.motion_scales(value) if hasattr(model.system, "motion_scales") \
+        else {}
+    if not scales:
+        return 1e-10
+    out = {}
+    for name, sym in zip(model.variable_names(), model.flat.variables):
+        scale = scales.get(getattr(sym, "unit", ""))
+        if scale and scale > 0:
+            out[name] = 0.1 * rtol * scale
+    return out or 1e-10
+
+
+def run(model, t_end=None, params=None, *, rtol=1e-8, atol=None, t_eval="auto",
         progress=None, on_failure="raise", solver="ida", **options):
     """Simulate a scene's model from its initial state.
 
@@ -44,8 +60,12 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
         impact periods, a sweep up to twice the natural frequency).
     params : dict, optional
         Run-time parameter values (``{"k3": 2e6}``).
-    rtol, atol : float
-        IDA's tolerances (positions are O(1e-3 .. 1) m, forces O(10 .. 1e5) N).
+    rtol : float
+        Relative tolerance.
+    atol : float, dict or None
+        Absolute tolerance (see :func:`vibrolib.simulate`); ``None``: scaled to the
+        scene's magnitudes by :func:`default_atol` (a tenth of ``rtol`` times the
+        typical displacement, velocity and force of the run).
     t_eval : array, None or "auto"
         Output instants; ``"auto"`` is the scene's choice (every solver step,
         except phase-locked samples for a sweep).
@@ -54,6 +74,8 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=1e-10, t_eval="auto",
     """
     system = model.system
     value = parameter_values(system, params)
+    if atol is None:
+        atol = default_atol(model, value, rtol)
     if t_end is None:
         t_end = system.default_t_end(value)
     if isinstance(t_eval, str) and t_eval == "auto":
@@ -75,7 +97,9 @@ def report(entry, choice, model, params, result, t_end, window=None, *, solver="
     Keys: ``scene``, ``params`` (all, defaults filled in, with the choice and
     the build options), ``t_end``, ``final``, ``metrics`` (over ``window``,
     default the second half), ``t_reached`` (the last instant computed),
-    ``events``, ``stats``, ``solver``, and ``error`` for a failed run.
+    ``events``, ``stats``, ``solver``, ``warnings`` where the run met a limit (a
+    motion below its tolerance, a tolerance raised to the rounding floor), and
+    ``error`` for a failed run.
     """
     from .base import full_parameters
     stats = result.stats.as_dict()
@@ -92,6 +116,8 @@ def report(entry, choice, model, params, result, t_end, window=None, *, solver="
                                         "runtime_s")},
         "solver": {"name": solver, "rtol": rtol, "atol": atol},
     }
+    if result.warnings:
+        out["warnings"] = list(result.warnings)   # limits met: tolerances, unresolved motion
     if not result.success:
         out["error"] = result.message
     return out

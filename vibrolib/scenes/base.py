@@ -103,6 +103,12 @@ class Scene(vl.System, metaclass=abc.ABCMeta):
     def final_variables(cls) -> dict:
         """``{short name: variable}`` reported as the final state (``{"x4": "medium.plug.s"}``)."""
 
+    def motion_scales(self, value) -> dict:
+        """Typical magnitudes of the scene's variables by unit (``{"m": ..., "m/s":
+        ..., "N": ...}``), for default absolute tolerances scaled to the scene
+        (:func:`~vibrolib.scenes.run` with ``atol=None``); empty: none known."""
+        return {}
+
     @abc.abstractmethod
     def mean_force(self, value, result=None, window=None) -> float | None:
         """P [N]: the mean excitation force (for P/D), from the parameters or the run."""

@@ -155,6 +155,20 @@ class Penetration(Scene):
         """A run long enough to show the scene [s]: ten periods."""
         return 10.0 / value("f")
 
+    def excitation_force(self, value) -> float:
+        """The largest medium force the excitation alone produces, roughly [N]."""
+        return 0.0
+
+    def motion_scales(self, value) -> dict:
+        """The bit's displacement from the force that moves it (thrust or excitation,
+        else the threshold D) over k3; its velocity that times omega_n; forces that
+        force.  Tiny blows get tolerances as tiny as their motion (I = 1e-6 N s moves
+        the bit by 1.4e-10 m: a fixed atol of 1e-10 m missed most of its contacts)."""
+        force = max(value("W"), self.excitation_force(value)) or value("D")
+        x = force / value("k3")
+        omega = 2 * math.pi * natural_frequency(value)
+        return {"m": x, "m/s": omega * x, "N": force}
+
     def highest_frequency(self, value, t_end) -> float:
         """Fastest time scale of the run [Hz] (for the solver's largest step)."""
         return max(natural_frequency(value), value("f"))
@@ -178,6 +192,10 @@ class ImpulsePenetration(Penetration):
     def mean_force(self, value, result=None, window=None):
         return value("I") * value("f")
 
+    def excitation_force(self, value):
+        """A blow I on the bit resting on the medium: peak force about I omega_n."""
+        return value("I") * 2 * math.pi * natural_frequency(value)
+
 
 class PulsePenetration(Penetration):
     """Rectangular pulses ``F0`` lasting ``tau``, starting at ``t = n / f``."""
@@ -192,6 +210,11 @@ class PulsePenetration(Penetration):
 
     def mean_force(self, value, result=None, window=None):
         return value("F0") * value("tau") * value("f")
+
+    def excitation_force(self, value):
+        """A pulse F0 of width tau: an impulse F0 tau when short, up to 2 F0 when long."""
+        omega = 2 * math.pi * natural_frequency(value)
+        return value("F0") * min(2.0, omega * value("tau"))
 
 
 class HarmonicPenetration(Penetration):
@@ -209,6 +232,14 @@ class HarmonicPenetration(Penetration):
     W = vl.Parameter(6.5e4, "N", "static thrust into the rock (keeps the bit on the medium)",
                      min=0.0, max=1e12)
     F0 = vl.Parameter(1e4, "N", "force amplitude", min=0.0, max=1e12)
+
+
+def _harmonic_force(self, value):
+    """A harmonic force F0: up to F0 / (2 zeta) at resonance (at most 10 F0)."""
+    return value("F0") * min(10.0, max(1.0, 1.0 / (2 * value("zeta") + 1e-300)))
+
+
+HarmonicPenetration.excitation_force = _harmonic_force
 
 
 class SweepPenetration(HarmonicPenetration):
