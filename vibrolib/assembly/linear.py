@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from ..components.base import DerSym, VarSym, t
+from ..symbols import DerSym, VarSym, t
 from ..errors import ParameterError
 from .codegen import Program
 
@@ -183,3 +183,45 @@ def linear_form(mode) -> LinearForm:
 
 
 __all__ = ["LinearForm", "linear_form", "split_forcing", "check_model", "check_equation"]
+
+
+def affine_guards(mode):
+    """``f(p) -> (m, 2n + 1)`` rows ``[dg/dy, dg/dy', g(y = y' = 0)]`` when every guard
+    is affine in ``y`` and ``y'`` with coefficients free of ``t`` (then guards and
+    their rates along the closed form are dot products); else ``None``."""
+    if hasattr(mode, "_exact_affine"):
+        return mode._exact_affine
+    where = {}
+    for sym, ref in mode.refs.items():
+        if ref.startswith("y[") or ref.startswith("yp["):
+            kind, idx = ref.split("[")
+            where[sym] = (kind, int(idx[:-1]))
+    n = mode.n
+    exprs, ok = [], True
+    for g in mode.guard_exprs:
+        row = [sp.S.Zero] * (2 * n)
+        syms = [s for s in g.free_symbols if s in where]
+        for s in syms:
+            d = sp.diff(g, s)
+            if any(x in where or str(x) == "t" for x in d.free_symbols):
+                ok = False
+                break
+            kind, i = where[s]
+            row[i if kind == "y" else n + i] += d
+        const = g.xreplace({s: sp.S.Zero for s in syms})
+        if not ok or any(str(x) == "t" for x in const.free_symbols):
+            ok = False
+            break
+        exprs += row + [const]
+    fn = None
+    if ok and mode.guards:
+        vec = Program(mode.refs).vector_function("affine_guards", exprs)
+        size = len(exprs)
+        zero = np.zeros(n)
+
+        def fn(p):
+            out = np.zeros(size)
+            vec(0.0, zero, zero, p, out)
+            return out.reshape(len(mode.guards), 2 * n + 1)
+    mode._exact_affine = fn
+    return fn

@@ -63,7 +63,7 @@ import numpy as np
 from scipy.special import wofz
 
 from ..assembly.codegen import array_function
-from ..assembly.linear import linear_form
+from ..assembly.linear import affine_guards, linear_form
 from ..errors import ParameterError, SimulationError
 from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
 
@@ -193,50 +193,6 @@ def _forcing(mode, t, y, yp, p):
     return c, dc
 
 
-def _affine_guards(mode):
-    """``f(p) -> (m, 2n + 1)`` rows ``[dg/dy, dg/dy', g(y = y' = 0)]`` when every guard
-    is affine in ``y`` and ``y'`` with coefficients free of ``t`` (then guards and
-    their rates along the closed form are dot products); else ``None``."""
-    if hasattr(mode, "_exact_affine"):
-        return mode._exact_affine
-    import sympy as sp
-    from ..assembly.codegen import Program
-    where = {}
-    for sym, ref in mode.refs.items():
-        if ref.startswith("y[") or ref.startswith("yp["):
-            kind, idx = ref.split("[")
-            where[sym] = (kind, int(idx[:-1]))
-    n = mode.n
-    exprs, ok = [], True
-    for g in mode.guard_exprs:
-        row = [sp.S.Zero] * (2 * n)
-        syms = [s for s in g.free_symbols if s in where]
-        for s in syms:
-            d = sp.diff(g, s)
-            if any(x in where or str(x) == "t" for x in d.free_symbols):
-                ok = False
-                break
-            kind, i = where[s]
-            row[i if kind == "y" else n + i] += d
-        const = g.xreplace({s: sp.S.Zero for s in syms})
-        if not ok or any(str(x) == "t" for x in const.free_symbols):
-            ok = False
-            break
-        exprs += row + [const]
-    fn = None
-    if ok and mode.guards:
-        vec = Program(mode.refs).vector_function("affine_guards", exprs)
-        size = len(exprs)
-        zero = np.zeros(n)
-
-        def fn(p):
-            out = np.zeros(size)
-            vec(0.0, zero, zero, p, out)
-            return out.reshape(len(mode.guards), 2 * n + 1)
-    mode._exact_affine = fn
-    return fn
-
-
 class ExactSolver(Integrator):
     """Closed-form integration of one linear mode (see the module docstring)."""
 
@@ -257,7 +213,7 @@ class ExactSolver(Integrator):
             garr = mode._exact_guard_array = array_function(mode.refs, mode.guard_exprs,
                                                              "guards_on_grid")
         self.garr = garr
-        self.affine = _affine_guards(mode) if self.m else None
+        self.affine = affine_guards(mode) if self.m else None
         self.fast = False
         self._jy = np.zeros(mode.nnz)
         self._jyp = np.zeros(mode.nnz)

@@ -238,6 +238,7 @@ class _Run:
         self.within_band: dict = {}
         self.scales = TimeScales(self.schedules)
         self.t_restart = self.t_start     # the instant of the last (re)start
+        self.rearmed: set = set()          # creeping guards re-armed since then
 
     # -- helpers ------------------------------------------------------------------
     def new_solver(self, mode, first_step=0.0):
@@ -380,8 +381,9 @@ class _Run:
 
         Such a crossing is not resolved by the tolerances (a bit at critical damping
         creeps back to the medium's surface, psi -> 0 from above, and "crosses" at
-        psi ~ 1e-17 m by rounding).  The guard is re-armed instead: shifted by its
-        band, so that it fires once it has really left the band on its firing side
+        psi ~ 1e-17 m by rounding).  The guard is re-armed instead, once: shifted by
+        a tenth of its band (the integration's tolerance), so that it fires again
+        only once it has really moved on to its firing side, and then switches
         (``solver.offsets``, released again when it moves back out of the band).
         """
         fastest = self.scales.fastest
@@ -399,7 +401,12 @@ class _Run:
             # a tenth of the band: the integration's own tolerance (a shallow contact
             # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
             tol = 0.1 * band[k]
+            if (mode.key, k) in self.rearmed:
+                # it fired again after moving that much further: a slow but real
+                # crossing (a preload spring compressed by a force ramped over 100 s)
+                continue
             if k in rates and abs(rates[k]) * fastest < tol:
+                self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
                 self.solvers[mode.key].offsets[k] = g[k] + d * tol
                 out.append(gi)
@@ -1146,6 +1153,7 @@ class _Run:
         solver.offsets[:] = offsets
         solver.start(t, y, yp, self.scale_of(mode))
         self.t_restart = t
+        self.rearmed.clear()
         return mode, y, yp, solver, seg
 
     def _precision_hint(self, mode, solver, r):
