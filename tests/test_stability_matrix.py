@@ -82,8 +82,10 @@ EXPECT = {
     "D = 1e+03": "correct",
     "D = 5e+04": "correct",
     "D = 3e+05": "correct",
-    "I = 1e-06": ("xfail", "issue 8 item 6: the motion (1.4e-10 m) is below atol = 1e-10; "
-                  "the run succeeds without a warning and misses all 4 separations"),
+    "I = 1e-06": ("xfail", "the motion (1.4e-10 m) is below atol = 1e-10: the run says so "
+                  "(PrecisionWarning), but at that atol its separations are not resolved; "
+                  "scenes.run(atol=None) scales atol to the motion and resolves them "
+                  "(tests/test_trust.py)"),
     "I = 1e-03": "correct",
     "I = 1e+00": "correct",
     "I = 1e+04": "correct",
