@@ -36,7 +36,7 @@ import sympy as sp
 
 from ..errors import DefaultParameterWarning, ParameterError, did_you_mean
 from ..symbols import (DerSym, InputSym, ParamSym, VarSym, VibSymbol,  # noqa: F401
-                       _derivative_symbol, der, fast_diff, path_of, t, time_derivative)
+                       der, fast_diff, path_of, t, time_derivative)
 
 
 # ----------------------------------------------------------------------------

@@ -392,7 +392,7 @@ class _Run:
                 out.append(mode.guards[k])
         return out
 
-    def creeping(self, mode, t, y, yp, fired):
+    def creeping(self, mode, solver, t, y, yp, fired):
         """Fired guards that crossed zero creeping: at a rate so small that crossing
         their tolerance band takes longer than the system's fastest time scale.
 
@@ -425,11 +425,11 @@ class _Run:
             if k in rates and abs(rates[k]) * fastest < tol:
                 self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
-                self.solvers[mode.key].offsets[k] = g[k] + d * tol
+                solver.offsets[k] = g[k] + d * tol
                 out.append(gi)
         return out
 
-    def check_within_band(self, t, fired, solver, solver_state=None):
+    def check_within_band(self, t, fired, solver, y, yp):
         """A guard firing again, a negligible time after the last restart and before it
         ever left its tolerance band, switches within tolerance: three times in a row
         is Zeno behaviour (a bouncing mass coming to rest) or sliding along the
@@ -437,16 +437,15 @@ class _Run:
         finite pace, such as a bit at rest on the medium pushed by a pulse, crosses
         once, later than negligible: that is a real switch.)"""
         mode = solver.mode
-        rates = self.guard_rates(mode, t, solver_state[0], solver_state[1]) \
-            if solver_state is not None else {}
-        band = self.bands(mode, t, *solver_state) if solver_state is not None else None
+        rates = self.guard_rates(mode, t, y, yp)
+        band = self.bands(mode, t, y, yp)
         for gi in fired:
             # negligible: within 1e-6 of the system's fastest time scale, or within ten
             # times what the guard needs to cross its own band at its present rate
             # (a system without time scales of its own: a relay on a dashpot)
             limit = self.instant(t)
             k = gi.index
-            if band is not None and rates.get(k):
+            if rates.get(k):
                 limit = max(limit, 10.0 * band[k] / abs(rates[k]))
             quick = t - self.t_restart <= limit
             if solver.offsets[gi.index] != 0.0 and quick:
@@ -873,7 +872,7 @@ class _Run:
                 last_progress = _time.perf_counter()
             self._budgets(wall0, t)
             if r.status == IDA_ROOT_RETURN:
-                roots = self._roots(solver, r)
+                roots = solver.root_flags(r)
                 m = len(mode.guards)
                 fired = [gi for gi, flag in zip(mode.guards, roots[:m]) if flag != 0]
                 if not fired:
@@ -899,7 +898,7 @@ class _Run:
                         break
                     continue
                 retries = 0
-                creeping = self.creeping(mode, t, y, yp, fired)
+                creeping = self.creeping(mode, solver, t, y, yp, fired)
                 if creeping:
                     fired = [gi for gi in fired if gi not in creeping]
                     if not fired:
@@ -908,7 +907,7 @@ class _Run:
                         offsets_live = True
                         steps_since_start = 0
                         continue
-                self.check_within_band(t, fired, solver, (y, yp))
+                self.check_within_band(t, fired, solver, y, yp)
                 if not (seg.t and seg.t[-1] == t):
                     seg.add(t, y, yp)               # the instant of the event, before it
                 if self.t_end - t <= self._tol(self.t_end):
@@ -1079,10 +1078,6 @@ class _Run:
         return bool(np.any(solver.offsets))
 
     @staticmethod
-    def _roots(solver, r):
-        return solver.root_flags(r)
-
-    @staticmethod
     def _tol(t):
         """Rounding tolerance of an instant: two instants closer than this are one."""
         return 1e-13 * max(1.0, abs(t))
@@ -1193,7 +1188,7 @@ class _Run:
             lines.append(f"  This is the precision limit: rtol = {self.rtol:g} with atol = "
                          f"{atol:.3g} asks for {name} to within a few hundred ulps of its "
                          f"largest value. Use rtol >= 1e-10, or give {name} a larger "
-                         f"absolute tolerance (atol={{'{name}': {max(atol * 10, 1e3 * 2.2e-16 * scale):.1g}}}).")
+                         f"absolute tolerance (atol={{'{name}': {max(atol * 10, 1e3 * np.finfo(float).eps * scale):.1g}}}).")
         return "\n".join(lines)
 
     def _diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False,
@@ -1226,7 +1221,6 @@ class _Run:
                 step = h if h else 1e-6 * max(1.0, abs(t))
                 trial = np.zeros(mode.n)
                 mode.residual(t + step, y + step * yp, yp, self.p, trial)
-                scale = np.abs(res) + np.abs(trial) + 1e-300
                 i = int(np.argmax(np.abs(trial)))
                 if not np.all(np.isfinite(trial)):
                     i = int(np.flatnonzero(~np.isfinite(trial))[0])
@@ -1235,7 +1229,6 @@ class _Run:
                 else:
                     lines.append(f"  Largest residual {trial[i]:.3g} (after a trial step of "
                                  f"{step:.3g} s) in {mode.describe_equation(i)}.")
-                del scale
             jac = np.zeros(mode.nnz)
             mode.jacobian(t, y, yp, self.p, 1.0 / (h if h else 1e-6), jac)
             badj = np.flatnonzero(~np.isfinite(jac))
