@@ -22,9 +22,13 @@ Contestants, each at rtol 1e-6, 1e-8, 1e-10 with atol = rtol * 1e-2:
   ``[x3, v3]`` per mode with its analytic Jacobian and terminal events, one
   call per stretch between events and blows.
 * ``vibrolib-ida``: ``vibrolib.scenes.run(penetration("impulse", ...), 2.0,
-  rtol=r, atol=r*1e-2)`` (its defaults otherwise; it caps the step at
-  0.1 / 112.5 Hz; the hand-written scripts set no cap).  Assembly is done once,
+  rtol=r, atol=r*1e-2, t_eval=[2.0])`` (its defaults otherwise; it caps the step
+  at 0.1 / 112.5 Hz; the hand-written scripts set no cap).  The output is what
+  the scripts give, the final state (and every event in the event log); IDA
+  then integrates in its normal mode between stops.  Assembly is done once,
   before timing.
+* ``vibrolib-ida/steps``: the same with the scene's default output, every
+  solver step (one return to Python per step).
 * ``vibrolib-exact``: ``solver="exact"`` if ``vibrolib.solvers.integrator.names()``
   lists it (issue 9, item 2), at the same rtol values; skipped otherwise (the
   hook is :func:`run_vibrolib`).
@@ -304,13 +308,16 @@ class ScipyScript:
 _MODEL = []
 
 
-def run_vibrolib(rtol, solver="ida"):
-    """The library's path (``solver`` "ida" or, once it exists, "exact")."""
+def run_vibrolib(rtol, solver="ida", every_step=False):
+    """The library's path (``solver`` "ida" or "exact"), with the scripts' output (the
+    final state: ``t_eval=[T_END]``) or, ``every_step``, the scene's default output
+    (every solver step, which returns to Python after each step)."""
     from vibrolib.scenes import penetration, run
     if not _MODEL:
         _MODEL.append(penetration("impulse", I=CASE["I"], f=CASE["f"], k3=CASE["k3"],
                                   D=CASE["D"], zeta=CASE["zeta"], m1=CASE["m1"]))
-    res = run(_MODEL[0], T_END, rtol=rtol, atol=rtol * 1e-2, solver=solver)
+    grid = {} if every_step else {"t_eval": np.array([T_END])}
+    res = run(_MODEL[0], T_END, rtol=rtol, atol=rtol * 1e-2, solver=solver, **grid)
     events = [(e.t, e.guard) for e in res.events if e.guard in ("yield", "arrest")
               and e.t < T_END]
     return dict(x3=res.final("bit.s"), x4=res.final("medium.plug.s"), events=events,
@@ -343,8 +350,8 @@ def measure(name, rtol, repeat, ref):
         script = ScipyScript(phys, rtol, atol, name.split("-", 1)[1])
         go = count = lambda: script.run(T_END)
     else:
-        solver = name.split("-", 1)[1]
-        go = count = lambda: run_vibrolib(rtol, solver)
+        solver, _, output = name.split("-", 1)[1].partition("/")
+        go = count = lambda: run_vibrolib(rtol, solver, every_step=output == "steps")
     times = []
     with c_stdout_to_stderr(), warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -380,6 +387,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--rtols", default="1e-6,1e-8,1e-10")
     ap.add_argument("--csv", default=os.path.join(HERE, "baselines.csv"))
+    ap.add_argument("--only", default="", help="comma-separated contestants (default: all)")
     args = ap.parse_args(argv)
     if args.repeat < 3:
         ap.error("--repeat must be >= 3 (medians)")
@@ -387,7 +395,9 @@ def main(argv=None):
     rtols = [float(r) for r in args.rtols.split(",")]
     ref = SceneAExact(**CASE).solve(T_END)
     names = ["sksundae", "scipy-LSODA", "scipy-Radau"] + \
-        [f"vibrolib-{s}" for s in vibrolib_solvers()]
+        [f"vibrolib-{s}" for s in vibrolib_solvers()] + ["vibrolib-ida/steps"]
+    if args.only:
+        names = [n for n in names if n in args.only.split(",")]
     load = os.getloadavg()[0]
     print(f"# scene A baselines: I = 600 N s at 15 Hz, k3 = 5 MN/m, D = 140 kN, zeta = 0.5, "
           f"m1 = 10 kg, 2 s; CPU time, median of {args.repeat}; load average {load:.2f}")

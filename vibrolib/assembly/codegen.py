@@ -18,6 +18,9 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
+ITEMWISE_MAX = 32
+"""Generated functions store up to this many results one by one (see ``_store``)."""
+
 _MATH_NS = {name: getattr(math, name) for name in dir(math) if not name.startswith("_")}
 _MATH_NS.update(abs=abs, max=max, min=min)
 _MATH_NS["pow"] = math.pow
@@ -112,6 +115,14 @@ class Program:
         items = ", ".join(self.printer.doprint(e) for e in exprs)
         return f"({items},)" if exprs else "()"
 
+    def _store(self, name, exprs):
+        """Lines writing ``exprs`` into the array ``name``: item by item for short
+        vectors (numpy converts a tuple by discovering its shape and type first,
+        slower than a few scalar stores; these functions run at every step)."""
+        if len(exprs) <= ITEMWISE_MAX:
+            return [f"    {name}[{i}] = {self.printer.doprint(e)}" for i, e in enumerate(exprs)]
+        return [f"    {name}[:] = {self._tuple(exprs)}"]
+
     def residual_and_jacobian(self, residuals, jac_y, jac_yp):
         """Residual, Jacobian values and Jacobian parts with one shared CSE.
 
@@ -135,16 +146,14 @@ class Program:
         head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()"]
         res_src = "\n".join(["def residual(t, y, yp, p, out):"] + head
                             + self._body(replacements, red_res)
-                            + [f"    out[:] = {self._tuple(red_res)}" if red_res else "    pass"])
+                            + (self._store("out", red_res) if red_res else ["    pass"]))
         jac_src = "\n".join(["def jacobian(t, y, yp, p, cj, out):"] + head
                             + self._body(replacements, red_comb)
-                            + [f"    out[:] = {self._tuple(red_comb)}" if red_comb else
-                               "    pass"])
+                            + (self._store("out", red_comb) if red_comb else ["    pass"]))
         parts_src = "\n".join(["def jacobian_parts(t, y, yp, p, out_y, out_yp):"] + head
                               + self._body(replacements, red_jy + red_jyp)
-                              + ([f"    out_y[:] = {self._tuple(red_jy)}",
-                                  f"    out_yp[:] = {self._tuple(red_jyp)}"] if red_jy
-                                 else ["    pass"]))
+                              + (self._store("out_y", red_jy) + self._store("out_yp", red_jyp)
+                                 if red_jy else ["    pass"]))
         return (compile_source(res_src, "residual"), compile_source(jac_src, "jacobian"),
                 compile_source(parts_src, "jacobian_parts"))
 
@@ -157,7 +166,7 @@ class Program:
                                        order="none")
         src = "\n".join([f"def {name}(t, y, yp, p, out):"] + head
                         + self._body(replacements, reduced)
-                        + [f"    out[:] = {self._tuple(reduced)}"])
+                        + self._store("out", reduced))
         return compile_source(src, name)
 
 

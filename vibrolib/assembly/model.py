@@ -215,6 +215,9 @@ class CompiledMode:
             rates.append(rate)
             self.rate_index.append(k)
         self.rate_fn = prog.vector_function("guard_rates", rates)
+        # both at once, with shared subexpressions: the integrator's root functions,
+        # evaluated at every step
+        self.events_fn = prog.vector_function("events", list(gexprs) + rates)
         grads = []
         self.guard_grad_index = []
         for k, g in enumerate(gexprs):

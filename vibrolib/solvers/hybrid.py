@@ -39,6 +39,12 @@ from .initialization import initial_values
 from .result import EventRecord, Result, Segment, state_dict
 from .timescales import TimeScales
 
+ADVANCE_STEPS = 500
+"""Internal steps an integrator may take per return in IDA's normal mode."""
+
+STALL_STEPS = 2000
+"""Steps that must advance more than a negligible time (else: step-size collapse)."""
+
 
 class _Schedule:
     """Instants ``start + k * period`` of one time event."""
@@ -779,7 +785,7 @@ class _Run:
         solver = self.start_solver(mode, t, y, yp, self.offsets0)
         last_progress = _time.perf_counter()
         h_last = 0.0
-        stall = deque(maxlen=2000)
+        stall = deque()
         self.scales.enter(mode, t, y, yp, self.p)
         self.check_time_scale(mode)
         offsets_live = bool(np.any(solver.offsets))
@@ -802,8 +808,19 @@ class _Run:
                 forced = math.inf
             t_stop = min(t_next, self.t_end, forced)
             t_before, y_before, yp_before = t, y, yp
+            # With an output grid, IDA integrates in its normal mode up to the next
+            # output instant or stop (no return to Python per step); right after a
+            # restart, while guards are shifted off their surfaces, step by step so
+            # that each shift is released as soon as the guard leaves its band.
+            advancing = self.t_eval is not None and not offsets_live and \
+                getattr(solver, "advances", False)
             try:
-                r = solver.step(t_stop)
+                if advancing:
+                    tout = t_stop if eval_k >= self.t_eval.size else \
+                        min(t_stop, float(self.t_eval[eval_k]))
+                    r = solver.advance(tout, t_stop, self._allowance())
+                else:
+                    r = solver.step(t_stop)
             except KeyboardInterrupt:
                 raise
             except (ArithmeticError, ValueError, TypeError) as exc:
@@ -857,11 +874,17 @@ class _Run:
             if y.size and not np.abs(y).max() <= 1e150:      # also catches NaN
                 raise SimulationError(self._diagnose(mode, t, y, yp, "the solution diverges "
                                                      "(it is not finite or beyond 1e150)"), res)
-            stall.append(t)
-            if len(stall) == stall.maxlen and stall[-1] - stall[0] < self.instant(t):
+            # the last STALL_STEPS steps (counted by the integrator, several per
+            # return in IDA's normal mode) must advance more than a negligible time
+            stall.append((res.stats.steps, t))
+            while len(stall) > 1 and res.stats.steps - stall[1][0] >= STALL_STEPS:
+                stall.popleft()
+            if res.stats.steps - stall[0][0] >= STALL_STEPS and \
+                    t - stall[0][1] < self.instant(t):
                 raise SimulationError(self._diagnose(
-                    mode, t, y, yp, f"the step size has collapsed ({stall.maxlen} steps advanced "
-                    f"only {stall[-1] - stall[0]:.3g} s): the solution blows up, or a "
+                    mode, t, y, yp, f"the step size has collapsed "
+                    f"({res.stats.steps - stall[0][0]} steps advanced only "
+                    f"{t - stall[0][1]:.3g} s): the solution blows up, or a "
                     "discontinuity is not resolved by an event", h_last), res)
             if offsets_live:
                 offsets_live = self._release_offsets(mode, solver, t, y, yp)
@@ -877,6 +900,10 @@ class _Run:
                 fired = [gi for gi, flag in zip(mode.guards, roots[:m]) if flag != 0]
                 if not fired:
                     # only extremum roots: did a guard cross and come back in one step?
+                    if advancing:
+                        # (the step is IDA's last internal one, not the whole advance)
+                        t_before, y_before, yp_before = solver.last_step_start(
+                            t_before, y_before, yp_before)
                     t_cross = self._missed_crossing(
                         mode, solver, (t_before, y_before, yp_before), (t, y, yp),
                         [mode.rate_index[i] for i, flag in enumerate(roots[m:]) if flag != 0])
@@ -986,6 +1013,13 @@ class _Run:
         solver.offsets[:] = offsets
         solver.start(t, y, yp, self.scale_of(mode))
         return solver
+
+    def _allowance(self) -> int:
+        """Internal steps per advance: a few hundred (interrupts and budgets are
+        checked after each return), never beyond the step budget."""
+        if self.max_steps is None:
+            return ADVANCE_STEPS
+        return max(1, min(ADVANCE_STEPS, self.max_steps - self.result.stats.steps))
 
     def _nonfinite_guards(self, mode, t, y, yp):
         """A NaN guard never changes sign: root finding would silently stop."""

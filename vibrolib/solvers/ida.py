@@ -17,7 +17,8 @@ from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
 from . import sundials
-from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
+from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
+                         StepResult, register)
 
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
@@ -93,8 +94,7 @@ class IDASolver(Integrator):
         self.atol_now = self.atol.copy()
         self.raised: dict = {}        # index -> (user atol, floor) where the floor won
         self.linsolver = choose_linear_solver(mode, linear_solver)
-        residual, jacobian, guard_fn = mode.residual, mode.jacobian, mode.guard_fn
-        offsets = self.offsets
+        residual, jacobian = mode.residual, mode.jacobian
         rows, cols = mode.jac_rows, mode.jac_cols
         # large linear modes: residual A y + B y' + c(t) by sparse products, with A
         # and B evaluated at every (re)start (parameters and inputs are fixed between)
@@ -154,27 +154,24 @@ class IDASolver(Integrator):
                                              shape=(self.n, self.n))
         if mode.guards:
             m = len(mode.guards)
-            rate_fn = mode.rate_fn
-            main = np.zeros(m)
-            rates = np.zeros(len(mode.rate_index))
+            events_fn = mode.events_fn
+            dirs = list(mode.directions)
+            # subtracted from the root functions: the guards' restart offsets (a view:
+            # the loop writes ``self.offsets`` in place), then a shift of each rate off
+            # zero to the side it fires to (a rate at rest is exactly zero; IDA masks
+            # and warns about zero roots, and an extremum at the restart instant
+            # itself needs no report)
+            shift = np.concatenate([self.offsets, [dirs[k] * 1e-300 for k in mode.rate_index]])
+            self.offsets = shift[:m]
 
             def eventsfn(t, y, yp, events):
                 # guards (shifted by their restart offsets), then the guards' rates
-                guard_fn(t, y, yp, p, main)
-                np.subtract(main, offsets, out=main)
-                events[:m] = main
-                if rates.size:
-                    rate_fn(t, y, yp, p, rates)
-                    # a rate at rest is exactly zero: shift it off zero (IDA masks and
-                    # warns about zero roots), to the side it fires to, since an
-                    # extremum at the restart instant itself needs no report
-                    events[m:] = rates + rate_shift
+                events_fn(t, y, yp, p, events)
+                events -= shift
                 if not math.isfinite(events.sum()):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
 
-            dirs = list(mode.directions)
-            rate_shift = np.array([-dirs[k] * 1e-300 for k in mode.rate_index])
             eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index]
             eventsfn.terminal = [True] * len(eventsfn.direction)
             options["eventsfn"] = eventsfn
@@ -182,6 +179,7 @@ class IDASolver(Integrator):
             self.eventsfn = eventsfn
         else:
             self.eventsfn = None
+        self._nroots = len(self.eventsfn.direction) if self.eventsfn is not None else 0
         with warnings.catch_warnings():
             # scikit-sundae notes that our analytic Jacobian replaces its sparse
             # finite differences: that is the intent
@@ -221,6 +219,8 @@ class IDASolver(Integrator):
         if self.native is not None:
             self._steps_before += self.native.num_steps()
         self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
+        if self.native is not None:
+            self.native.restarted()
         if self.native is None and not self._native_failed:
             try:
                 native = sundials.NativeIDA(self.ida, self.n)
@@ -241,12 +241,49 @@ class IDASolver(Integrator):
                     self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
         self.t = float(t0)
 
+    #: whether :meth:`advance` can integrate several steps per call (IDA_NORMAL)
+    @property
+    def advances(self) -> bool:
+        return self.native is not None
+
     def step(self, tstop):
         """One internal step towards ``tstop`` (never past it)."""
+        if self.native is not None:
+            self.native.set_max_steps(100000)
+            return self._result(*self.native.solve(float(tstop), False, float(tstop)))
         r = self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
-        if self.native is None and r.status != IDA_ROOT_RETURN:
+        if r.status != IDA_ROOT_RETURN:
             self._steps_fallback += 1
         return r
+
+    def advance(self, tout, tstop, max_steps=500):
+        """Integrate up to ``tout`` (never past ``tstop``) in IDA's normal mode: the
+        solution at ``tout`` from IDA's interpolant, or at an earlier root or stop.
+        After ``max_steps`` internal steps it returns early, at the end of the last
+        step, with status :data:`ADVANCE_LIMIT` (not a failure: call again)."""
+        self.native.set_max_steps(max_steps)
+        return self._result(*self.native.solve(float(tout), True, float(tstop)))
+
+    def last_step_start(self, t_before, y_before, yp_before):
+        """The state at the start of IDA's last internal step (from its interpolant),
+        or the given one if that is later: where a crossing missed inside the last
+        step of an advance must be looked for."""
+        nat = self.native
+        t0 = nat.current_time() - nat.last_step()
+        if not t0 > t_before:
+            return t_before, y_before, yp_before
+        y0, yp0 = nat.dky(t0, 0), nat.dky(t0, 1)
+        if y0 is None or yp0 is None:
+            return t_before, y_before, yp_before
+        return t0, y0, yp0
+
+    def _result(self, flag, t):
+        nat = self.native
+        if flag == -1 and nat.max_steps < 100000:
+            flag = ADVANCE_LIMIT
+        roots = nat.root_info(self._nroots) if flag == IDA_ROOT_RETURN else None
+        return StepResult(t, nat.y.copy(), nat.yp.copy(), flag,
+                          "" if flag >= 0 else IDA_FLAGS.get(flag, "IDA failed"), roots)
 
     def interpolate(self, t):
         """Solution at ``t`` inside the last internal step, from IDA's interpolating
@@ -262,6 +299,8 @@ class IDASolver(Integrator):
     def root_flags(self, r):
         """Root flags of the last root return (and the event lists emptied: they
         would otherwise grow with every root of a long run)."""
+        if r.roots is not None:
+            return np.asarray(r.roots)
         fn = self.eventsfn
         info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
         if fn is not None:

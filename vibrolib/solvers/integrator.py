@@ -37,6 +37,10 @@ import numpy as np
 from . import initialization
 
 SUCCESS, TSTOP_RETURN, ROOT_RETURN = 0, 1, 2
+ADVANCE_LIMIT = 3
+"""Status of an ``advance`` that returned after its allowance of internal steps,
+at the end of the last one: not a failure (the loop checks its budgets, then
+calls again)."""
 
 
 @dataclass

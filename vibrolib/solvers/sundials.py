@@ -73,6 +73,16 @@ def _load():
         lib.IDASetInitStep.restype = ctypes.c_int
         lib.IDASetNoInactiveRootWarn.argtypes = [vp]
         lib.IDASetNoInactiveRootWarn.restype = ctypes.c_int
+        lib.IDASolve.argtypes = [vp, ctypes.c_double, dp, vp, vp, ctypes.c_int]
+        lib.IDASolve.restype = ctypes.c_int
+        lib.IDAGetRootInfo.argtypes = [vp, ctypes.POINTER(ctypes.c_int)]
+        lib.IDAGetRootInfo.restype = ctypes.c_int
+        lib.IDASetStopTime.argtypes = [vp, ctypes.c_double]
+        lib.IDASetStopTime.restype = ctypes.c_int
+        lib.IDAClearStopTime.argtypes = [vp]
+        lib.IDAClearStopTime.restype = ctypes.c_int
+        lib.IDASetMaxNumSteps.argtypes = [vp, ctypes.c_long]
+        lib.IDASetMaxNumSteps.restype = ctypes.c_int
         nv.N_VNew_Serial.argtypes = [ctypes.c_long, vp]
         nv.N_VNew_Serial.restype = vp
         nv.N_VGetArrayPointer_Serial.argtypes = [vp]
@@ -125,6 +135,21 @@ class NativeIDA:
                                                shape=(max(n, 1),))
         self._d = ctypes.c_double()
         self._l = ctypes.c_long()
+        # the returned solution of IDASolve (our own vectors: scikit-sundae's are
+        # copied into new arrays and wrapped in a result object at every call)
+        self._yret = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
+        self._ypret = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
+        if not self._yret or not self._ypret:
+            raise OSError("N_VNew_Serial failed")
+        self.y = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._yret),
+                                       shape=(max(n, 1),))[:n]
+        self.yp = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._ypret),
+                                        shape=(max(n, 1),))[:n]
+        self._tret = ctypes.c_double()
+        self._tret_ref = ctypes.byref(self._tret)
+        self.stop = None              # the stop time IDA holds (None: none)
+        self.max_steps = None         # IDASetMaxNumSteps as last set
+        self._roots = None
         _LIB.IDASetNoInactiveRootWarn(self.mem)
 
     def verify(self, t0: float) -> None:
@@ -134,7 +159,7 @@ class NativeIDA:
             raise OSError("the native IDA memory does not answer as expected")
 
     def __del__(self):
-        for name in ("_vec", "_tol"):
+        for name in ("_vec", "_tol", "_yret", "_ypret"):
             vec = getattr(self, name, None)
             if vec and _NVEC is not None:
                 _NVEC.N_VDestroy_Serial(vec)
@@ -162,6 +187,43 @@ class NativeIDA:
         if _LIB.IDAGetDky(self.mem, float(t), int(k), self._vec) != 0:
             return None
         return self._data[:self.n].copy()
+
+    def solve(self, tout: float, normal: bool, tstop: float) -> tuple[int, float]:
+        """``IDASolve`` towards ``tout`` without passing ``tstop``: one internal step
+        (``normal`` false) or up to ``tout`` (IDA_NORMAL: the solution there from
+        its interpolant, or an earlier root).  The solution is left in :attr:`y`
+        and :attr:`yp`; returns ``(flag, t)``.  IDA keeps a stop time until it is
+        reached, so it is only set when it changes."""
+        if tstop != self.stop:
+            if _LIB.IDASetStopTime(self.mem, tstop) != 0:
+                raise ValueError(f"IDASetStopTime refused {tstop!r}")
+            self.stop = tstop
+        # IDA_NORMAL = 1, IDA_ONE_STEP = 2 (SUNDIALS ida.h)
+        flag = _LIB.IDASolve(self.mem, tout, self._tret_ref, self._yret, self._ypret,
+                             1 if normal else 2)
+        t = self._tret.value
+        if flag == 1 or t == tstop:
+            self.stop = None          # IDA deactivates a stop time once reached
+        return flag, t
+
+    def restarted(self) -> None:
+        """After ``IDAReInit`` (scikit-sundae's ``init_step``): no stop time is held."""
+        _LIB.IDAClearStopTime(self.mem)
+        self.stop = None
+
+    def set_max_steps(self, n: int) -> None:
+        """Internal steps allowed per call of :meth:`solve` (IDASetMaxNumSteps)."""
+        if n != self.max_steps:
+            _LIB.IDASetMaxNumSteps(self.mem, int(n))
+            self.max_steps = n
+
+    def root_info(self, m: int) -> np.ndarray:
+        """IDAGetRootInfo after a root return: per root function, +1/-1 where it
+        crossed (the direction of the crossing), 0 elsewhere."""
+        if self._roots is None or len(self._roots) != m:
+            self._roots = (ctypes.c_int * m)()
+        _LIB.IDAGetRootInfo(self.mem, self._roots)
+        return np.array(self._roots[:], dtype=int)
 
     def _get_double(self, fn) -> float:
         fn(self.mem, ctypes.byref(self._d))
