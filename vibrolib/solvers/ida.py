@@ -3,8 +3,11 @@
 It knows nothing of components: it takes the residual, Jacobian and guard
 functions of a compiled mode, a parameter vector and tolerances, chooses the
 linear solver from the Jacobian's structure, counts residual and Jacobian
-evaluations and steps, and advances one internal step at a time (so that
-outputs, events and stop times are all handled by the caller).
+evaluations and steps.  It advances one internal step at a time (``step``) or, in
+IDA's normal mode, up to the next output instant (``advance``); outputs, events
+and stop times are all handled by the caller.  ``IDASolve`` is called through
+:mod:`~vibrolib.solvers.sundials` where the library allows it (no result object
+per call), through scikit-sundae's ``step`` otherwise.
 """
 
 from __future__ import annotations
@@ -241,9 +244,10 @@ class IDASolver(Integrator):
                     self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
         self.t = float(t0)
 
-    #: whether :meth:`advance` can integrate several steps per call (IDA_NORMAL)
     @property
     def advances(self) -> bool:
+        """Whether :meth:`advance` can integrate several steps per call (IDA_NORMAL,
+        through the native calls)."""
         return self.native is not None
 
     def step(self, tstop):

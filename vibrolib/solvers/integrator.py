@@ -12,7 +12,9 @@ event::
     solver = cls(mode, p, rtol, atol, linear_solver, max_step, first_step=0.0)
     solver.offsets[:] = offsets      # guard shifts at the restart (see hybrid.py)
     solver.start(t, y, yp)           # a consistent state of ``mode``
-    r = solver.step(t_stop)          # advance; never past t_stop
+    r = solver.step(t_stop)          # one step (or more); never past t_stop
+    r = solver.advance(t_out, t_stop, max_steps)   # optional (``advances``): up to
+                                     # t_out, or an earlier root or stop
     r.t, r.y, r.yp, r.status         # status: SUCCESS, TSTOP_RETURN, ROOT_RETURN or < 0
     solver.root_flags(r)             # after ROOT_RETURN: one entry per root function
     solver.interpolate(t)            # the state at t inside the last advance
@@ -102,6 +104,9 @@ class Integrator:
 
     #: whether :meth:`interpolate` is valid anywhere inside the last advance
     dense_output = True
+    #: whether :meth:`advance` integrates up to an output instant in one call (the
+    #: loop then calls it instead of :meth:`step` on an output grid)
+    advances = False
 
     @property
     def steps(self) -> int:
@@ -114,6 +119,12 @@ class Integrator:
         raise NotImplementedError
 
     def step(self, tstop) -> StepResult:
+        raise NotImplementedError
+
+    def advance(self, tout, tstop, max_steps) -> StepResult:
+        """Up to ``tout`` (never past ``tstop``) in as many internal steps as needed,
+        at most ``max_steps`` (then status :data:`ADVANCE_LIMIT`); only where
+        :attr:`advances` is true."""
         raise NotImplementedError
 
     def interpolate(self, t) -> StepResult:

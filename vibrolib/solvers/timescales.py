@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from .schedule import rounding
+
 DENSE_LIMIT = 200
 
 
@@ -120,3 +122,9 @@ class TimeScales:
     def fastest(self) -> float:
         """The fastest time scale [s]; inf for a system without any."""
         return min(self.dynamics, self.events)
+
+    def negligible(self, t) -> float:
+        """A duration that is negligible for this system: 1e-6 of its fastest time
+        scale (the rounding of ``t`` for a system without any)."""
+        fastest = self.fastest
+        return max(1e-6 * fastest, rounding(t)) if math.isfinite(fastest) else rounding(t)

@@ -1,0 +1,288 @@
+"""Guards during a run: their values, tolerance bands, projection, and their state
+at a restart.
+
+A guard is a component's switching function (a contact's gap, a plug's force
+excess over its threshold); it fires when it crosses zero in its direction.
+Root location leaves it off zero by about the integration tolerance, and a
+restart on its surface must neither lose a crossing nor find the same one again
+a rounding error later.  :class:`GuardTools` evaluates guards and handles the
+tolerance geometry; :class:`RestartGuards` owns what is decided about each guard
+at a restart (released shifts, re-armed creeping guards, the Zeno count).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ChatteringError
+
+
+class GuardTools:
+    """Guard values, rates, tolerance bands and the projection onto a surface."""
+
+    def __init__(self, p, tolerances):
+        self.p = p
+        self.tol = tolerances
+
+    def values(self, mode, t, y, yp) -> np.ndarray:
+        g = np.zeros(len(mode.guards))
+        if mode.guards:
+            mode.guard_fn(t, y, yp, self.p, g)
+        return g
+
+    def rates(self, mode, t, y, yp) -> dict:
+        """Rates of the guards that have one (index -> value)."""
+        if not mode.rate_index:
+            return {}
+        out = np.zeros(len(mode.rate_index))
+        mode.rate_fn(t, y, yp, self.p, out)
+        return dict(zip(mode.rate_index, out))
+
+    def bands(self, mode, t, y, yp) -> np.ndarray:
+        """Tolerance of each guard: what its value may be off by.
+
+        The variables' errors are taken as IDA's, ``rtol * |y| + atol``, with
+        ``|y|`` the largest magnitude seen so far in the run (a velocity found
+        at a root is off by the tolerance of the velocity's scale, not of zero).
+        """
+        ng = len(mode.guards)
+        band = np.zeros(ng)
+        if not ng:
+            return band
+        grads = np.zeros(len(mode.guard_grad_index))
+        mode.guard_grad_fn(t, y, yp, self.p, grads)
+        atol = self.tol.atol_vector(mode)
+        rtol, magnitude = self.tol.rtol, self.tol.magnitude
+        for (k, j), gval in zip(mode.guard_grad_index, grads):
+            scale = max(abs(y[j]), magnitude.get(mode.y_syms[j], 0.0))
+            band[k] += abs(gval) * (rtol * scale + atol[j])
+        return 10.0 * band
+
+    def project(self, mode, t, y, yp, fired):
+        """Put the state exactly on the switching surfaces of the guards that fired.
+
+        Root location leaves a guard off zero by about the tolerance (a sticking
+        velocity of 1e-10 m/s instead of 0).  The differential variables are moved
+        by the least change, weighted by their tolerances, that makes each fired
+        guard zero; algebraic variables are re-solved afterwards anyway.
+        """
+        dif = mode.differential & ~mode.pinned
+        weights = self.tol.weights(mode, y)
+        for _ in range(2):
+            g = self.values(mode, t, y, yp)
+            grads = np.zeros(len(mode.guard_grad_index))
+            mode.guard_grad_fn(t, y, yp, self.p, grads)
+            for gi in fired:
+                row = np.zeros(mode.n)
+                for (k, j), gval in zip(mode.guard_grad_index, grads):
+                    if k == gi.index and dif[j]:
+                        row[j] += gval
+                w2 = (weights * row) ** 2
+                denom = float(np.sum(w2))
+                if denom > 0 and np.all(np.abs(g[gi.index] * weights ** 2 * row / denom)
+                                        <= 100 * weights):
+                    y = y - g[gi.index] * weights ** 2 * row / denom
+        return y
+
+    def restart_offsets(self, mode, g, band) -> np.ndarray:
+        """Shifts of the guards within their band on the firing side at a restart:
+        each is moved one band to the other side, so that it fires as soon as it
+        really moves on and never for the instant it was born at (SUNDIALS masks
+        roots that are exactly zero at a restart, which would lose the crossing)."""
+        side = np.array(mode.directions) * g
+        offsets = np.zeros(len(mode.guards))
+        near = (side >= 0) & (side <= band)
+        dirs = np.array(mode.directions, dtype=float)
+        offsets[near] = g[near] + dirs[near] * np.maximum(band[near], 1e-300)
+        return offsets
+
+    def missed_crossing(self, mode, offsets, before, after, candidates):
+        """A guard on its firing side at its extremum crossed zero inside the step.
+
+        IDA checks signs only at step ends, so a shallow excursion (a grazing
+        contact that penetrates for a fraction of a step) would be lost.  The
+        crossing is estimated on the cubic Hermite interpolant of the guard over
+        the step (its values and rates at both ends); the caller then re-runs the
+        step with a stop there.  Returns the estimated instant, or ``None``.
+        """
+        (t0, y0, yp0), (t1, y1, yp1) = before, after
+        if not t1 > t0:
+            return None
+        g0 = self.values(mode, t0, y0, yp0) - offsets
+        g1 = self.values(mode, t1, y1, yp1) - offsets
+        r0, r1 = self.rates(mode, t0, y0, yp0), self.rates(mode, t1, y1, yp1)
+        band = self.bands(mode, t1, y1, yp1)
+        best = None
+        h = t1 - t0
+        for k in candidates:
+            d = mode.guards[k].guard.direction
+            if d * g1[k] <= band[k] or d * g0[k] > 0:
+                continue
+            # Hermite basis on s in [0, 1]
+            a, b, da, db = g0[k], g1[k], r0.get(k, 0.0) * h, r1.get(k, 0.0) * h
+            lo, hi = 0.0, 1.0
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                s2, s3 = mid * mid, mid * mid * mid
+                val = ((2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + mid) * da
+                       + (-2 * s3 + 3 * s2) * b + (s3 - s2) * db)
+                if d * val > 0:
+                    hi = mid
+                else:
+                    lo = mid
+            tc = t0 + hi * h
+            if best is None or tc < best:
+                best = tc
+        return best
+
+
+class RestartGuards:
+    """What is decided about each guard at and after a restart.
+
+    Three mechanisms share one question, whether a guard that fires near a
+    restart really switches:
+
+    * :meth:`leaving_now`: a guard resting on its surface that the event makes
+      leave at a finite rate switches at the event, once;
+    * :meth:`creeping`: a guard that crosses at a rate too small to cross its
+      band within the fastest time scale is re-armed once instead;
+    * :meth:`check_zeno`: a guard that fires again a negligible time after the
+      restart, without ever leaving its band, three times in a row, is Zeno.
+
+    Their state (the instant of the last restart, the guards re-armed since,
+    the Zeno counts) lives here; :meth:`restarted` and :meth:`time_event` reset
+    it.  Restart shifts themselves are the integrator's ``offsets``, released by
+    :meth:`release` once a guard has left its band.
+    """
+
+    def __init__(self, tools: GuardTools, scales, negligible, result):
+        self.tools = tools
+        self.scales = scales
+        self.negligible = negligible        # negligible(t): a negligible duration [s]
+        self.result = result
+        self.t_restart = -math.inf
+        self.rearmed: set = set()           # (mode key, guard index) re-armed since
+        self.within_band: dict = {}         # guard label -> firings within its band
+
+    def restarted(self, t) -> None:
+        """The integration restarts at ``t`` (an event, or the start)."""
+        self.t_restart = t
+        self.rearmed.clear()
+
+    def time_event(self) -> None:
+        """An external event (a blow, a pulse edge) starts a new sequence: switches
+        that follow it are not an accumulation of the previous ones."""
+        self.within_band.clear()
+
+    def leaving_now(self, mode, t, y, yp, side, band):
+        """Guards within their band that cross it to the firing side at once.
+
+        A state resting on a switching surface when an impulse or a time event
+        arrives (a bit at rest exactly on the medium, hit by the next blow) leaves
+        the surface at a finite rate: the guard switches now, once, instead of
+        being shifted off zero and found again a rounding error later (which the
+        Zeno check would then count as a switch within the band).
+        """
+        if not mode.rate_index:
+            return []
+        rates = self.tools.rates(mode, t, y, yp)
+        dt = self.negligible(t)
+        out = []
+        for k, rate in rates.items():
+            d = mode.directions[k]
+            if abs(side[k]) <= band[k] and d * rate > 0 and \
+                    side[k] + d * rate * dt > band[k]:
+                out.append(mode.guards[k])
+        return out
+
+    def creeping(self, mode, solver, t, y, yp, fired):
+        """Fired guards that crossed zero creeping: at a rate so small that crossing
+        their tolerance band takes longer than the system's fastest time scale.
+
+        Such a crossing is not resolved by the tolerances (a bit at critical damping
+        creeps back to the medium's surface, psi -> 0 from above, and "crosses" at
+        psi ~ 1e-17 m by rounding).  The guard is re-armed instead, once: shifted by
+        a tenth of its band (the integration's tolerance), so that it fires again
+        only once it has really moved on to its firing side, and then switches
+        (``solver.offsets``, released again when it moves back out of the band).
+        """
+        fastest = self.scales.fastest
+        if not math.isfinite(fastest) or not mode.rate_index or \
+                t - self.t_restart <= self.negligible(t):
+            # (at a restart a guard on its surface is the settling's business: an
+            # integrator that isolates roots itself fires it at once, correctly)
+            return []
+        rates = self.tools.rates(mode, t, y, yp)
+        band = self.tools.bands(mode, t, y, yp)
+        g = self.tools.values(mode, t, y, yp)
+        out = []
+        for gi in fired:
+            k = gi.index
+            # a tenth of the band: the integration's own tolerance (a shallow contact
+            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
+            tol = 0.1 * band[k]
+            if (mode.key, k) in self.rearmed:
+                # it fired again after moving that much further: a slow but real
+                # crossing (a preload spring compressed by a force ramped over 100 s)
+                continue
+            if k in rates and abs(rates[k]) * fastest < tol:
+                self.rearmed.add((mode.key, k))
+                d = mode.directions[k]
+                solver.offsets[k] = g[k] + d * tol
+                out.append(gi)
+        return out
+
+    def check_zeno(self, t, fired, solver, y, yp):
+        """A guard firing again, a negligible time after the last restart and before it
+        ever left its tolerance band, switches within tolerance: three times in a row
+        is Zeno behaviour (a bouncing mass coming to rest) or sliding along the
+        switching surface.  (A guard that starts on its surface and moves off at a
+        finite pace, such as a bit at rest on the medium pushed by a pulse, crosses
+        once, later than negligible: that is a real switch.)"""
+        mode = solver.mode
+        rates = self.tools.rates(mode, t, y, yp)
+        band = self.tools.bands(mode, t, y, yp)
+        for gi in fired:
+            # negligible: within 1e-6 of the system's fastest time scale, or within ten
+            # times what the guard needs to cross its own band at its present rate
+            # (a system without time scales of its own: a relay on a dashpot)
+            limit = self.negligible(t)
+            k = gi.index
+            if rates.get(k):
+                limit = max(limit, 10.0 * band[k] / abs(rates[k]))
+            quick = t - self.t_restart <= limit
+            if solver.offsets[gi.index] != 0.0 and quick:
+                n = self.within_band.get(gi.label, 0) + 1
+                self.within_band[gi.label] = n
+                if n >= 3:
+                    raise ChatteringError(
+                        f"chattering (Zeno behaviour) at t = {t:.12g} s: the guard {gi.label} "
+                        f"of {gi.component.describe()} fired {n} times in a row without ever "
+                        "leaving its tolerance band; the switches accumulate (e.g. a bouncing "
+                        "mass coming to rest) or the motion slides along the switching "
+                        "surface. Model the limit explicitly (e.g. a mode that stays in "
+                        "contact) or stop the run before it", self.result)
+            else:
+                self.within_band[gi.label] = 0
+
+    def release(self, mode, solver, t, y, yp) -> bool:
+        """Drop the restart shift of guards that have left their band on the non-firing
+        side (at a step end, so IDA's last guard value keeps its sign).  One band is
+        enough: with two, a shallow contact that penetrates 1.5e-8 m at a band of
+        1.2e-8 m never released its 'separate' guard and the separation was lost.
+        Returns whether any shift is left.  A guard shifted for good would fire late
+        every time (a bouncing ball would fall a band below the floor and gain
+        energy).  The shift's size is the guard's band at the restart, so the band
+        need not be recomputed."""
+        live = np.flatnonzero(solver.offsets)
+        if live.size == 0:
+            return False
+        g = self.tools.values(mode, t, y, yp)
+        for k in live:
+            if mode.directions[k] * g[k] < -abs(solver.offsets[k]):
+                solver.offsets[k] = 0.0
+                # it left its band: the next firing is a new crossing, not Zeno
+                self.within_band[mode.guards[k].label] = 0
+        return bool(np.any(solver.offsets))
