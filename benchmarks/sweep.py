@@ -36,8 +36,10 @@ load average is printed in the header.
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
 import statistics
+import sys
 import time
 
 import numpy as np
@@ -52,6 +54,10 @@ def cases(n):
 
 def run(label, table, t_end, **kw):
     import vibrolib as vl
+    from vibrolib.scenes import base
+    # every run starts cold, as the pool's and Dask's fresh processes do: the serial
+    # repetitions would otherwise reuse the first one's assembled model
+    base._MODELS.clear()
     t0 = time.perf_counter()
     rows = vl.sweep("penetration", table, fixed={"f": 15}, t_end=t_end, **kw)
     wall = time.perf_counter() - t0
@@ -73,9 +79,10 @@ def main():
     parser.add_argument("--t-end", type=float, default=0.2)
     args = parser.parse_args()
     table = cases(args.cases)
+    day = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     print(f"# {len(table)} cases of scene A (impulses at 15 Hz, t_end = {args.t_end:g} s, "
           f"rtol 1e-8); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
-          f"{args.repeats} repetition(s)")
+          f"{args.repeats} repetition(s); {day}", flush=True)
     executors = [("serial", dict(workers=1), 1), ("pool 2", dict(workers=2), 2)]
     try:
         import distributed
@@ -96,6 +103,9 @@ def main():
             else:
                 wall, rows = run(label, table, args.t_end, **kw)
             walls.append(wall)
+            # each run as it ends: a benchmark stopped by a time limit still tells something
+            print(f"# {label}: run {len(walls)} of {args.repeats}: {wall:.2f} s, load average "
+                  f"{os.getloadavg()[0]:.1f}", file=sys.stderr, flush=True)
         results[label] = (walls, rows, workers)
     ref_wall = statistics.median(results["serial"][0])
     ref_rows = results["serial"][1]
