@@ -416,7 +416,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on a Dask cluster, e.g. tcp://10.0.0.1:8786 (pip install "
                         "'vibrolib[dask]')")
     p.add_argument("--out", default=None, metavar="FILE.csv",
-                   help="results CSV, written as cases finish; an existing one is resumed")
+                   help="results CSV, written as cases finish; an existing one is resumed "
+                        "(FILE.parquet: Parquet, needs pyarrow)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                    help=argparse.SUPPRESS)

@@ -13,8 +13,9 @@ one tidy row per case (a pandas DataFrame): every parameter, named as in
 A scene is assembled once per structure (per choice and build options) in
 each process, its values are passed at run time.  A case that fails keeps its
 row, with the error and the metrics of what was computed.  With ``out`` the
-rows are written as they arrive (CSV, flushed); running the same sweep again
-computes only the cases missing from the file.
+rows are written as they arrive (CSV, flushed and fsynced; a ``.parquet``
+file through a journal beside it, see :mod:`vibrolib.sweep_parquet`); running
+the same sweep again computes only the cases missing from the file.
 
 Executors: ``workers=1`` runs in this process; the default is a local pool of
 ``workers`` spawned processes (each rebuilds the models it needs once);
@@ -102,6 +103,12 @@ def table_cases(table) -> list[dict]:
 
 
 def _number_or_text(value):
+    # an int was written as digits, a float with repr (a point, an exponent, nan or inf):
+    # a row read back has the types of the computed one
+    try:
+        return int(value)
+    except (TypeError, ValueError):
+        pass
     try:
         return float(value)
     except (TypeError, ValueError):
@@ -193,6 +200,45 @@ def _read_done(path, columns) -> dict:
                 f"results file {path!r} holds other columns (another scene, other parameters "
                 "or an older vibrolib); give another --out or remove the file")
         return {row["case_id"]: row for row in reader if row.get("case_id")}
+
+
+class _CsvStore:
+    """The rows of a results CSV file: read back, then appended as they arrive."""
+
+    def __init__(self, path, columns):
+        self.path, self.columns, self.writer = path, columns, None
+
+    def done(self) -> dict:
+        """Finished rows by case_id, in the file's order."""
+        if not (os.path.exists(self.path) and os.path.getsize(self.path) > 0):
+            return {}
+        return {cid: _parse_row(row, self.columns)
+                for cid, row in _read_done(self.path, self.columns).items()}
+
+    def open(self):
+        """Open the file for appending (a new one gets the header) before any run."""
+        fresh = not (os.path.exists(self.path) and os.path.getsize(self.path) > 0)
+        self.writer = _Writer(self.path, self.columns, fresh=fresh)
+
+    def write(self, row):
+        self.writer.write(row)
+
+    def close(self, rows):
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None
+
+
+def _store(out, columns):
+    """Where the rows of ``out`` go: a CSV file, or Parquet for a ``.parquet`` suffix."""
+    out = os.fspath(out)
+    if os.path.isdir(out):
+        raise ParameterError(f"out {out!r} is a directory; give a file name, e.g. "
+                             f"{os.path.join(out, 'results.csv')!r}")
+    from .sweep_parquet import ParquetStore, is_parquet
+    if is_parquet(out):
+        return ParquetStore(out, columns)       # checks for pyarrow, before any run
+    return _CsvStore(out, columns)
 
 
 class _Writer:
@@ -388,7 +434,11 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
         As for ``vibrolib simulate`` (``t_end`` [s], default the scene's;
         ``window = (t1, t2)`` [s] of the metrics, default the second half).
     out : str, optional
-        CSV file: rows appended as they arrive; cases already in it are skipped.
+        Results file: CSV, rows appended as they arrive; or Parquet for a
+        ``.parquet`` suffix (needs pyarrow, checked before any run), rows
+        journaled to ``<out>.journal.csv`` as they arrive and the Parquet file
+        written from all of them at the end (also on Ctrl-C).  Cases already
+        in the file (or the journal) are skipped.
     progress : bool
         A progress bar over the cases on stderr (on a terminal only).
     retries : int
@@ -402,7 +452,8 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
     Raises
     ------
     ParameterError
-        Before any run, for an unknown scene or parameter, a value out of range.
+        Before any run, for an unknown scene or parameter, a value out of range,
+        a results file with other columns, a ``.parquet`` out without pyarrow.
     SweepInterrupted
         On Ctrl-C, with the finished rows (also in ``out``).
     """
@@ -422,16 +473,12 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
         columns = [c for c in columns if c not in dropped]
         for task in tasks:
             task["columns"] = columns
-    done = {}
-    if out is not None:
-        out = os.fspath(out)
-        if os.path.isdir(out):
-            raise ParameterError(f"out {out!r} is a directory; give a CSV file name")
-        if os.path.exists(out) and os.path.getsize(out) > 0:
-            done = _read_done(out, columns)
-    todo = [t for t in tasks if t["case_id"] not in done]
-    rows = {cid: _parse_row(row, columns) for cid, row in done.items()}
-    writer = _Writer(out, columns, fresh=not done) if out is not None else None
+    store = _store(out, columns) if out is not None else None
+    # every row of the file, in its order; the new ones are added as they finish
+    rows = store.done() if store is not None else {}
+    if store is not None:
+        store.open()
+    todo = [t for t in tasks if t["case_id"] not in rows]
     bar = ProgressBar(f"sweep {entry.name}", enabled=progress, total=len(todo), unit="case",
                       delay=0.5)
     counts = {"done": 0, "failed": 0}
@@ -439,8 +486,8 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
     def finish(task, row):
         row = {k: row.get(k) for k in columns}
         rows[task["case_id"]] = row
-        if writer is not None:
-            writer.write(row)
+        if store is not None:
+            store.write(row)
         counts["done" if row["status"] == "ok" else "failed"] += 1
         bar.advance(1, f"{counts['done']} ok, {counts['failed']} failed")
 
@@ -468,8 +515,8 @@ def sweep(scene, grid_or_table=None, *, fixed=None, metrics=None, executor=None,
         raise SweepInterrupted(frame, len(tasks) - len(frame)) from None
     finally:
         bar.close()
-        if writer is not None:
-            writer.close()
+        if store is not None:
+            store.close(rows.values())
         pool = state.get("pool")
         if pool is not None and owned:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -533,7 +580,7 @@ def _lost_row(task, message):
 
 
 def _parse_row(row: dict, columns) -> dict:
-    """A row read back from CSV: numbers as floats (exactly), empty cells as None."""
+    """A row read back from CSV: numbers exactly (ints as ints), empty cells as None."""
     out = {}
     for key in columns:
         text = row.get(key)
