@@ -133,3 +133,38 @@ def test_a_parquet_file_of_another_sweep_is_refused(tmp_path):
     out.write_text("k3,I\n1,2\n")
     with pytest.raises(ParameterError, match=r"is not a readable Parquet file"):
         sweep_fn("penetration", CASES, out=out, **FAST)
+
+
+@pytest.mark.slow
+def test_a_killed_parquet_sweep_then_the_same_command_again(tmp_path):
+    import signal
+    import subprocess
+    import time
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    out = tmp_path / "r.parquet"
+    journal = tmp_path / "r.parquet.journal.csv"
+    cmd = [sys.executable, "-m", "vibrolib", "sweep", "penetration", "--grid",
+           "k3=1e6,2e6,3e6,4e6,5e6,6e6", "--set", "f=20", "--t-end", "0.1", "--workers", "1",
+           "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    deadline = time.monotonic() + 600                   # a safety net only
+    while proc.poll() is None and time.monotonic() < deadline:
+        if journal.exists() and len(journal.read_text().splitlines()) >= 3:   # header + 2 rows
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)                    # no chance to write the Parquet file
+    proc.communicate(timeout=600)
+    assert proc.returncode == -signal.SIGKILL
+    assert not out.exists()
+    first = pd.read_csv(journal, float_precision="round_trip")
+    first = first[first["status"].notna()]              # not a half-written last line
+    assert 2 <= len(first) < 6
+    again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert again.returncode == 0, again.stderr
+    assert not journal.exists()
+    rows = pd.read_parquet(out)
+    assert sorted(rows["k3"]) == [1e6, 2e6, 3e6, 4e6, 5e6, 6e6] and rows["case_id"].is_unique
+    # the journal's rows were kept, not computed again: the same wall times to the bit
+    kept = rows.set_index("case_id").loc[first["case_id"], "runtime_s"]
+    assert list(kept) == list(first["runtime_s"])
