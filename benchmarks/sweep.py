@@ -3,13 +3,19 @@
     python benchmarks/sweep.py                     # 200 cases, 3 repetitions
     python benchmarks/sweep.py --cases 20 --repeats 1 --t-end 0.1
 
-Measured on the shared 2-core machine (load average 11.5), ``--cases 20
---repeats 1 --t-end 0.1``::
+Measured on the shared 2-core machine on 2026-12-16 (16:15-16:31 UTC; load
+average 8.4 at the start, 11.9 at the end: other jobs on both cores),
+``--cases 200 --repeats 3 --t-end 0.1``::
 
     executor   wall s       range s  ratio  case s  overhead/case s  table KiB  max diff
-    serial      97.92  97.92-97.92    1.00   1.973            2.923        9.5         0
-    pool 2      52.42  52.42-52.42    0.54   1.040            2.101        9.5         0
-    dask 2      54.15  54.15-54.15    0.55   1.896            1.760        9.5         0
+    serial      72.29  59.47-94.25    1.00   0.342            0.020       93.9         0
+    pool 2      83.45  80.01-97.21    1.15   0.730            0.052       93.9         0
+    dask 2     137.43 129.36-149.97   1.90   1.130            0.122       93.9         0
+
+At that load there was no second core to gain: a case's own run time
+(``case s``) doubled on the pool and tripled on Dask against serial, the
+cases waited for the CPU.  An earlier run of 20 cases (load average 11.5)
+gave ratios of 0.54 (pool) and 0.55 (Dask).
 
 The cases: scene A (``penetration``, impulses of I at f = 15 Hz) over a grid of
 k3 (1-5 MN/m) and I (200-600 N s), ``--cases`` of them (10 values of I per
