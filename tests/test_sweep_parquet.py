@@ -21,7 +21,7 @@ from vibrolib.errors import ParameterError
 
 pytest.importorskip("pyarrow")      # in the test extra; absent only without it
 
-SW = __import__("vibrolib.sweep", fromlist=["run_case"])     # the module (vl.sweep is the function)
+SW = __import__("vibrolib.sweep", fromlist=["run_case"])  # the module (vl.sweep: the function)
 
 CASES = {"k3": [1e6, 5e6], "I": [300.0, 600.0]}
 FAST = dict(fixed={"f": 20}, t_end=0.12, workers=1)
