@@ -3,13 +3,19 @@
     python benchmarks/sweep.py                     # 200 cases, 3 repetitions
     python benchmarks/sweep.py --cases 20 --repeats 1 --t-end 0.1
 
-Measured on the shared 2-core machine (load average 11.5), ``--cases 20
---repeats 1 --t-end 0.1``::
+Measured on the shared 2-core machine on 2026-12-16 (16:15-16:31 UTC; load
+average 8.4 at the start, 11.9 at the end: other jobs on both cores),
+``--cases 200 --repeats 3 --t-end 0.1``::
 
     executor   wall s       range s  ratio  case s  overhead/case s  table KiB  max diff
-    serial      97.92  97.92-97.92    1.00   1.973            2.923        9.5         0
-    pool 2      52.42  52.42-52.42    0.54   1.040            2.101        9.5         0
-    dask 2      54.15  54.15-54.15    0.55   1.896            1.760        9.5         0
+    serial      72.29  59.47-94.25    1.00   0.342            0.020       93.9         0
+    pool 2      83.45  80.01-97.21    1.15   0.730            0.052       93.9         0
+    dask 2     137.43 129.36-149.97   1.90   1.130            0.122       93.9         0
+
+At that load there was no second core to gain: a case's own run time
+(``case s``) doubled on the pool and tripled on Dask against serial, the
+cases waited for the CPU.  An earlier run of 20 cases (load average 11.5)
+gave ratios of 0.54 (pool) and 0.55 (Dask).
 
 The cases: scene A (``penetration``, impulses of I at f = 15 Hz) over a grid of
 k3 (1-5 MN/m) and I (200-600 N s), ``--cases`` of them (10 values of I per
@@ -36,8 +42,10 @@ load average is printed in the header.
 from __future__ import annotations
 
 import argparse
+import datetime
 import os
 import statistics
+import sys
 import time
 
 import numpy as np
@@ -52,6 +60,10 @@ def cases(n):
 
 def run(label, table, t_end, **kw):
     import vibrolib as vl
+    from vibrolib.scenes import base
+    # every run starts cold, as the pool's and Dask's fresh processes do: the serial
+    # repetitions would otherwise reuse the first one's assembled model
+    base._MODELS.clear()
     t0 = time.perf_counter()
     rows = vl.sweep("penetration", table, fixed={"f": 15}, t_end=t_end, **kw)
     wall = time.perf_counter() - t0
@@ -73,9 +85,10 @@ def main():
     parser.add_argument("--t-end", type=float, default=0.2)
     args = parser.parse_args()
     table = cases(args.cases)
+    day = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     print(f"# {len(table)} cases of scene A (impulses at 15 Hz, t_end = {args.t_end:g} s, "
           f"rtol 1e-8); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
-          f"{args.repeats} repetition(s)")
+          f"{args.repeats} repetition(s); {day}", flush=True)
     executors = [("serial", dict(workers=1), 1), ("pool 2", dict(workers=2), 2)]
     try:
         import distributed
@@ -96,6 +109,9 @@ def main():
             else:
                 wall, rows = run(label, table, args.t_end, **kw)
             walls.append(wall)
+            # each run as it ends: a benchmark stopped by a time limit still tells something
+            print(f"# {label}: run {len(walls)} of {args.repeats}: {wall:.2f} s, load average "
+                  f"{os.getloadavg()[0]:.1f}", file=sys.stderr, flush=True)
         results[label] = (walls, rows, workers)
     ref_wall = statistics.median(results["serial"][0])
     ref_rows = results["serial"][1]
