@@ -29,6 +29,7 @@ from .signals import Pulse, Ramp, Signal, Step, Table, expand_signals
 from .sources import (ConstantVelocityDrive, Force, ImpulseTrain, PrescribedForce,
                       PrescribedPosition, PulseTrain, Sine, SweptSine)
 from .spring import Spring
+from .stop import MassWithStopAndFriction
 from .spring_damper import SpringDamper
 
 __all__ = [
@@ -39,7 +40,7 @@ __all__ = [
     "Fixed", "Mass", "Spring", "Dashpot", "SpringDamper", "Lever",
     "ConstantVelocityDrive", "PrescribedPosition", "PrescribedForce", "Force", "Sine",
     "SweptSine", "PulseTrain", "ImpulseTrain",
-    "Plug", "PrandtlPlug", "KelvinVoigtContact", "DryFriction",
+    "Plug", "PrandtlPlug", "KelvinVoigtContact", "DryFriction", "MassWithStopAndFriction",
     "PositionSensor", "VelocitySensor", "ForceSensor", "PowerSensor",
     "Connector", "Rod", "Accelerate", "Speed", "Move", "AccelerationSensor", "MultiSensor",
     "Signal", "Step", "Ramp", "Pulse", "Table", "expand_signals",
