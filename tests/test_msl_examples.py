@@ -71,26 +71,81 @@ def test_damper():
     assert out["same23"] < 1e-9
 
 
-@pytest.mark.slow          # ~25 s on a loaded machine: 5 s of stick-slip on a 1 ms grid
+def _rel_error(x, ref):
+    """Largest |x - ref| over the grid relative to the reference's largest |value|."""
+    return float(np.abs(np.asarray(x) - ref).max() / np.abs(ref).max())
+
+
+@pytest.mark.slow          # ~15 s (5 s compiling 14 mode combinations): 5001 samples
 def test_friction():
+    """The three bodies of Modelica's Friction on its 1 ms grid against the stick/slip
+    rules integrated independently (tests/references/msl_friction.py, DOP853 at rtol
+    1e-13; their stuck phases end at the closed-form breakaway instants)."""
+    from references import msl_friction as ref
+
     mod = example("friction")
     out = mod.main()
-    assert out["t_break"] == pytest.approx(math.asin(0.6) / (math.pi / 2), rel=1e-15)
-    for comp in ("stop1_friction", "supportFriction"):
-        assert len(out["breaks"][comp]) == 3
-        assert out["breaks"][comp][0] == pytest.approx(out["t_break"], abs=1e-9)
-    # both models stick and break away at the same instants (the force level is 15 N)
-    np.testing.assert_allclose(out["breaks"]["stop1_friction"],
-                               out["breaks"]["supportFriction"], rtol=0, atol=1e-3)
-    assert out["dv"] < 0.05
-    # stop1's dry friction on the Stribeck curve while sliding, on the solver's own steps
-    # (on the 1 ms grid a few interpolated samples of the algebraic force are off by up
-    # to 5e-2 N: vibrolib issue 8, item 1)
-    res = vl.simulate(mod.build(), 1.5, rtol=1e-10, atol=1e-12)
-    v, f = res["stop1.v"], np.abs(res["stop1_friction.f"])
-    sliding = res["stop1_friction.mode"] != 0
-    law = mod.F_C + mod.F_S * np.exp(-mod.FEXP * np.abs(v))
-    assert np.abs(f - law)[sliding].max() < 1e-4
+    grid, smp = out["grid"], out["sampled"]
+    w = 2 * math.pi * mod.FREQ
+    assert grid.size == 5001 and grid[-1] == 5.0
+
+    def stribeck(F_prop, F_C, F_S, fexp):
+        return lambda speed: F_prop * speed + F_C + F_S * math.exp(-fexp * speed)
+
+    def sine(t, s):
+        return mod.AMPLITUDE * math.sin(w * t)
+
+    tab = mod.stribeck_table()
+    slope = (tab[-1, 1] - tab[-2, 1]) / (tab[-1, 0] - tab[-2, 0])
+
+    def table_law(speed):       # linear interpolation, the last two points extrapolated
+        if speed > tab[-1, 0]:
+            return tab[-1, 1] + slope * (speed - tab[-1, 0])
+        return float(np.interp(speed, tab[:, 0], tab[:, 1]))
+
+    def spring(t, s):
+        return -mod.K_SPRING * (s + 0.25)          # stretched by s + 0.25 m
+
+    f0_1, f0_2 = 1.001 * (mod.F_C + mod.F_S), 1.001 * (3.0 + 5.0)
+    refs = {
+        "stop1": ref.slide(1.0, sine, stribeck(1.0, 5.0, 10.0, 2.0), f0_1,
+                           ref.sine_breakaway(mod.AMPLITUDE, w, f0_1), 0.0, 0.0, 5.0),
+        "mass": ref.slide(1.0, sine, table_law, 15.0,
+                          ref.sine_breakaway(mod.AMPLITUDE, w, 15.0), 0.0, 0.0, 5.0),
+        "stop2": ref.slide(1.0, spring, stribeck(1.0, 3.0, 5.0, 2.0), f0_2,
+                           ref.constant_breakaway(spring, f0_2), 0.0, -5.0, 5.0,
+                           stops=(-0.4, 0.4)),
+    }
+    names = {"stop1": ("stop1.s", "stop1.v", "stop1.f"),
+             "mass": ("mass.s", "mass.v", "supportFriction.f"),
+             "stop2": ("stop2.s", "stop2.v", "stop2.f")}
+    for body, r in refs.items():
+        expected = r.sample(grid)
+        for name, exp in zip(names[body], expected):
+            # measured: s, v <= 5e-9, stop1.f and stop2.f <= 9e-8 of their scales;
+            # supportFriction.f 6.6e-7 (1.1e-5 N at t = 2.308 s, v just past a table
+            # corner: IDA's interpolant of the algebraic force across the kink,
+            # vibrolib issue 8 item 1; the states there are off by 7e-9 m/s)
+            assert _rel_error(smp[name], exp) < 1e-6, name
+    # the switching instants: closed-form first breakaways (Modelica's 1.001 f0 for
+    # stop1, SupportFriction's peak = 1 for mass) and every switch of the references
+    assert out["breaks"]["stop1"][0] == pytest.approx(
+        math.asin(1.001 * 15 / 25) / (math.pi / 2), abs=1e-9)
+    assert out["breaks"]["supportFriction"][0] == pytest.approx(
+        math.asin(15 / 25) / (math.pi / 2), abs=1e-9)
+    assert out["breaks"]["stop1"][0] - out["breaks"]["supportFriction"][0] > 4e-4
+    for comp, body in (("stop1", "stop1"), ("supportFriction", "mass")):
+        want = refs[body].times("breakaway") + refs[body].times("breakaway_neg")
+        np.testing.assert_allclose(out["breaks"][comp], sorted(want), rtol=0, atol=1e-8)
+    got = out["stop2_events"]
+    want = refs["stop2"].events
+    assert [g for _, g in got] == [n for _, n in want]
+    np.testing.assert_allclose([t for t, _ in got], [t for t, _ in want], rtol=0, atol=1e-8)
+    assert got[0][1] == "hit_min" and smp["stop2.s"].min() == pytest.approx(-0.4, abs=1e-12)
+    res = out["result"]
+    at_stop = [e for e in res.events if e.component == "stop2" and e.guard == "hit_min"][0]
+    assert at_stop.state_after["stop2.v"] == 0.0 and at_stop.state_before["stop2.v"] < -1.0
+    assert out["dv"] < 0.05       # the table's interpolation error and stop1's 1.001
 
 
 def test_eddy_current_brake():
