@@ -141,10 +141,11 @@ def test_friction():
     want = refs["stop2"].events
     assert [g for _, g in got] == [n for _, n in want]
     np.testing.assert_allclose([t for t, _ in got], [t for t, _ in want], rtol=0, atol=1e-8)
-    assert got[0][1] == "hit_min" and smp["stop2.s"].min() == pytest.approx(-0.4, abs=1e-12)
+    assert got[0][1] == "hit_min"
     res = out["result"]
     at_stop = [e for e in res.events if e.component == "stop2" and e.guard == "hit_min"][0]
     assert at_stop.state_after["stop2.v"] == 0.0 and at_stop.state_before["stop2.v"] < -1.0
+    assert at_stop.state_after["stop2.s"] == -0.4 and res["stop2.s"].min() > -0.4 - 1e-9
     assert out["dv"] < 0.05       # the table's interpolation error and stop1's 1.001
 
 
