@@ -23,6 +23,40 @@ def example(name):
     return mod
 
 
+def modelica_grid(stop, interval):
+    """The output grid of a Modelica experiment(StopTime, Interval)."""
+    return np.linspace(0.0, stop, int(round(stop / interval)) + 1)
+
+
+def on_grid(res, name, grid):
+    """``res[name]`` at the grid instants (at an event instant: the value after it);
+    fails unless the result holds every instant of the grid."""
+    idx = np.searchsorted(res.t, grid, side="right") - 1
+    assert np.abs(res.t[idx] - grid).max() <= 1e-12 * max(1.0, grid[-1]), \
+        "the result does not hold every output instant"
+    return np.asarray(res[name])[idx]
+
+
+def grid_errors(out, exact, stop, interval):
+    """``{name: largest |x - exact| over Modelica's grid / largest |exact|}`` for the
+    closed forms ``exact = {name: f(t)}``."""
+    res, grid = out["result"], modelica_grid(stop, interval)
+    errors = {}
+    for name, fn in exact.items():
+        want = np.broadcast_to(np.asarray(fn(grid), dtype=float), grid.shape)
+        errors[name] = float(np.abs(on_grid(res, name, grid) - want).max()
+                             / np.abs(want).max())
+    return errors
+
+
+def assert_grid(out, exact, stop, interval, rel=1e-6):
+    errors = grid_errors(out, exact, stop, interval)
+    print("relative errors on the grid:", {k: f"{e:.1e}" for k, e in errors.items()})
+    bad = {k: e for k, e in errors.items() if not e < rel}
+    assert not bad, f"relative errors above {rel:g} on the grid: {bad}"
+    return errors
+
+
 @pytest.mark.slow          # ~25 s: 32 events, a dozen mode combinations compiled
 def test_preload():
     out = example("preload").main()
@@ -57,15 +91,41 @@ def test_elasto_gap():
 
 
 def test_oscillator():
-    out = example("oscillator").main()
-    assert out["err1"] < 1e-8 and out["err2"] < 1e-8
+    """Both oscillators (x = s + 0.5 from rest under sin(w t), w = 100.0001 rad/s near
+    resonance) and their velocities against the closed form on the 1 ms grid."""
+    mod = example("oscillator")
+    out = mod.main()
+    exact = {}
+    for i, d in ((1, 0.0), (2, mod.D)):
+        exact[f"mass{i}.s"] = lambda t, d=d: mod.exact(t, d) - 0.5
+        exact[f"mass{i}.v"] = lambda t, d=d: mod.exact(t, d, derivative=True)
+    assert_grid(out, exact, 1.0, 0.001)
+    # the positions' scale is 0.5 m (the offset): the motion itself to 1e-6 as well
+    res, grid = out["result"], modelica_grid(1.0, 0.001)
+    for i, d in ((1, 0.0), (2, mod.D)):
+        x = on_grid(res, f"mass{i}.s", grid) + 0.5
+        want = mod.exact(grid, d)
+        assert np.abs(x - want).max() < 1e-6 * np.abs(want).max()
     assert 4.5e-3 < out["amp1"] <= 5.0e-3 + 1e-9          # envelope t / (2 m w)
     assert out["amp2"] == pytest.approx(1e-3, rel=0.01)  # 1 / (d w), transient e^-4.5
 
 
 def test_damper():
-    out = example("damper").main()
-    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
+    """mass1 on a damper, mass2 and mass3 on a spring and a damper (over-damped), from
+    s = 3 m at 10 m/s: positions and velocities on the 1 ms grid."""
+    mod = example("damper")
+    out = mod.main()
+    x1 = lambda t: mod.exact(t)[0]                          # noqa: E731
+    x2 = lambda t: mod.exact(t)[1]                          # noqa: E731
+    v1 = lambda t: mod.exact(t, derivative=True)[0]         # noqa: E731
+    v2 = lambda t: mod.exact(t, derivative=True)[1]         # noqa: E731
+    assert_grid(out, {"mass1.s": lambda t: 3 + x1(t), "mass2.s": lambda t: 3 + x2(t),
+                      "mass3.s": lambda t: 3 + x2(t), "mass1.v": v1, "mass2.v": v2,
+                      "mass3.v": v2}, 1.0, 0.001)
+    res, grid = out["result"], modelica_grid(1.0, 0.001)       # the motion alone
+    for name, x in (("mass1.s", x1), ("mass2.s", x2)):
+        assert np.abs(on_grid(res, name, grid) - 3 - x(grid)).max() \
+            < 1e-6 * np.abs(x(grid)).max()
     assert out["final"]["mass1"] == pytest.approx(3.4, abs=1e-9)
     assert out["final"]["mass2"] == pytest.approx(3.385527, abs=1e-6)
     assert out["same23"] < 1e-9
@@ -159,30 +219,62 @@ def test_eddy_current_brake():
 
 
 def test_sign_convention():
+    """All three masses: s = t^2 / 2, v = t on the 1 ms grid (measured: 1e-12)."""
     out = example("sign_convention").main()
     assert out["final"] == pytest.approx([0.5, 0.5, 0.5], abs=1e-9)
-    assert out["err"] < 1e-9
+    exact = {}
+    for i in (1, 2, 3):
+        exact[f"mass{i}.s"] = lambda t: t ** 2 / 2
+        exact[f"mass{i}.v"] = lambda t: t
+    assert_grid(out, exact, 1.0, 0.001)
 
 
 def test_accelerate():
+    """s = 0.5 + t^2 / 2 (the centre of a 1 m mass), v = t and the force 1 N on the
+    1 ms grid."""
     out = example("accelerate").main()
     assert out["s_end"] == pytest.approx(1.0, abs=1e-9)
     assert out["v_end"] == pytest.approx(1.0, abs=1e-9)
     assert out["force"] == pytest.approx(1.0, abs=1e-9)
-    assert out["err"] < 1e-9
+    assert_grid(out, {"mass.s": lambda t: 0.5 + t ** 2 / 2, "mass.v": lambda t: t,
+                      "mass.flange_a.f": lambda t: 1.0}, 1.0, 0.001)
 
 
 def test_why_arrows():
+    """Rod ends at -1, 1, 1 m; both masses -0.9 (1 - cos(w t)), w = sqrt(11) rad/s,
+    and their velocities on the 1 ms grid."""
     out = example("why_arrows").main()
     assert out["sensors"] == [-1.0, 1.0, 1.0]
-    assert out["err"] < 1e-8
+    w = math.sqrt(11.0)
+    exact = {f"positionSensor{i}.s": (lambda t, x=x: x) for i, x in ((1, -1.0), (2, 1.0),
+                                                                     (3, 1.0))}
+    for name in ("mass1", "inertia2"):
+        exact[f"{name}.s"] = lambda t: -0.9 * (1 - np.cos(w * t))
+        exact[f"{name}.v"] = lambda t: -0.9 * w * np.sin(w * t)
+    assert_grid(out, exact, 1.0, 0.001)
 
 
 def test_sensors():
+    """Every sensor against the mass under 10 sin(w t) N from rest (w = 8 pi rad/s):
+    f, a = f / m, v = (10 / w)(1 - cos w t), s = (10 / w)(t - sin(w t) / w) -+ L / 2,
+    power f v, on the 1 ms grid."""
     out = example("sensors").main()
-    for key, err in out["err"].items():
-        assert err < 1e-6, key
     assert out["pos1_end"] == pytest.approx(10 / (8 * math.pi) - 0.5, abs=1e-8)
+    w = 8 * math.pi
+
+    def f(t):
+        return 10 * np.sin(w * t)
+
+    def v(t):
+        return 10 / w * (1 - np.cos(w * t))
+
+    def s(t):
+        return 10 / w * (t - np.sin(w * t) / w)
+    assert_grid(out, {"forceSensor.f": f, "multiSensor.f": f, "accSensor1.a": f,
+                      "speedSensor1.v": v, "multiSensor.v": v,
+                      "multiSensor.power": lambda t: f(t) * v(t),
+                      "positionSensor1.s": lambda t: s(t) - 0.5,
+                      "positionSensor2.s": lambda t: s(t) + 0.5}, 1.0, 0.001)
 
 
 def test_compare_braking_force():
@@ -209,14 +301,32 @@ def test_initial_conditions():
     assert out["start"] == pytest.approx({"m1.s": 0.0, "m2.s": 2.5, "m3.s": 4.5,
                                           "m4.s": 12.5}, abs=1e-12)
     assert out["rest"] < 1e-12
-    assert out["err"] < 1e-7
+    mod = example("initial_conditions")
+    m1s, m2s, m1v, m2v = (lambda t, k=k: mod.exact(t)[k] for k in range(4))
+    assert_grid(out, {"m1.s": m1s, "m2.s": m2s, "m1.v": m1v, "m2.v": m2v}, 5.0, 0.001)
+    res, grid = out["result"], modelica_grid(5.0, 0.001)       # the motion alone
+    exact = mod.exact(grid)
+    for name, want, rest in (("m1.s", exact[0], 0.5), ("m2.s", exact[1], 3.0)):
+        assert np.abs(on_grid(res, name, grid) - want).max() \
+            < 1e-6 * np.abs(want - rest).max()
 
 
 def test_generation_of_fmus_as_physical_networks():
     out = example("generation_of_fmus").main()
     assert out["s1_end"] == pytest.approx(10 / (3.3 * 4 * math.pi), abs=1e-9)
-    assert max(out["err1"], out["err2"], out["err3"]) < 1e-8
     assert out["centre"] < 1e-8
+    mod = example("generation_of_fmus")
+    w, M = 2 * math.pi * mod.FREQ, mod.M1 + mod.M2
+    grid = modelica_grid(1.0, 0.001)
+    x2 = mod.two_mass_exact(grid, mod.K, mod.D)
+    x3 = mod.two_mass_exact(grid, mod.K, 0.0)
+    exact = {"directMass.s": lambda t: mod.F0 / (M * w) * (t - np.sin(w * t) / w),
+             "directMass.v": lambda t: mod.F0 / (M * w) * (1 - np.cos(w * t))}
+    for k, name in enumerate(("mass2a.s", "mass2b.s", "mass2a.v", "mass2b.v")):
+        exact[name] = lambda t, k=k: x2[k]
+    for k, name in enumerate(("mass3a.s", "mass3b.s", "mass3a.v", "mass3b.v")):
+        exact[name] = lambda t, k=k: x3[k]
+    assert_grid(out, exact, 1.0, 0.001)
 
 
 def test_vehicle():

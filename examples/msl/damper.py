@@ -44,9 +44,14 @@ def build():
                                  + [damper1, damper2, spring2, sd3], connections=conns))
 
 
-def exact(t):
-    x1 = 10.0 / D * (1 - np.exp(-D * t))
+def exact(t, derivative=False):
+    """Displacements from s = 3 m of mass1 (damper) and mass2 = mass3 (spring and
+    damper), from 10 m/s; ``derivative=True``: their velocities."""
     r1, r2 = (-D + math.sqrt(D * D - 4 * C)) / 2, (-D - math.sqrt(D * D - 4 * C)) / 2
+    if derivative:
+        return 10.0 * np.exp(-D * t), \
+            10.0 * (r1 * np.exp(r1 * t) - r2 * np.exp(r2 * t)) / (r1 - r2)
+    x1 = 10.0 / D * (1 - np.exp(-D * t))
     x2 = 10.0 * (np.exp(r1 * t) - np.exp(r2 * t)) / (r1 - r2)
     return x1, x2
 

@@ -53,9 +53,25 @@ def build():
         direct, inverse, m2a, m2b, m3a, m3b, sd, spring], connections=conns))
 
 
+def expm_path(A, x0, t):
+    """``expm(A t_i) x0`` at every instant of ``t``; on a uniform grid from 0 (Modelica's
+    output grid) one matrix exponential of the step, applied step after step
+    (rounding grows by about 1e-16 a step)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    h = t[1] - t[0] if t.size > 1 else 0.0
+    if t.size > 2 and t[0] == 0.0 and np.all(np.abs(np.diff(t) - h) <= 1e-9 * h):
+        step = expm(A * h)
+        X = np.empty((t.size, len(x0)))
+        X[0] = x0
+        for i in range(1, t.size):
+            X[i] = step @ X[i - 1]
+        return X
+    return np.array([expm(A * ti) @ x0 for ti in t])
+
+
 def two_mass_exact(t, k, d):
-    """Positions of m1, m2 from rest under F0 sin(w t) on m1 (matrix exponential of
-    [x1, x2, v1, v2, sin, cos])."""
+    """Positions and velocities x1, x2, v1, v2 of m1, m2 from rest under F0 sin(w t)
+    on m1 (matrix exponential of [x1, x2, v1, v2, sin, cos])."""
     w = 2 * math.pi * FREQ
     A = np.zeros((6, 6))
     A[0, 2] = A[1, 3] = 1.0
@@ -64,8 +80,8 @@ def two_mass_exact(t, k, d):
     A[2, 4] = F0 / M1
     A[4, 5], A[5, 4] = w, -w                   # sin' = w cos, cos' = -w sin
     x0 = np.array([0, 0, 0, 0, 0.0, 1.0])
-    X = np.array([expm(A * ti) @ x0 for ti in np.atleast_1d(t)])
-    return X[:, 0], X[:, 1]
+    X = expm_path(A, x0, t)
+    return X[:, 0], X[:, 1], X[:, 2], X[:, 3]
 
 
 def main():
@@ -76,16 +92,15 @@ def main():
     res = vl.simulate(build(), STOP, t_eval=t_eval, rtol=1e-10, atol=1e-13, init=init)
     t, w, M = res.t, 2 * math.pi * FREQ, M1 + M2
     s1 = F0 / (M * w) * (t - np.sin(w * t) / w)
-    pick = slice(None, None, 20)
-    x2a, x2b = two_mass_exact(t[pick], K, D)
-    x3a, x3b = two_mass_exact(t[pick], K, 0.0)
+    x2a, x2b, _, _ = two_mass_exact(t, K, D)
+    x3a, x3b, _, _ = two_mass_exact(t, K, 0.0)
     centre = lambda a, b: (M1 * res[a] + M2 * res[b]) / M  # noqa: E731
     out = {"result": res, "s1_end": res.final("directMass.s"),
            "err1": float(np.abs(res["directMass.s"] - s1).max()),
-           "err2": max(float(np.abs(res["mass2a.s"][pick] - x2a).max()),
-                       float(np.abs(res["mass2b.s"][pick] - x2b).max())),
-           "err3": max(float(np.abs(res["mass3a.s"][pick] - x3a).max()),
-                       float(np.abs(res["mass3b.s"][pick] - x3b).max())),
+           "err2": max(float(np.abs(res["mass2a.s"] - x2a).max()),
+                       float(np.abs(res["mass2b.s"] - x2b).max())),
+           "err3": max(float(np.abs(res["mass3a.s"] - x3a).max()),
+                       float(np.abs(res["mass3b.s"] - x3b).max())),
            "centre": max(float(np.abs(centre("mass2a.s", "mass2b.s") - s1).max()),
                          float(np.abs(centre("mass3a.s", "mass3b.s") - s1).max()))}
     print(f"variant 1: s(1 s) = {out['s1_end']:.6f} m (closed form "

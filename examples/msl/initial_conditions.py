@@ -47,13 +47,29 @@ def build():
                                  connections=conns))
 
 
+def expm_path(A, x0, t):
+    """``expm(A t_i) x0`` at every instant of ``t``; on a uniform grid from 0 (Modelica's
+    output grid) one matrix exponential of the step, applied step after step
+    (rounding grows by about 1e-16 a step)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    h = t[1] - t[0] if t.size > 1 else 0.0
+    if t.size > 2 and t[0] == 0.0 and np.all(np.abs(np.diff(t) - h) <= 1e-9 * h):
+        step = expm(A * h)
+        X = np.empty((t.size, len(x0)))
+        X[0] = x0
+        for i in range(1, t.size):
+            X[i] = step @ X[i - 1]
+        return X
+    return np.array([expm(A * ti) @ x0 for ti in t])
+
+
 def exact(t):
     K = np.array([[1111.0, -111.0], [-111.0, 111.0]])
     C = np.array([[1.0, -1.0], [-1.0, 1.0]])
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K, -C]])
     x0 = np.array([-0.5, -0.5, 0.0, 0.0])
-    u = np.array([expm(A * ti) @ x0 for ti in np.atleast_1d(t)])
-    return 0.5 + u[:, 0], 3.0 + u[:, 1]
+    u = expm_path(A, x0, t)
+    return 0.5 + u[:, 0], 3.0 + u[:, 1], u[:, 2], u[:, 3]
 
 
 def main():
@@ -61,14 +77,13 @@ def main():
     init = {"m3.s": 4.5, "m3.v": 0.0, "m4.s": 12.5, "m4.v": 0.0,
             "s1.s_rel": 0.5, "m1.v": 0.0, "sd1.s_rel": 1.0, "sd1.v_rel": 0.0}
     res = vl.simulate(build(), STOP, t_eval=t_eval, rtol=1e-10, atol=1e-12, init=init)
-    pick = slice(None, None, 50)
-    m1_exact, m2_exact = exact(res.t[pick])
+    m1_exact, m2_exact, _, _ = exact(res.t)
     out = {"result": res,
            "start": {n: float(res[n][0]) for n in ("m1.s", "m2.s", "m3.s", "m4.s")},
            "rest": max(float(np.abs(res["m3.s"] - 4.5).max()),
                        float(np.abs(res["m4.s"] - 12.5).max())),
-           "err": max(float(np.abs(res["m1.s"][pick] - m1_exact).max()),
-                      float(np.abs(res["m2.s"][pick] - m2_exact).max()))}
+           "err": max(float(np.abs(res["m1.s"] - m1_exact).max()),
+                      float(np.abs(res["m2.s"] - m2_exact).max()))}
     print("start: " + ", ".join(f"{k} = {v:g} m" for k, v in out["start"].items()))
     print(f"system 1 moves by {out['rest']:.1e} m; system 2 off the closed form by "
           f"{out['err']:.1e} m")

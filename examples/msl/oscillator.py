@@ -46,14 +46,18 @@ def build():
     return vl.assemble(vl.System("Oscillator", components=parts, connections=conns))
 
 
-def exact(t, d):
-    """x(t) of m x'' + d x' + C x = sin(w t) from rest (particular + homogeneous)."""
+def exact(t, d, derivative=False):
+    """x(t) of m x'' + d x' + C x = sin(w t) from rest (particular + homogeneous);
+    ``derivative=True``: x'(t)."""
     w, w0 = 2 * math.pi * FREQ, math.sqrt(C / M)
     z = 1.0 / (C - M * w * w + 1j * d * w)            # x_p = Im(z e^(i w t))
     xp0, vp0 = z.imag, (1j * w * z).imag
     a = d / (2 * M)
     wd = math.sqrt(w0 * w0 - a * a)
     A, B = -xp0, (-vp0 + a * -xp0) / wd
+    if derivative:
+        return (1j * w * z * np.exp(1j * w * t)).imag + np.exp(-a * t) * (
+            (B * wd - a * A) * np.cos(wd * t) - (A * wd + a * B) * np.sin(wd * t))
     return (z * np.exp(1j * w * t)).imag + np.exp(-a * t) * (A * np.cos(wd * t)
                                                              + B * np.sin(wd * t))
 
