@@ -278,22 +278,21 @@ def test_sensors():
 
 
 def test_compare_braking_force():
-    out = example("compare_braking_force").main(grid=False)
+    """The four braking laws on Modelica's 0.1 ms grid (50001 samples; issue 8 item 1:
+    212 of them used to be the state of a later root, worst 0.35 m/s) against their
+    closed forms, to 1e-6 of the 100 m/s scale (measured: 1.8e-11, 5.5e-11, 4.0e-10,
+    and 4.2e-7 for the inverse law, whose v' = -1e4 m/s2 at v0 turns the 6e-9 s
+    timing error of its switch into 6e-5 m/s)."""
+    mod = example("compare_braking_force")
+    out = mod.main(grid=True)
     assert out["t_coulomb"] == pytest.approx(0.99, abs=1e-9)
-    # the inverse law ends with v' = -1e4 m/s2 at v0: 6e-9 s of timing error there is
-    # 6e-5 m/s of velocity
     assert out["t_inverse"] == pytest.approx((100 ** 2 - 1) / (2 * 100 * 100), abs=2e-8)
-    assert max(out["errors"][:3]) < 1e-6 and out["errors"][3] < 2e-4
+    exact = {f"mass{i}.v": (lambda t, k=k: mod.exact(t)[0][k])
+             for k, i in enumerate((1, 2, 3, 4))}
+    errors = assert_grid(out, exact, 5.0, 1e-4)
+    assert max(errors["mass1.v"], errors["mass2.v"], errors["mass3.v"]) < 1e-8
     assert out["final"][1] == pytest.approx(100 * math.exp(-5), rel=1e-7)
     assert out["final"][2] == pytest.approx(100 / 6, rel=1e-7)
-
-
-@pytest.mark.slow
-def test_compare_braking_force_on_the_modelica_grid():
-    """On Modelica's output grid (issue 8 item 1: 212 of 50001 samples used to be the
-    state of a later root, worst 0.35 m/s): the closed forms to 1e-6 m/s."""
-    out = example("compare_braking_force").main(grid=True)
-    assert max(out["errors"][:3]) < 1e-6
 
 
 def test_initial_conditions():
@@ -329,22 +328,54 @@ def test_generation_of_fmus_as_physical_networks():
     assert_grid(out, exact, 1.0, 0.001)
 
 
+def _riccati(v0, P, q, m, tau):
+    """v(tau) of m v' = P - q v^2 from v0 > 0: a tanh / a coth (P > 0, a^2 = P / q)
+    or c tan (P < 0, c^2 = -P / q)."""
+    b = q / m
+    if P > 0:
+        a = math.sqrt(P / q)
+        if v0 < a:
+            return a * np.tanh(a * b * tau + math.atanh(v0 / a))
+        return a / np.tanh(a * b * tau + math.atanh(a / v0))
+    c = math.sqrt(-P / q)
+    return c * np.tan(math.atan(v0 / c) - c * b * tau)
+
+
 def test_vehicle():
+    """Vehicle on Modelica's 10 ms grid: the three vehicles alike, and between the
+    table's steps (u and the slope constant, |v| > 1 mm/s where the rolling force is
+    constant) m v' = k u / R - m g sin(atan i) - sign(v) Cr m g cos(atan i) - q v |v|,
+    q = Cd A rho / 2: a Riccati equation in closed form (tanh, coth, tan), started from
+    the state vibrolib logs at the phase's first instant; to 1e-6 of the largest speed
+    (measured <= 8e-10 in six phases, 5084 samples)."""
     mod = example("vehicle")
-    out = mod.main(grid=False)
+    out = mod.main(grid=True)
     assert out["dv"] < 1e-8                       # vehicle1 + trailer = 2 x vehicle
     assert out["force_error"] < 1e-6              # coupling force = k u / R
     assert out["v_before"] < 1e-12                # no torque before 5 s
-    # 10.8 s .. 20 s: u = 1, level road, v > 1 mm/s: m v' = k/R - Cr m g - (Cd A rho/2) v^2,
-    # v = a coth(a b t + acoth(v0 / a)) for v0 > a, a^2 = (k/R - Cr m g) / (Cd A rho / 2),
-    # b = (Cd A rho / 2) / m
     res = out["result"]
-    state = {round(e.t, 9): e for e in res.events if e.component == "u"}
-    v0 = state[10.8].state_after["vehicle_mass.v"]
-    v1 = state[20.0].state_before["vehicle_mass.v"]
+    grid = modelica_grid(60.0, 0.01)
+    v = on_grid(res, "vehicle_mass.v", grid)
+    scale = np.abs(v).max()
     q = mod.CD * mod.A * mod.RHO_VEHICLE / 2
-    a = math.sqrt((mod.K_TORQUE / mod.R - mod.CR * mod.M * mod.G_N) / q)
-    b = q / mod.M
-    assert v0 > a
-    exact = a / math.tanh(a * b * (20.0 - 10.8) + math.atanh(a / v0))
-    assert v1 == pytest.approx(exact, rel=1e-8)
+    steps = [5.0, 10.8, 20.0, 25.0, 50.0, 55.0, 60.0]
+    starts = {round(e.t, 9): e for e in res.events if e.component == "u"}
+    roll = [e for e in res.events if e.component == "vehicle_roll" and 5 < e.t < 10.8]
+    checked = 0
+    for t0, t1 in zip(steps[:-1], steps[1:]):
+        first = roll[0] if t0 == 5.0 else starts[round(t0, 9)]   # 5 s: from 1 mm/s on
+        v0, ts = first.state_after["vehicle_mass.v"], first.t
+        u = float(np.interp(t0 + 1e-6, [r[0] for r in mod.TABLE], [r[1] for r in mod.TABLE]))
+        incl = float(np.interp(t0 + 1e-6, [r[0] for r in mod.TABLE], [r[2] for r in mod.TABLE]))
+        if abs(v0) < 0.999e-3:
+            continue                              # the regularised rolling force
+        sign = 1.0 if v0 > 0 else -1.0
+        P = (mod.K_TORQUE * u / mod.R - mod.M * mod.G_N * math.sin(math.atan(incl))
+             - sign * mod.CR * mod.M * mod.G_N * math.cos(math.atan(incl)))
+        sel = (grid > ts) & (grid < t1 - 1e-9)
+        want = sign * _riccati(sign * v0, sign * P, q, mod.M, grid[sel] - ts)
+        keep = sign * want > 2e-3                 # until it nears the regularised band
+        err = np.abs(v[sel][keep] - want[keep]).max() / scale
+        assert err < 1e-6, (t0, err)
+        checked += int(keep.sum())
+    assert checked > 4500                         # most of 5 .. 55 s

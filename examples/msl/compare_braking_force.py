@@ -15,12 +15,11 @@ What to expect (closed forms, m = 1 kg):
 * Inverse: v^2 = 100^2 - 2 f_nominal v_nominal t until v0 at t = 0.49995 s, then
   v = e^(-100 (t - 0.49995)).
 
-Known defect: on the 0.1 ms output grid, vibrolib (as of this example) stores
-about 200 of the 50001 samples of the smooth trajectories with errors up to
-0.35 m/s (vibrolib issue 8, item 1: an interpolation request answered at a later
-root); on the solver's own steps (``main(grid=False)``) every curve matches its
-closed form to 1e-7 m/s (the inverse law to 6e-5 m/s, its v' = -1e4 m/s2 at
-v0 turning 6e-9 s of timing into velocity).
+On the 0.1 ms output grid (the default, ``main(grid=False)``: the solver's own
+steps) the first three curves match their closed forms to 1e-9 m/s and the
+inverse law to 6e-5 m/s (its v' = -1e4 m/s2 at v0 turns 6e-9 s of timing of
+its switch into velocity); about 200 of the 50001 samples used to be stored at
+the wrong instant (vibrolib issue 8, item 1, fixed), which the test guards.
 
 Run:  python examples/msl/compare_braking_force.py
 """
