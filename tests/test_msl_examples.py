@@ -88,6 +88,21 @@ def test_elasto_gap():
     np.testing.assert_allclose(res["mass2.v"][free], exp["v_release"], rtol=1e-8)
     np.testing.assert_allclose(res["elastoGap1.F"][free], 0.0, atol=1e-12)
     np.testing.assert_allclose(res["elastoGap2.F"][free], 0.0, atol=1e-12)
+    # on the 10 ms grid: mass1 (closed form of the example), and mass2 through all its
+    # contacts (tests/references/msl_elasto_gap.py: clamped, closed, released phases),
+    # to 1e-6 of their scales (measured: 4.5e-10, 5.9e-10, v 7.0e-10)
+    from references import msl_elasto_gap as ref
+    mod = example("elasto_gap")
+    phases, events = ref.mass2(mod.K, mod.D, mod.M, 5.0)
+    grid = modelica_grid(5.0, 0.01)
+    s2, v2 = ref.sample(phases, grid)
+    assert_grid(out, {"mass1.s": mod.mass1_exact, "mass2.s": lambda t: s2,
+                      "mass2.v": lambda t: v2}, 5.0, 0.01)
+    got = [(e.t, e.guard) for e in res.events
+           if e.component.startswith("elastoGap") and e.guard in ("release", "touch", "unclamp")]
+    assert [g for _, g in got] == [n for _, n in events]
+    np.testing.assert_allclose([t for t, _ in got], [t for t, _ in events], rtol=0, atol=1e-8)
+    assert len(events) == 9                       # three contacts in 5 s
 
 
 def test_oscillator():
