@@ -224,13 +224,55 @@ def test_friction():
     assert out["dv"] < 0.05       # the table's interpolation error and stop1's 1.001
 
 
+def eddy_brake_speed(t, m=1.0, v0=20.0, f=100.0, vn=10.0, alpha=3.92e-3, C=1.0):
+    """Speed of EddyCurrentBrake in closed form (implicit).  The energy balance
+    T = T0 + m (v0^2 - v^2) / (2 C) makes r = v / D(v), D = vn (1 + beta (v0^2 - v^2)),
+    beta = alpha m / (2 C), so m v' = -e(t)^2 2 f r / (1 + r^2) separates:
+    G(v) = int_v^v0 m (D / u + u / D) / (2 f) du = E(t) = int_0^t e^2, with
+    G(v) = m / (2 f) [vn A ln(v0 / v) - vn beta (v0^2 - v^2) / 2
+                      + ln(A - beta v^2) / (2 beta vn)],  A = 1 + beta v0^2,
+    and e the ramp 0 .. 1 over 0.1 .. 0.2 s: E = (t - 0.1)^3 / 0.03, then
+    1 / 30 + (t - 0.2).  v(t) is the root of G(v) = E(t) (G falls with v)."""
+    from scipy.optimize import brentq
+    beta = alpha * m / (2 * C)
+    A = 1 + beta * v0 ** 2
+
+    def G(v):
+        return m / (2 * f) * (vn * A * math.log(v0 / v) - vn * beta * (v0 ** 2 - v ** 2) / 2
+                              + math.log(A - beta * v ** 2) / (2 * beta * vn))
+
+    def E(tt):
+        if tt <= 0.1:
+            return 0.0
+        if tt <= 0.2:
+            return (tt - 0.1) ** 3 / 0.03
+        return 1 / 30 + (tt - 0.2)
+    out = []
+    for tt in np.atleast_1d(t):
+        e = E(tt)
+        out.append(v0 if e == 0 else brentq(lambda v: G(v) - e, 1e-12, v0, xtol=1e-15,
+                                            rtol=1e-15))
+    return np.array(out)
+
+
 def test_eddy_current_brake():
+    """The speed on the 1 ms grid against its implicit closed form
+    (:func:`eddy_brake_speed`), and the fin temperature against the energy balance
+    T = T0 + m (v0^2 - v^2) / (2 C) of that speed, to 1e-6 of their scales."""
     out = example("eddy_current_brake").main()
     assert out["v_before"] == 0.0                  # no excitation before 0.1 s
     assert out["T_error"] < 1e-5                   # heat = kinetic energy lost, 1 J/K
     assert out["T_end"] == pytest.approx(293.15 + (400 - out["v_end"] ** 2) / 2, abs=1e-5)
     assert 0 < out["v_end"] < 0.01 and out["T_end"] > 493.1
     assert out["min_loss"] >= -1e-9
+    grid = modelica_grid(1.0, 0.001)
+    v = eddy_brake_speed(grid)
+    e = np.clip((grid - 0.1) / 0.1, 0.0, 1.0)
+    r = v / (10.0 * (1 + 3.92e-3 / 2 * (400 - v ** 2)))
+    assert_grid(out, {"mass.v": lambda t: v,
+                      "eddyCurrentForce.T": lambda t: 293.15 + (400 - v ** 2) / 2,
+                      "eddyCurrentForce.lossPower": lambda t: e ** 2 * 200 * r * v / (1 + r ** 2)},
+                1.0, 0.001)
 
 
 def test_sign_convention():
