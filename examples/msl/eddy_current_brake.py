@@ -16,6 +16,9 @@ What to expect (closed forms):
   its integral equals the kinetic energy lost.
 * The mass comes almost to rest (the force vanishes with v: it creeps), so the
   fin ends near 293.15 + 200 = 493.15 K.
+* The speed itself: the energy balance makes the temperature a function of v, so
+  m v' = -e(t)^2 F(v) separates and v(t) is the root of a closed-form integral
+  (tests/test_msl_examples.py, ``eddy_brake_speed``).
 
 Run:  python examples/msl/eddy_current_brake.py
 """
