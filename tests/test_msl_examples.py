@@ -57,7 +57,7 @@ def assert_grid(out, exact, stop, interval, rel=1e-6):
     return errors
 
 
-@pytest.mark.slow          # ~25 s: 32 events, a dozen mode combinations compiled
+@pytest.mark.slow          # ~30 s: 34 events, a dozen mode combinations compiled
 def test_preload():
     out = example("preload").main()
     exp = out["expected"]
@@ -74,6 +74,29 @@ def test_preload():
     small = np.abs(150 * np.sin(2 * math.pi * 0.01 * res.t)) < 0.9 * exp["preload"]
     held = small & (res.t > 1.0)
     assert np.abs(res["spool.s"][held] - 0.01475).max() < 5e-5   # held by the preload
+    # on the 0.1 s grid, away from the switches (1 s after entering a held phase, 4 s
+    # after a lift-off: 32 of its 0.127 s time constants; 0.5 s before the statics'
+    # switch): the periodic solution of each phase's linear network, closed form
+    # (tests/references/msl_preload.py), on 866 of the 1001 samples.  Measured:
+XX
+    from references import msl_preload as ref
+    grid = modelica_grid(100.0, 0.1)
+    names = ("springPlateA.s", "springPlateB.s", "spool.s")
+    got = np.array([on_grid(res, n, grid) for n in names])
+    spring = on_grid(res, "spring.f", grid)
+    scale = np.abs(got[2]).max()
+    compared = 0
+    for t0, t1, closed in ref.phases(exp["preload"]):
+        lo = 1.0 if t0 == 0 else t0 + (1.0 if closed == ref.ALL else 4.0)
+        sel = (grid >= lo) & (grid <= t1 - 0.5)
+        want = ref.periodic(closed, grid[sel])
+        forces = ref.contact_forces(closed, grid[sel])
+        assert min(f.min() for f in forces.values()) > 0       # the phase's contacts hold
+        assert np.abs(got[:, sel] - want).max() < 1e-6 * scale, (t0, closed)
+        spring_want = ref.C_S * (want[1] - want[0] - 0.027)
+        assert np.abs(spring[sel] - spring_want).max() < 1e-6 * np.abs(spring).max()
+        compared += int(sel.sum())
+    assert compared == 866
 
 
 def test_elasto_gap():
