@@ -25,6 +25,11 @@ d / c_spring = 0.125 s is short against the 100 s force period):
   7.5 mm = 150 N / c_s, both loaded contacts deflected by 150 N / c = 0.15 mm
   (the geometry below); printed with the simulated values.
 
+Away from its switches each phase is a linear network forced by a sine, so the
+motion there is its periodic solution in closed form (tests/references/
+msl_preload.py); tests/test_msl_examples.py compares the plates and the spool
+with it on 866 of the 1001 samples of the 0.1 s grid.
+
 Run:  python examples/msl/preload.py
 """
 
