@@ -34,6 +34,11 @@ What to expect:
   a friction loss each half period (pi / sqrt(500) = 0.1405 s) and sticks for good
   near t = 1.046 s inside the band |500 (s + 0.25)| <= 8.008 N.
 
+One instant differs by construction: at t = 0 Modelica's equations take stop2's
+force from their ``startBackward`` branch, F_prop v - F_Coulomb - F_Stribeck =
+-13 N (and ``a`` from it), while vibrolib gives the Stribeck law's -8.0002 N;
+from the first step on both integrate the Stribeck law, so the trajectories agree.
+
 tests/test_msl_examples.py compares s, v and f of the three bodies on the 1 ms
 grid with independent references (tests/references/msl_friction.py: the
 stick/slip rules integrated by scipy's DOP853 at rtol 1e-13, the stuck phases ended
