@@ -5,8 +5,6 @@ atan, the stop instants by Brent's method on the closed form); the breakaway at
 peak (F_Coulomb + F_Stribeck) under a ramp force; a stop that holds and releases;
 the errors for bad stops, bad friction and a start outside the stops."""
 
-import math
-
 import numpy as np
 import pytest
 

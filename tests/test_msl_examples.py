@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import vibrolib as vl
 
 pytestmark = pytest.mark.filterwarnings("error::vibrolib.DefaultParameterWarning")
 MSL = Path(__file__).resolve().parents[1] / "examples" / "msl"

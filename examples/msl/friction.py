@@ -29,8 +29,8 @@ What to expect:
   differ by the table's interpolation error and stop1's later breakaways
   (largest velocity difference about 0.04 m/s).
 * stop2 starts 0.25 m beyond the spring's rest position s = -0.25 m (the spring
-  pulls it back with 125 N) and flies into its left stop (s = -0.4 m) at t = 0.0606 s, stops dead there (v reset to 0), is
-  pulled away at once by the spring (75 N > 8.008 N), rings about s = -0.25 m with
+  pulls it back with 125 N) and flies into its left stop (s = -0.4 m) at
+  t = 0.0606 s, stops dead there (v reset to 0), is pulled away at once by the spring (75 N > 8.008 N), rings about s = -0.25 m with
   a friction loss each half period (pi / sqrt(500) = 0.1405 s) and sticks for good
   near t = 1.046 s inside the band |500 (s + 0.25)| <= 8.008 N.
 

@@ -73,7 +73,7 @@ def phases(preload, stop=100.0):
     """``(t0, t1, closed)`` from the statics: held while |F| < preload."""
     t_sw = math.asin(preload / F0) / W
     half = math.pi / W
-    out, t = [], 0.0
+    out = []
     edges = sorted({0.0, stop} | {e for k in range(3) for e in
                                   (k * half - t_sw, k * half + t_sw) if 0 < e < stop})
     for t0, t1 in zip(edges[:-1], edges[1:]):
