@@ -1,7 +1,10 @@
-"""examples/msl: the Modelica Translational examples rebuilt with vibrolib parts; each
-test runs the example's main() in-process and checks the numbers its docstring
-promises ("What to expect"), which come from closed forms computed independently of
-vibrolib (in the example's own closed-form functions or here)."""
+"""examples/msl: the Modelica Translational examples rebuilt with vibrolib parts.  Each
+test runs the example's main() in-process, checks the numbers its docstring promises
+("What to expect"), and compares its trajectories on the Modelica experiment's output
+grid (StopTime, Interval, written here independently of the example) with closed forms
+at 1e-6 of each variable's largest value, the run at rtol 1e-10 (or, with no closed
+form, with independent references: tests/references/msl_*.py).  The closed forms come
+from the example's own closed-form functions or from here; none uses vibrolib."""
 
 import importlib.util
 import math
@@ -9,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 
 pytestmark = pytest.mark.filterwarnings("error::vibrolib.DefaultParameterWarning")
 MSL = Path(__file__).resolve().parents[1] / "examples" / "msl"
