@@ -153,3 +153,26 @@ def test_modelica_names_and_default_warning():
                                    F_Coulomb=1.0, fexp=1.0)
     with pytest.raises(vl.ParameterError, match=r"unknown parameter 'c'.*same names here"):
         vl.MassWithStopAndFriction("b", c=1.0)
+
+
+def test_energy_balance_with_the_plastic_impact():
+    """Energy at the start (1/2 m v0^2 + 1/2 k x0^2, 12.5 + 15.625 J) = energy at the end
+    + the friction losses (integral of lossPower = f v >= 0) + the kinetic energy the
+    stop destroys (1/2 m v^2 just before it).  The integral by the trapezoidal rule on
+    a 0.1 ms grid: to 1e-5 of the energy (measured 1.8e-7: 11.43 J friction, 16.70 J
+    impact)."""
+    grid = np.linspace(0.0, 1.2, 12001)
+    res = vl.simulate(spring_loaded(-1.75), 1.2, init={"body.s": 0.0, "body.v": -5.0},
+                      t_eval=grid, rtol=1e-10, atol=1e-12)
+    loss = res["body.lossPower"]
+    assert loss.min() >= -1e-9
+    np.testing.assert_allclose(loss, res["body.f"] * res["body.v"], rtol=1e-12, atol=1e-12)
+    t = res.t
+    # an event instant is stored twice (before, after): its zero-width pair adds nothing
+    friction = float(np.sum(np.diff(t) * (loss[1:] + loss[:-1]) / 2))
+    hit = [e for e in res.events if e.guard == "hit_min"][0]
+    impact = 0.5 * hit.state_before["body.v"] ** 2
+    x_end = res.final("body.s") + 0.25
+    start, end = 0.5 * 5.0 ** 2 + 0.5 * K * 0.25 ** 2, 0.5 * K * x_end ** 2
+    assert impact > 1.0
+    assert start == pytest.approx(end + friction + impact, rel=1e-5)
