@@ -25,6 +25,11 @@ d / c_spring = 0.125 s is short against the 100 s force period):
   7.5 mm = 150 N / c_s, both loaded contacts deflected by 150 N / c = 0.15 mm
   (the geometry below); printed with the simulated values.
 
+Away from its switches each phase is a linear network forced by a sine, so the
+motion there is its periodic solution in closed form (tests/references/
+msl_preload.py); tests/test_msl_examples.py compares the plates and the spool
+with it on 866 of the 1001 samples of the 0.1 s grid.
+
 Run:  python examples/msl/preload.py
 """
 
@@ -95,9 +100,9 @@ def expected():
 def main():
     model = build()
     t_eval = np.linspace(0.0, STOP, int(round(STOP / INTERVAL)) + 1)
-    # rtol 1e-10 with atol 1e-9 (a tighter atol used to stop at t = 47 s in a
-    # re-initialisation at round-off, vibrolib issue 8 item 4; it now converges to
-    # the rounding floor of the residuals and runs at atol 1e-10 as well)
+    # rtol 1e-10 with atol 1e-9: with atol 1e-10 the run stops at t = 46.98886 s in a
+    # re-initialisation (mode outerContactA=clamped, innerContactB=clamped: "Newton's
+    # method made no progress"), vibrolib issue 8 item 4, still so on this branch
     res = vl.simulate(model, STOP, t_eval=t_eval, rtol=1e-10, atol=1e-9,
                       init={"spool.s": 0.01475, "spool.v": 0.0, "springPlateA.s": -0.093,
                             "springPlateA.v": 0.0, "springPlateB.s": -0.06925,
