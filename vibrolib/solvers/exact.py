@@ -60,6 +60,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg import matrix_balance
 from scipy.special import wofz
 
 from ..assembly.codegen import array_function
@@ -76,7 +77,15 @@ WINDOW = 64
 LADDER = 60
 """Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
 
+MAX_WINDOWS = 1000
+"""Windows scanned per call of :meth:`ExactSolver.step` without a root at most (the
+loop checks for an interrupt at every return)."""
+
+TAYLOR_TOL = 1e-20
+"""Bound of the truncated remainder of the Taylor propagators (:meth:`ExactSolver._taylor`)."""
+
 _CACHE_SIZE = 64
+_POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
 
 
 def _cache(mode):
@@ -170,14 +179,22 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
 
 
 def _reduction(mode, t, y, yp, p):
-    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value)."""
+    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value).
+
+    A linear mode's Jacobian depends on ``p`` alone (constant coefficients), so the
+    reduction is also cached by ``p``: a restart then evaluates no Jacobian."""
+    cache = _cache(mode)
+    pkey = ("red", p.tobytes())
+    red = cache.get(pkey)
+    if red is not None:
+        return red
     jy, jyp = np.zeros(mode.nnz), np.zeros(mode.nnz)
     mode.jacobian_parts(t, np.asarray(y, float), np.asarray(yp, float), p, jy, jyp)
-    cache = _cache(mode)
     key = (jy.tobytes(), jyp.tobytes())
     red = cache.get(key)
     if red is None:
         red = cache[key] = _Reduction(mode, jy, jyp)
+    cache[pkey] = red
     return red
 
 
@@ -335,7 +352,8 @@ class ExactSolver(Integrator):
         if out["fast"]:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
-            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug)
+            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
+                       gw_both=np.vstack([gw, gw @ aug]))
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -479,6 +497,38 @@ class ExactSolver(Integrator):
             self.cache[key] = got
         return got
 
+    def _taylor(self, h):
+        """``Q_j = (Aug h)^j / j!`` (j = 0..K) stacked as ``((K+1) N, N)``, or ``None``.
+
+        On one grid interval ``w(tau_i + s h) = sum_j s^j Q_j w(tau_i)`` for ``s`` in
+        [0, 1]: the state, and a guard affine in it, become polynomials in ``s``
+        (all instants of an interval at once; roots refined on a scalar
+        polynomial).  ``K`` is where the remainder ``theta^(K+1) / (K+1)! e^theta``
+        (``theta`` the 1-norm of ``Aug h`` balanced by a diagonal similarity, so that
+        units do not weigh) drops below ``1e-20``; ``None`` where ``theta > 2``
+        (fast real decays longer than the grid step: the ladder is used there).
+        Cached per (matrix, h) on the mode.
+        """
+        key = (self.key, h, "taylor")
+        got = self.cache.get(key, False)
+        if got is False:
+            got = None
+            B = matrix_balance(self.aug, permute=False, separate=True)[0]
+            theta = float(np.abs(B).sum(axis=0).max()) * h
+            if theta <= 2.0:
+                X = self.aug * h
+                terms = [np.eye(self.N)]
+                bound = theta * math.exp(theta)     # remainder after the terms kept
+                j = 0
+                while bound > TAYLOR_TOL or j < 2:
+                    j += 1
+                    terms.append(terms[-1] @ X / j)
+                    bound *= theta / (j + 1)
+                Q = np.array(terms)
+                got = (Q.reshape(-1, self.N), len(terms))
+            self.cache[key] = got
+        return got
+
     def _grid_step(self, tau_end):
         omega = max(self.omegas)
         for ex, ez, al, be, *_ in self.sweeps:
@@ -509,19 +559,32 @@ class ExactSolver(Integrator):
         """Advance to the first root before ``tstop`` (ROOT_RETURN), to ``tstop``
         (TSTOP_RETURN) or, with ``max_step``, by that much (SUCCESS).
 
-        The guards are scanned one window ahead of what is returned (never past
-        ``tstop``): short steps (``max_step``) are then served from the stored
-        closed form without a new scan.
+        Without ``max_step`` one call scans window after window up to the first
+        root or ``tstop``: one return per event.  After ``MAX_WINDOWS`` windows
+        without a root it returns at the frontier (SUCCESS), so that the loop can
+        check for an interrupt.  The guards are scanned one window ahead of what is
+        returned (never past ``tstop``): short steps (``max_step``) are then served
+        from the stored closed form without a new scan.
         """
         tstop = float(tstop)
         target = min(tstop, self.tcur + self.max_step) if self.max_step > 0 else tstop
         tau_stop, tau_target = tstop - self.t0, target - self.t0
-        if self.first_window and np.any(self.offsets):
+        if self.first_window and self.offsets.any():
             hit = self._leaving_zero(self._grid_step(tau_stop))
             if hit is not None:
                 self.first_window = False
                 Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
                 return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
+        hist = self.history
+        if len(hist) > 1:
+            # only the windows of this advance are interpolated afterwards
+            tau_cur = self.tcur - self.t0
+            keep = 0
+            while keep < len(hist) - 1 and hist[keep][0][-1] <= tau_cur:
+                keep += 1
+            if keep:
+                del hist[:keep]
+        windows = 0
         while True:
             if self._root is not None and self._root[0] <= tau_target:
                 tau_r, w_r, flags = self._root
@@ -534,7 +597,24 @@ class ExactSolver(Integrator):
                 self.tcur = target
                 status = TSTOP_RETURN if target >= tstop else SUCCESS
                 return StepResult(target, ys[0], yps[0], status)
+            if windows >= MAX_WINDOWS:
+                tau_f = self._front
+                self.tcur = self.t0 + tau_f
+                Y, YP, _ = self._states(np.array([tau_f]), self._wfront[None, :])
+                return StepResult(self.tcur, Y[0], YP[0], SUCCESS)
             self._scan_window(tau_stop)
+            windows += 1
+
+    def _from_grid(self, W, delta, h, ladder):
+        """States ``W`` (points by N) advanced by ``0 <= delta <= h`` each: the Taylor
+        propagators of :meth:`_taylor` where they apply, else :meth:`_advance`."""
+        tay = self._taylor(h)
+        if tay is None:
+            return self._advance(W, delta, h, ladder)
+        Qf, K1 = tay
+        V = (W @ Qf.T).reshape(W.shape[0], K1, self.N)
+        S = (np.asarray(delta, float) / h)[:, None] ** _POW[:K1]
+        return np.einsum("nj,njr->nr", S, V)
 
     def _scan_window(self, tau_stop):
         """Grid and scan of the next window from the frontier (at most WINDOW steps
@@ -542,37 +622,175 @@ class ExactSolver(Integrator):
         tau_a, w_a = self._front, self._wfront
         h = self._grid_step(tau_stop)
         k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
-        taus = tau_a + h * np.arange(k + 1)
+        taus = tau_a + h * _POW[:k + 1]
         powers, ladder = self._propagators(h)
+        N = self.N
         self._eps = 1e-4 * h
-        W = np.einsum("kij,j->ki", powers[:k + 1], w_a)
-        extra = []
+        W = (powers.reshape(-1, N)[:(k + 1) * N] @ w_a).reshape(k + 1, N)
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
             if lam.size:
                 pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
                 extra = pts[pts < h]
-        if taus[-1] < tau_stop and not (k == WINDOW and tau_a + h * k < tau_stop):
-            extra = np.concatenate([extra, [tau_stop]])
-        if len(extra):
-            ex = np.asarray(extra, float)
-            # each extra instant from the grid point before it
-            base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
-            We = self._advance(W[base], ex - taus[base], h, ladder)
-            taus = np.concatenate([taus, ex])
+                if extra.size:
+                    base = np.clip(np.floor((extra - tau_a) / h).astype(int), 0, k)
+                    We = self._advance(W[base], extra - taus[base], h, ladder)
+                    taus = np.concatenate([taus, extra])
+                    W = np.vstack([W, We])
+                    order = np.argsort(taus, kind="stable")
+                    taus, W = taus[order], W[order]
+                    keep = np.concatenate([[True], np.diff(taus) > 0])
+                    taus, W = taus[keep], W[keep]
+        if k < WINDOW and taus[-1] < tau_stop:
+            # the stop itself, from the last grid point (less than h before it)
+            We = self._from_grid(W[-1:], [tau_stop - taus[-1]], h, ladder)
+            taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
-            order = np.argsort(taus, kind="stable")
-            taus, W = taus[order], W[order]
-            keep = np.concatenate([[True], np.diff(taus) > 0])
-            taus, W = taus[keep], W[keep]
         self.first_window = False
         self.history.append((taus, W, h, ladder))
-        found = self._scan(taus, W, h, ladder) if self.m else None
+        found = None
+        if self.m:
+            tay = self._taylor(h) if self.fast else None
+            found = (self._scan_fast(taus, W, h, tay) if tay is not None
+                     else self._scan(taus, W, h, ladder))
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
         else:
             self._front, self._wfront = float(taus[-1]), W[-1]
+
+    # -- affine guards on the Taylor polynomials ----------------------------------------
+    def _scan_fast(self, taus, W, h, tay):
+        """:meth:`_scan` for affine guards: on each grid interval a guard is the
+        polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
+        the Taylor propagators), so crossings and maxima are refined on a scalar
+        polynomial to adjacent floating-point instants.
+
+        Candidates (all guards at once): intervals with a sign change of the
+        (shifted) guard in its firing direction, and intervals where its rate
+        turns from rising to falling with both ends on the non-firing side (a
+        maximum: located on the polynomial of the rate and evaluated, so a grazing
+        crossing between grid points is found whatever its depth).  A restart
+        offset is dropped from the first grid instant where the guard is beyond
+        its band on the non-firing side (``direction * g < -|offset|``, the loop's
+        rule), and the scan goes on with the unshifted guard."""
+        m = self.m
+        GR = W @ self.gw_both.T
+        self.nres += taus.size
+        d = self.dirs
+        raw = d * (GR[:, :m] + self.gc)
+        rs = d * GR[:, m:]
+        offsets = self.offsets
+        release = {}
+        if offsets.any():
+            s = raw - d * offsets
+            for k in np.flatnonzero(offsets):
+                out = np.flatnonzero(raw[:, k] < -abs(offsets[k]))
+                if out.size:
+                    release[k] = float(taus[out[0]])
+                    s[out[0]:, k] = raw[out[0]:, k]
+        else:
+            s = raw
+        lo, hi = s[:-1] <= 0, s[1:] > 0
+        cross = lo & hi
+        cand = cross | (lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0))
+        best = None
+        rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
+        Qf, K1 = tay
+        for i in rows:
+            V = (Qf @ W[i]).reshape(K1, self.N)
+            C = V @ self.gw.T
+            tau_i, tau_j = float(taus[i]), float(taus[i + 1])
+            for k in np.flatnonzero(cand[i]):
+                k = int(k)
+                coef = C[:, k].tolist()
+                coef[0] += float(self.gc[k])
+                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]))
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, k, V, tau_i)
+            if best is not None:
+                break       # a root in a later interval cannot come earlier
+        t_end = best[0] if best is not None else taus[-1]
+        for k, tau_k in release.items():
+            if tau_k <= t_end:
+                offsets[k] = 0.0
+        if best is None:
+            return None
+        tau_r, k_first, V, tau_i = best
+        w_r = ((tau_r - tau_i) / h) ** _POW[:V.shape[0]] @ V
+        g_r = self.gw @ w_r + self.gc
+        flags = np.zeros(m)
+        for k in range(m):
+            # the guard whose crossing was isolated has fired, whatever the last
+            # digit of its value re-evaluated here; the others if they are out too
+            if k == k_first or self._shifted(k, tau_r, g_r[k], release) > 0:
+                flags[k] = self.dirs[k]
+        return tau_r, w_r, flags
+
+    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing):
+        """First instant in ``[tau_i, tau_j]`` where guard ``k`` (the polynomial
+        ``coef`` in ``s = (tau - tau_i) / h``, shifted as in :meth:`_shifted`) is on
+        its firing side; with ``crossing`` False the interval holds a maximum,
+        located first (``None`` if the guard stays on the non-firing side)."""
+        rc = coef[::-1]
+        dc = [j * c for j, c in enumerate(coef)][:0:-1]
+        d = self.dirs[k]
+        off = self.offsets[k]
+        t_rel = release.get(k, math.inf)
+
+        def value(tau):
+            x = (tau - tau_i) / h
+            v = 0.0
+            for c in rc:
+                v = v * x + c
+            return d * (v - (0.0 if tau >= t_rel else off))
+
+        def falling(tau):
+            x = (tau - tau_i) / h
+            v = 0.0
+            for c in dc:
+                v = v * x + c
+            return -d * v
+
+        a, b = tau_i, tau_j
+        if not crossing:
+            fa, fb = falling(a), falling(b)
+            if not (fa <= 0 < fb):
+                return None
+            b = self._illinois(falling, a, fa, b, fb)
+            fb = value(b)
+            if not fb > 0:
+                return None
+            a = tau_i
+        else:
+            fb = value(b)
+        fa = value(a)
+        if fa > 0:
+            return a
+        return self._illinois(value, a, fa, b, fb)
+
+    def _illinois(self, f, a, fa, b, fb):
+        """Illinois regula falsi on ``f(a) <= 0 < f(b)`` down to adjacent instants;
+        returns the right end (the first instant found on the positive side)."""
+        side = 0
+        for _ in range(200):
+            if b - a <= 2.0 ** -52 * abs(self.t0 + b):
+                break
+            c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+            if not a < c < b:
+                c = 0.5 * (a + b)
+            fc = f(c)
+            if fc > 0:
+                b, fb = c, fc
+                if side == +1:
+                    fa *= 0.5
+                side = +1
+            else:
+                a, fa = c, fc
+                if side == -1:
+                    fb *= 0.5
+                side = -1
+        return b
 
     def _leaving_zero(self, h):
         """Flags of guards born on their firing side within tolerance (the loop shifted
@@ -846,16 +1064,31 @@ class ExactSolver(Integrator):
         return b, state(b - tau_l)
 
     def interpolate_many(self, times):
-        """``(y, y')`` at instants inside the current segment (points by unknowns)."""
+        """``(y, y')`` at instants inside the current segment (points by unknowns):
+        each from the grid point at or before it, all at once per grid step."""
         taus = np.asarray(times, float) - self.t0
-        out_W = np.empty((taus.size, self.N))
-        starts = np.array([w[0][0] for w in self.history])
-        which = np.clip(np.searchsorted(starts, taus, side="right") - 1, 0, None)
-        for j in np.unique(which):
-            sel = np.flatnonzero(which == j)
-            tg, W, h, ladder = self.history[j]
-            i = np.clip(np.searchsorted(tg, taus[sel], side="right") - 1, 0, None)
-            out_W[sel] = self._advance(W[i], np.maximum(taus[sel] - tg[i], 0.0), h, ladder)
+        hist = self.history
+        h = hist[-1][2]
+        if len(hist) == 1:
+            tg, W = hist[0][0], hist[0][1]
+        elif all(w[2] == h for w in hist):
+            tg = np.concatenate([w[0] for w in hist])
+            W = np.concatenate([w[1] for w in hist])
+        else:      # the grid step changed (sweeps): window by window
+            out_W = np.empty((taus.size, self.N))
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, taus, side="right") - 1, 0)
+            for j in set(which.tolist()):
+                sel = np.flatnonzero(which == j)
+                tg, W, hj, ladder = hist[j]
+                i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
+                out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
+                                             ladder)
+            Y, YP, _ = self._states(taus, out_W)
+            return Y, YP
+        # the later of equal grid instants (a window's end and the next one's start)
+        i = np.maximum(np.searchsorted(tg, taus, side="right") - 1, 0)
+        out_W = self._from_grid(W[i], np.maximum(taus - tg[i], 0.0), h, hist[-1][3])
         Y, YP, _ = self._states(taus, out_W)
         return Y, YP
 
