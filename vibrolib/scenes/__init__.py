@@ -20,6 +20,10 @@ the run::
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 import vibrolib as vl
 
 from . import metrics
@@ -82,9 +86,16 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=None, t_eval="auto",
         t_eval = system.output_times(value, t_end)
     # a cap on the step keeps IDA's first step (chosen from t_end) inside the
     # fastest time scale: long runs otherwise fail their first error test.  The
-    # exact solver needs none; without an output grid it reports every max_step
-    if solver != "exact" or t_eval is None:
-        options.setdefault("max_step", 0.1 / system.highest_frequency(value, t_end))
+    # exact solver needs none; without an output grid it reports on a grid of that
+    # spacing (all instants of a stretch between events evaluated at once, one
+    # return per event), unless a max_step is given
+    cap = 0.1 / system.highest_frequency(value, t_end)
+    if solver != "exact":
+        options.setdefault("max_step", cap)
+    elif t_eval is None and not options.get("max_step"):
+        t0 = float(options.get("t_start", 0.0))
+        grid = t0 + cap * np.arange(math.ceil((t_end - t0) / cap))
+        t_eval = np.append(grid[grid < t_end - 1e-9 * cap], t_end)
     return vl.simulate(model, t_end, params=params, init=system.initial_values(params),
                        rtol=rtol, atol=atol, t_eval=t_eval, progress=progress,
                        on_failure=on_failure, solver=solver, **options)

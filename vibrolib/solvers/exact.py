@@ -178,6 +178,15 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
     return math.sqrt(math.pi) / (2 * g) * out
 
 
+def _horner(rc, x):
+    """Value and derivative at ``x`` of the polynomial of reversed coefficients ``rc``."""
+    v = dv = 0.0
+    for c in rc:
+        dv = dv * x + v
+        v = v * x + c
+    return v, dv
+
+
 def _reduction(mode, t, y, yp, p):
     """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value).
 
@@ -353,7 +362,8 @@ class ExactSolver(Integrator):
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
             out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
-                       gw_both=np.vstack([gw, gw @ aug]))
+                       gw_both=np.vstack([gw, gw @ aug]),
+                       gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]))
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -732,64 +742,65 @@ class ExactSolver(Integrator):
         ``coef`` in ``s = (tau - tau_i) / h``, shifted as in :meth:`_shifted`) is on
         its firing side; with ``crossing`` False the interval holds a maximum,
         located first (``None`` if the guard stays on the non-firing side)."""
-        rc = coef[::-1]
-        dc = [j * c for j, c in enumerate(coef)][:0:-1]
-        d = self.dirs[k]
-        off = self.offsets[k]
+        d = float(self.dirs[k])        # Python floats: the loops below are scalar
+        off = float(self.offsets[k])
         t_rel = release.get(k, math.inf)
-
-        def value(tau):
-            x = (tau - tau_i) / h
-            v = 0.0
-            for c in rc:
-                v = v * x + c
-            return d * (v - (0.0 if tau >= t_rel else off))
-
-        def falling(tau):
-            x = (tau - tau_i) / h
-            v = 0.0
-            for c in dc:
-                v = v * x + c
-            return -d * v
-
-        a, b = tau_i, tau_j
+        rc = [d * c for c in coef[::-1]]
         if not crossing:
-            fa, fb = falling(a), falling(b)
+            # the maximum: the root of the rate (its sign change from + to -)
+            rd = [-j * c for j, c in enumerate(rc[::-1])][:0:-1]
+            fa, _ = _horner(rd, 0.0)
+            fb, _ = _horner(rd, (tau_j - tau_i) / h)
             if not (fa <= 0 < fb):
                 return None
-            b = self._illinois(falling, a, fa, b, fb)
-            fb = value(b)
+            b = self._newton(rd, tau_i, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
+                             1e-12 * (tau_j - tau_i))
+            fb, _ = _horner(rc, (b - tau_i) / h)
+            if b < t_rel:
+                fb -= d * off
             if not fb > 0:
                 return None
-            a = tau_i
-        else:
-            fb = value(b)
-        fa = value(a)
+            tau_j = b
+        fa, _ = _horner(rc, 0.0)
+        if tau_i < t_rel:
+            fa -= d * off
         if fa > 0:
-            return a
-        return self._illinois(value, a, fa, b, fb)
+            return tau_i
+        fb, _ = _horner(rc, (tau_j - tau_i) / h)
+        if tau_j < t_rel:
+            fb -= d * off
+        return self._newton(rc, tau_i, fa, tau_j, fb, tau_i, h, d * off, t_rel, None)
 
-    def _illinois(self, f, a, fa, b, fb):
-        """Illinois regula falsi on ``f(a) <= 0 < f(b)`` down to adjacent instants;
-        returns the right end (the first instant found on the positive side)."""
-        side = 0
-        for _ in range(200):
-            if b - a <= 2.0 ** -52 * abs(self.t0 + b):
+    def _newton(self, rc, a, fa, b, fb, tau_i, h, shift, t_rel, tol):
+        """Root of ``f(tau) = p((tau - tau_i) / h) - (shift before t_rel)`` (``p`` the
+        polynomial of reversed coefficients ``rc``) in a bracket ``f(a) <= 0 < f(b)``:
+        Newton's method kept inside the bracket, each step at least half the final
+        tolerance so that the bracket closes on both sides; down to ``tol``, by
+        default adjacent instants (one rounding unit of ``t0 + tau``).  Returns the
+        right end (the first instant found on the positive side)."""
+        x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not a < x < b:
+            x = 0.5 * (a + b)
+        t0 = self.t0
+        for _ in range(100):
+            eps = tol if tol is not None else 2.0 ** -52 * abs(t0 + b)
+            if b - a <= eps:
                 break
-            c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
-            if not a < c < b:
-                c = 0.5 * (a + b)
-            fc = f(c)
-            if fc > 0:
-                b, fb = c, fc
-                if side == +1:
-                    fa *= 0.5
-                side = +1
+            fx, dfx = _horner(rc, (x - tau_i) / h)
+            if x < t_rel:
+                fx -= shift
+            if fx > 0:
+                b = x
             else:
-                a, fa = c, fc
-                if side == -1:
-                    fb *= 0.5
-                side = -1
+                a = x
+            if b - a <= eps:
+                break
+            xn = x - fx * h / dfx if dfx else 0.5 * (a + b)
+            # a step across the root, so that the far side of the bracket closes too
+            xn = min(xn, x - 0.5 * eps) if fx > 0 else max(xn, x + 0.5 * eps)
+            if not a < xn < b:
+                xn = 0.5 * (a + b)
+            x = xn
         return b
 
     def _leaving_zero(self, h):
@@ -798,6 +809,8 @@ class ExactSolver(Integrator):
         they cross at the restart instant itself (a bit hit while it just touches the
         medium), not a band later."""
         self._eps = 1e-4 * h
+        if self.fast:
+            return self._leaving_zero_fast(h)
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -811,6 +824,29 @@ class ExactSolver(Integrator):
         if not np.any(now):
             return None
         return np.where(now, self.dirs, 0.0)
+
+    def _leaving_zero_fast(self, h):
+        """:meth:`_leaving_zero` for affine guards (value, rate and acceleration are
+        dot products with the augmented state; scalar, a few guards)."""
+        m = self.m
+        v = (self.gw_three @ self.w0).tolist()
+        gc, dirs, offsets = self.gc.tolist(), self.dirs.tolist(), self.offsets.tolist()
+        flags = None
+        for k in range(m):
+            off = abs(offsets[k])
+            if off == 0:
+                continue
+            d = dirs[k]
+            side, rate, accel = d * (v[k] + gc[k]), d * v[m + k], d * v[2 * m + k]
+            # leaving at a finite rate, or at rest on the surface and accelerated out
+            # (a bit pushed into the medium it just touches by a force step)
+            if side >= 0 and (rate * h > 2 * off or
+                              (abs(rate) * h <= 2 * off and accel * h * h / 2 > 2 * off)):
+                if flags is None:
+                    flags = np.zeros(m)
+                flags[k] = d
+        self.nres += 1
+        return flags
 
     def _scan(self, taus, W, h, ladder):
         """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
