@@ -121,6 +121,80 @@ def test_touch_from_rest_against_closed_form():
     check_against_reference(res, ref, t_end)
 
 
+def counted_steps(monkeypatch):
+    """Count the calls of ``ExactSolver.step`` (the loop's returns from the solver)."""
+    from vibrolib.solvers import exact as exact_module
+    calls = {"n": 0}
+    step = exact_module.ExactSolver.step
+
+    def counted(self, tstop):
+        calls["n"] += 1
+        return step(self, tstop)
+
+    monkeypatch.setattr(exact_module.ExactSolver, "step", counted)
+    return calls
+
+
+SCENE_A = dict(I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5, W=0.0)
+
+
+def test_one_return_per_event(monkeypatch):
+    """Scene A through ``scenes.run`` (its default outputs): the solver returns to the
+    loop once per event (blow, touch, yield, arrest, separation) and once at the end,
+    however many scan windows and output instants lie between, and the outputs are
+    on the grid of the IDA step cap (0.1 / 112.5 Hz) plus the event instants."""
+    calls = counted_steps(monkeypatch)
+    t_end = 0.6
+    res = run(penetration("impulse", **SCENE_A), t_end, solver="exact", rtol=1e-8)
+    assert len(res.events) == 5 * 8             # 8 cycles (the blow at t_end is not applied)
+    assert calls["n"] <= len(res.events) + 1
+    cap = 0.1 / 112.5
+    assert np.unique(res.t).size >= t_end / cap
+
+
+def test_dense_output_against_closed_form():
+    """20001 output instants over 0.5 s of scene A (7 blows, 35 events), each taken
+    from the closed form between events: x3, x3' and x4 equal the independent
+    event-driven closed form to 1e-12 of their largest magnitude."""
+    T, t_end = 1 / SCENE_A["f"], 0.5
+    grid = np.linspace(0.0, t_end, 20001)
+    res = run(penetration("impulse", **SCENE_A), t_end, solver="exact", rtol=1e-8,
+              t_eval=grid)
+    ref = SceneAExact(M1, SCENE_A["k3"], SCENE_A["D"], c3(SCENE_A["zeta"], SCENE_A["k3"])).run(
+        t_end, impulses=[(n * T, SCENE_A["I"]) for n in range(1, 8)])
+    assert len(guard_events(res)) == 28
+    X, V, X4 = ref.evaluate(grid)
+    for name, want in (("bit.s", X), ("bit.v", V), ("medium.plug.s", X4)):
+        got = on_grid(res, name, grid)
+        assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max(), name
+
+
+def test_restart_offset_released_inside_one_advance():
+    """A ball (c = 0) pushed by a constant force onto a Kelvin-Voigt contact leaves it
+    at the contact surface; the loop shifts 'touch' by its band (1e-7 m at rtol 1e-6)
+    at that restart.  The flight out and back is one advance of the solver, so the
+    shift must be dropped inside it, once the gap exceeds the band: the ball then
+    touches again after exactly 2 v / a (a parabola), not a band early."""
+    m, k, F, v0, gap = 0.5, 2e5, 50.0, 2.0, 1e-3
+    mass = vl.Mass("ball", m=m)
+    contact = vl.KelvinVoigtContact("contact", k=k, c=0.0, g=gap, law="linear")
+    wall = vl.Fixed("wall")
+    push = vl.Force("push", F=F)
+    model = vl.assemble(vl.System("bounce", components=[mass, contact, wall, push],
+                                  connections=[
+        vl.connect(mass.flange_b, contact.flange_a, push.flange),
+        vl.connect(contact.flange_b, wall.flange)]))
+    res = vl.simulate(model, 0.05, init={"ball.s": 0.0, "ball.v": v0}, solver="exact",
+                      rtol=1e-6, atol=1e-8)
+    ev = [e for e in res.events if e.kind == "guard"]
+    assert [e.guard for e in ev][:3] == ["touch", "separate", "touch"]
+    a = F / m
+    v_sep = -ev[1].state_after["ball.v"]
+    assert v_sep > 1.0
+    flight = 2 * v_sep / a
+    assert ev[2].t - ev[1].t == pytest.approx(flight, rel=1e-11)
+
+
 # ------------------------------------------------------------- scene A, four excitations vs IDA
 CASES = {
     "impulse": (dict(I=600.0, f=15.0, D=1.4e5, zeta=0.5), 0.5),

@@ -86,6 +86,8 @@ TAYLOR_TOL = 1e-20
 
 _CACHE_SIZE = 64
 _POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
+_SAMPLES = np.linspace(0.0, 1.0, 17)[None, :] ** _POW[:, None]    # s^j at 17 points
+_CURV = _POW * (_POW - 1.0)                                      # j (j - 1)
 
 
 def _cache(mode):
@@ -535,7 +537,7 @@ class ExactSolver(Integrator):
                     terms.append(terms[-1] @ X / j)
                     bound *= theta / (j + 1)
                 Q = np.array(terms)
-                got = (Q.reshape(-1, self.N), len(terms))
+                got = (Q.reshape(-1, self.N), len(terms), Q.reshape(len(terms), -1))
             self.cache[key] = got
         return got
 
@@ -621,10 +623,10 @@ class ExactSolver(Integrator):
         tay = self._taylor(h)
         if tay is None:
             return self._advance(W, delta, h, ladder)
-        Qf, K1 = tay
-        V = (W @ Qf.T).reshape(W.shape[0], K1, self.N)
+        Qf, K1, Qnn = tay
         S = (np.asarray(delta, float) / h)[:, None] ** _POW[:K1]
-        return np.einsum("nj,njr->nr", S, V)
+        Phi = (S @ Qnn).reshape(S.shape[0], self.N, self.N)
+        return np.matmul(Phi, W[:, :, None])[:, :, 0]
 
     def _scan_window(self, tau_stop):
         """Grid and scan of the next window from the frontier (at most WINDOW steps
@@ -703,21 +705,36 @@ class ExactSolver(Integrator):
             s = raw
         lo, hi = s[:-1] <= 0, s[1:] > 0
         cross = lo & hi
-        cand = cross | (lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0))
+        peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
         best = None
+        cand = cross | peak
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
-        Qf, K1 = tay
-        for i in rows:
-            V = (Qf @ W[i]).reshape(K1, self.N)
-            C = V @ self.gw.T
+        if len(rows):
+            Qf, K1, _ = tay
+            N = self.N
+            V = (W[rows] @ Qf.T).reshape(len(rows), K1, N)
+            C = V @ self.gw.T                                    # (rows, K1, m)
+            C[:, 0, :] += self.gc
+            if peak[rows].any():
+                # a maximum is looked at only if the polynomial can reach the firing
+                # side: its largest value on 17 points, plus what a maximum between
+                # two of them can add (|p''| / 8 (1/16)^2, |p''| <= sum j (j-1) |c_j|)
+                vals = d[:, None] * (np.swapaxes(C, 1, 2) @ _SAMPLES[:K1])  # (rows, m, 17)
+                shift = np.where(taus[rows, None] < np.array(
+                    [release.get(k, math.inf) for k in range(m)]), d * offsets, 0.0)
+                curv = np.abs(C).transpose(0, 2, 1) @ _CURV[:K1] / 2048.0
+                reach = vals.max(axis=2) - shift + curv > 0
+                cand[rows] = cross[rows] | (peak[rows] & reach)
+        for r, i in enumerate(rows):
+            ks = np.flatnonzero(cand[i])
+            if not ks.size:
+                continue
             tau_i, tau_j = float(taus[i]), float(taus[i + 1])
-            for k in np.flatnonzero(cand[i]):
-                k = int(k)
-                coef = C[:, k].tolist()
-                coef[0] += float(self.gc[k])
+            for k in ks.tolist():
+                coef = C[r, :, k].tolist()
                 hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]))
                 if hit is not None and (best is None or hit < best[0]):
-                    best = (hit, k, V, tau_i)
+                    best = (hit, k, V[r], tau_i)
             if best is not None:
                 break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
@@ -864,7 +881,7 @@ class ExactSolver(Integrator):
         live = np.flatnonzero(self.offsets)
         release = {}
         for k in live:
-            out = np.flatnonzero(raw[k] < -2.0 * abs(self.offsets[k]))
+            out = np.flatnonzero(raw[k] < -abs(self.offsets[k]))     # the loop's rule
             if out.size:
                 release[k] = float(taus[out[0]])
                 s[k, out[0]:] = raw[k, out[0]:]
