@@ -42,6 +42,25 @@ exact doubling (``E_(m-1) = 2 E_m + E_m^2``), so short steps lose no digits
 against the identity.  Guards affine in ``y`` and ``y'`` (contacts, stick-slip)
 become dot products with the augmented state, their rates exact.
 
+Where ``Aug h`` is moderate (its balanced 1-norm at most 2: every mode of scene
+A) a grid interval has a Taylor propagator ``expm(Aug s h) = sum_j s^j Q_j``,
+``s`` in [0, 1], truncated where the remainder is below 1e-20
+(:meth:`ExactSolver._taylor`); an affine guard is then a polynomial in ``s`` on
+each interval.  Candidate intervals of all guards are handled at once: a sign
+change, or a maximum (rate from + to -) whose polynomial can reach the firing
+side (its largest value on 17 points plus the curvature bound of what lies
+between them); the maximum is located by Newton's method on the rate's
+polynomial, the crossing by Newton's method on the guard's, kept inside the
+bracket and closed to adjacent instants.  Outputs inside an interval come from
+the same polynomials (all instants at once).
+
+``step`` scans window after window to the first root or the stop (one return
+per event, at most ``MAX_WINDOWS`` windows per call).  A restart offset is
+dropped inside the scan at the first grid instant where its guard is beyond its
+band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
+that a guard which leaves its band and comes back within one advance fires
+unshifted.
+
 A guard born on its firing side within tolerance at a restart (the loop
 shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
 once fires at the restart instant itself.  Re-initialisation and impulse
@@ -50,8 +69,8 @@ jumps of linear modes are solved exactly with the mode's cached ``M^-1``
 
 Outputs: with ``t_eval`` exactly at those instants (from the stored grid);
 without, at every event, time event and, if ``max_step > 0``, every
-``max_step`` (the scenes pass ``max_step``; pass ``max_step=0`` with a
-``t_eval`` grid for speed).  Matrices that depend only on the mode and ``p``
+``max_step`` (one return each: slow; :func:`vibrolib.scenes.run` passes an
+output grid of that spacing instead).  Matrices that depend only on the mode and ``p``
 are cached on the compiled mode, so repeated runs skip them.
 """
 
@@ -365,7 +384,10 @@ class ExactSolver(Integrator):
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
             out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
                        gw_both=np.vstack([gw, gw @ aug]),
-                       gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]))
+                       gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]), gq={},
+                       gwd_both=(self.dirs[:, None] * np.vstack([gw, gw @ aug]).reshape(
+                           2, self.m, -1)).reshape(2 * self.m, -1).T,
+                       gcd=self.dirs * rows[:, 2 * n])
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -687,11 +709,11 @@ class ExactSolver(Integrator):
         its band on the non-firing side (``direction * g < -|offset|``, the loop's
         rule), and the scan goes on with the unshifted guard."""
         m = self.m
-        GR = W @ self.gw_both.T
+        GR = W @ self.gwd_both          # guards and rates, times their directions
         self.nres += taus.size
         d = self.dirs
-        raw = d * (GR[:, :m] + self.gc)
-        rs = d * GR[:, m:]
+        raw = GR[:, :m] + self.gcd
+        rs = GR[:, m:]
         offsets = self.offsets
         release = {}
         if offsets.any():
@@ -711,9 +733,13 @@ class ExactSolver(Integrator):
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
         if len(rows):
             Qf, K1, _ = tay
-            N = self.N
-            V = (W[rows] @ Qf.T).reshape(len(rows), K1, N)
-            C = V @ self.gw.T                                    # (rows, K1, m)
+            gq = self.gq.get(h)
+            if gq is None:
+                # coefficients of the guards' polynomials straight from the state:
+                # C[j, k] = gw_k . Q_j w
+                gq = self.gq[h] = np.einsum("jrc,kr->cjk", Qf.reshape(K1, self.N, self.N),
+                                            self.gw).reshape(self.N, K1 * m)
+            C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
             C[:, 0, :] += self.gc
             if peak[rows].any():
                 # a maximum is looked at only if the polynomial can reach the firing
@@ -732,9 +758,11 @@ class ExactSolver(Integrator):
             tau_i, tau_j = float(taus[i]), float(taus[i + 1])
             for k in ks.tolist():
                 coef = C[r, :, k].tolist()
-                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]))
+                ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
+                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
+                                      ends)
                 if hit is not None and (best is None or hit < best[0]):
-                    best = (hit, k, V[r], tau_i)
+                    best = (hit, k, i, tau_i)
             if best is not None:
                 break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
@@ -743,8 +771,8 @@ class ExactSolver(Integrator):
                 offsets[k] = 0.0
         if best is None:
             return None
-        tau_r, k_first, V, tau_i = best
-        w_r = ((tau_r - tau_i) / h) ** _POW[:V.shape[0]] @ V
+        tau_r, k_first, i, tau_i = best
+        w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
         g_r = self.gw @ w_r + self.gc
         flags = np.zeros(m)
         for k in range(m):
@@ -754,11 +782,12 @@ class ExactSolver(Integrator):
                 flags[k] = self.dirs[k]
         return tau_r, w_r, flags
 
-    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing):
+    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing, ends):
         """First instant in ``[tau_i, tau_j]`` where guard ``k`` (the polynomial
         ``coef`` in ``s = (tau - tau_i) / h``, shifted as in :meth:`_shifted`) is on
         its firing side; with ``crossing`` False the interval holds a maximum,
-        located first (``None`` if the guard stays on the non-firing side)."""
+        located first (``None`` if the guard stays on the non-firing side).
+        ``ends``: the shifted values at both grid instants (from the scan)."""
         d = float(self.dirs[k])        # Python floats: the loops below are scalar
         off = float(self.offsets[k])
         t_rel = release.get(k, math.inf)
@@ -778,14 +807,9 @@ class ExactSolver(Integrator):
             if not fb > 0:
                 return None
             tau_j = b
-        fa, _ = _horner(rc, 0.0)
-        if tau_i < t_rel:
-            fa -= d * off
-        if fa > 0:
-            return tau_i
-        fb, _ = _horner(rc, (tau_j - tau_i) / h)
-        if tau_j < t_rel:
-            fb -= d * off
+        else:
+            fb = ends[1]
+        fa = ends[0]
         return self._newton(rc, tau_i, fa, tau_j, fb, tau_i, h, d * off, t_rel, None)
 
     def _newton(self, rc, a, fa, b, fb, tau_i, h, shift, t_rel, tol):
