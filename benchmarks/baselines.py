@@ -357,7 +357,7 @@ def measure(name, rtol, repeat, ref):
     err_x, err_t = errors(out, ref)
     return dict(solver=name, rtol=rtol, cpu_s=float(np.median(times)), cpu_min=min(times),
                 cpu_max=max(times), steps=steps, err_x=err_x, err_t=err_t,
-                us_per_step=1e6 * float(np.median(times)) / max(steps, 1))
+                us_per_step=1e6 * float(np.median(times)) / steps if steps else math.nan)
 
 
 def time_at_error(points, err):
@@ -418,7 +418,8 @@ def main(argv=None):
             ("~" if r["extrapolated"] else "") + f"{r['ratio_equal_error']:.2f}"
         et = "n/a" if r["err_t"] is None else f"{r['err_t']:.2g}"
         print(f"| {r['solver']} | {r['rtol']:g} | {r['cpu_s']:.3f} | {r['cpu_min']:.3f}-"
-              f"{r['cpu_max']:.3f} | {r['steps']} | {r['us_per_step']:.1f} | "
+              f"{r['cpu_max']:.3f} | {r['steps']} | "
+              f"{'-' if math.isnan(r['us_per_step']) else format(r['us_per_step'], '.1f')} | "
               f"{r['err_x']:.2e} | {et} | {r['ratio_equal_rtol']:.2f} | {eq} |")
     with open(args.csv, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
