@@ -376,7 +376,13 @@ class ExactSolver(Integrator):
         Cyp[red.alg] = Cy[red.alg] @ aug
         out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
                    Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   Cy_both=np.vstack([Cy, Cyp]).T.copy(),
                    _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
+        # the grid step of a mode without sweeps does not depend on the stop
+        omega = max(omegas)
+        h = (2 * math.pi / omega / GRID_PER_PERIOD if omega > 0 else
+             1.0 / red.slow if red.slow > 0 else 0.0)
+        out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
         out["fast"] = self.affine is not None and not swp
         if out["fast"]:
@@ -386,8 +392,10 @@ class ExactSolver(Integrator):
                        gw_both=np.vstack([gw, gw @ aug]),
                        gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]), gq={},
                        gwd_both=(self.dirs[:, None] * np.vstack([gw, gw @ aug]).reshape(
-                           2, self.m, -1)).reshape(2 * self.m, -1).T,
-                       gcd=self.dirs * rows[:, 2 * n])
+                           2, self.m, -1)).reshape(2 * self.m, -1).T.copy())
+            # the constant generator (w[nx] = 1 exactly: its row of Aug is zero, so
+            # of every propagator too) carries the guards' constant parts
+            out["gwd_both"][nx, :self.m] += self.dirs * rows[:, 2 * n]
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -431,6 +439,14 @@ class ExactSolver(Integrator):
                 YP = YP + ds[:, None] * ey
                 YPP = YPP + dds[:, None] * ey
         return Y, YP, YPP
+
+    def _ys(self, tau, W):
+        """``y, y'`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        if self.sweeps:
+            Y, YP, _ = self._states(tau, W)
+            return Y, YP
+        Z = W @ self.Cy_both
+        return Z[:, :self.n], Z[:, self.n:]
 
     def _point(self, tau, w, rate=False):
         """Guard values at one local instant from its augmented state ``w`` (fast
@@ -564,6 +580,8 @@ class ExactSolver(Integrator):
         return got
 
     def _grid_step(self, tau_end):
+        if self._h_fixed:
+            return self._h_fixed
         omega = max(self.omegas)
         for ex, ez, al, be, *_ in self.sweeps:
             omega = max(omega, abs(be), abs(be + 2 * al * tau_end))
@@ -607,7 +625,7 @@ class ExactSolver(Integrator):
             hit = self._leaving_zero(self._grid_step(tau_stop))
             if hit is not None:
                 self.first_window = False
-                Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
+                Y, YP = self._ys(np.array([0.0]), self.w0[None, :])
                 return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
         hist = self.history
         if len(hist) > 1:
@@ -624,7 +642,7 @@ class ExactSolver(Integrator):
                 tau_r, w_r, flags = self._root
                 self._root = None
                 self.tcur = self.t0 + tau_r
-                Y, YP, _ = self._states(np.array([tau_r]), w_r[None, :])
+                Y, YP = self._ys(np.array([tau_r]), w_r[None, :])
                 return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
             if self._root is not None or self._front >= tau_target:
                 ys, yps = self.interpolate_many([target])
@@ -634,7 +652,7 @@ class ExactSolver(Integrator):
             if windows >= MAX_WINDOWS:
                 tau_f = self._front
                 self.tcur = self.t0 + tau_f
-                Y, YP, _ = self._states(np.array([tau_f]), self._wfront[None, :])
+                Y, YP = self._ys(np.array([tau_f]), self._wfront[None, :])
                 return StepResult(self.tcur, Y[0], YP[0], SUCCESS)
             self._scan_window(tau_stop)
             windows += 1
@@ -712,7 +730,7 @@ class ExactSolver(Integrator):
         GR = W @ self.gwd_both          # guards and rates, times their directions
         self.nres += taus.size
         d = self.dirs
-        raw = GR[:, :m] + self.gcd
+        raw = GR[:, :m]
         rs = GR[:, m:]
         offsets = self.offsets
         release = {}
@@ -1078,7 +1096,7 @@ class ExactSolver(Integrator):
             if self.fast:
                 g = W @ self.gw[k] + self.gc[k]
             else:
-                Y, YP, _ = self._states(taus, W)
+                Y, YP = self._ys(taus, W)
                 g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
             self.nres += taus.size
             off = np.where(taus >= release.get(k, math.inf), 0.0, self.offsets[k])
@@ -1161,12 +1179,12 @@ class ExactSolver(Integrator):
                 i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
                 out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
                                              ladder)
-            Y, YP, _ = self._states(taus, out_W)
+            Y, YP = self._ys(taus, out_W)
             return Y, YP
         # the later of equal grid instants (a window's end and the next one's start)
         i = np.maximum(np.searchsorted(tg, taus, side="right") - 1, 0)
         out_W = self._from_grid(W[i], np.maximum(taus - tg[i], 0.0), h, hist[-1][3])
-        Y, YP, _ = self._states(taus, out_W)
+        Y, YP = self._ys(taus, out_W)
         return Y, YP
 
     def interpolate(self, t):
