@@ -275,6 +275,23 @@ def test_free_oscillator():
     np.testing.assert_allclose(on_grid(res, "mass.s", t), want, rtol=0, atol=1e-12 * 0.02)
 
 
+def test_long_advance_returns_every_max_windows(monkeypatch):
+    """8000 periods without an event: the solver scans 2560 windows of 64 grid steps
+    (h = 2^-6 s) and returns to the loop after every MAX_WINDOWS = 1000 of them (the
+    loop checks for an interrupt at each return): 3 returns.  The phase w t reaches
+    5e4 rad, whose rounding (5.5e-12) bounds the comparison with cos/sin."""
+    from vibrolib.solvers.exact import MAX_WINDOWS
+    calls = counted_steps(monkeypatch)
+    w, T = math.sqrt(400.0), 2500.0
+    t = np.linspace(0, T, 5001)
+    res = vl.simulate(oscillator(), T, init={"mass.s": 0.01, "mass.v": -0.3}, t_eval=t,
+                      **EXACT)
+    windows = T / 2.0 ** -6 / 64
+    assert calls["n"] == math.ceil(windows / MAX_WINDOWS)
+    want = 0.01 * np.cos(w * t) - 0.3 / w * np.sin(w * t)
+    np.testing.assert_allclose(on_grid(res, "mass.s", t), want, rtol=0, atol=1e-11 * 0.02)
+
+
 def test_sine_forced_oscillator():
     """From rest: x = F0 / (m (w^2 - W^2)) (sin W t - (W / w) sin w t)."""
     F0, f = 5.0, 1.7
