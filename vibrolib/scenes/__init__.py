@@ -72,7 +72,9 @@ def run(model, t_end=None, params=None, *, rtol=1e-8, atol=None, t_eval="auto",
         typical displacement, velocity and force of the run).
     t_eval : array, None or "auto"
         Output instants; ``"auto"`` is the scene's choice (every solver step,
-        except phase-locked samples for a sweep).
+        except phase-locked samples for a sweep; with ``solver="exact"``, which
+        takes no steps, a grid of spacing 0.1 / the scene's highest frequency,
+        plus the instants of the events).
     **options
         Passed on to :func:`vibrolib.simulate` (``max_wall_time``, ...).
     """
