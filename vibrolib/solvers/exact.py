@@ -42,6 +42,25 @@ exact doubling (``E_(m-1) = 2 E_m + E_m^2``), so short steps lose no digits
 against the identity.  Guards affine in ``y`` and ``y'`` (contacts, stick-slip)
 become dot products with the augmented state, their rates exact.
 
+Where ``Aug h`` is moderate (its balanced 1-norm at most 2: every mode of scene
+A) a grid interval has a Taylor propagator ``expm(Aug s h) = sum_j s^j Q_j``,
+``s`` in [0, 1], truncated where the remainder is below 1e-20
+(:meth:`ExactSolver._taylor`); an affine guard is then a polynomial in ``s`` on
+each interval.  Candidate intervals of all guards are handled at once: a sign
+change, or a maximum (rate from + to -) whose polynomial can reach the firing
+side (its largest value on 17 points plus the curvature bound of what lies
+between them); the maximum is located by Newton's method on the rate's
+polynomial, the crossing by Newton's method on the guard's, kept inside the
+bracket and closed to adjacent instants.  Outputs inside an interval come from
+the same polynomials (all instants at once).
+
+``step`` scans window after window to the first root or the stop (one return
+per event, at most ``MAX_WINDOWS`` windows per call).  A restart offset is
+dropped inside the scan at the first grid instant where its guard is beyond its
+band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
+that a guard which leaves its band and comes back within one advance fires
+unshifted.
+
 A guard born on its firing side within tolerance at a restart (the loop
 shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
 once fires at the restart instant itself.  Re-initialisation and impulse
@@ -50,8 +69,8 @@ jumps of linear modes are solved exactly with the mode's cached ``M^-1``
 
 Outputs: with ``t_eval`` exactly at those instants (from the stored grid);
 without, at every event, time event and, if ``max_step > 0``, every
-``max_step`` (the scenes pass ``max_step``; pass ``max_step=0`` with a
-``t_eval`` grid for speed).  Matrices that depend only on the mode and ``p``
+``max_step`` (one return each: slow; :func:`vibrolib.scenes.run` passes an
+output grid of that spacing instead).  Matrices that depend only on the mode and ``p``
 are cached on the compiled mode, so repeated runs skip them.
 """
 
@@ -60,6 +79,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg import matrix_balance
 from scipy.special import wofz
 
 from ..assembly.codegen import array_function
@@ -76,7 +96,17 @@ WINDOW = 64
 LADDER = 60
 """Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
 
+MAX_WINDOWS = 1000
+"""Windows scanned per call of :meth:`ExactSolver.step` without a root at most (the
+loop checks for an interrupt at every return)."""
+
+TAYLOR_TOL = 1e-20
+"""Bound of the truncated remainder of the Taylor propagators (:meth:`ExactSolver._taylor`)."""
+
 _CACHE_SIZE = 64
+_POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
+_SAMPLES = np.linspace(0.0, 1.0, 17)[None, :] ** _POW[:, None]    # s^j at 17 points
+_CURV = _POW * (_POW - 1.0)                                      # j (j - 1)
 
 
 def _cache(mode):
@@ -169,15 +199,32 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
     return math.sqrt(math.pi) / (2 * g) * out
 
 
+def _horner(rc, x):
+    """Value and derivative at ``x`` of the polynomial of reversed coefficients ``rc``."""
+    v = dv = 0.0
+    for c in rc:
+        dv = dv * x + v
+        v = v * x + c
+    return v, dv
+
+
 def _reduction(mode, t, y, yp, p):
-    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value)."""
+    """The mode's :class:`_Reduction` for its Jacobian at (t, y, y') (cached by value).
+
+    A linear mode's Jacobian depends on ``p`` alone (constant coefficients), so the
+    reduction is also cached by ``p``: a restart then evaluates no Jacobian."""
+    cache = _cache(mode)
+    pkey = ("red", p.tobytes())
+    red = cache.get(pkey)
+    if red is not None:
+        return red
     jy, jyp = np.zeros(mode.nnz), np.zeros(mode.nnz)
     mode.jacobian_parts(t, np.asarray(y, float), np.asarray(yp, float), p, jy, jyp)
-    cache = _cache(mode)
     key = (jy.tobytes(), jyp.tobytes())
     red = cache.get(key)
     if red is None:
         red = cache[key] = _Reduction(mode, jy, jyp)
+    cache[pkey] = red
     return red
 
 
@@ -329,13 +376,26 @@ class ExactSolver(Integrator):
         Cyp[red.alg] = Cy[red.alg] @ aug
         out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
                    Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   Cy_both=np.vstack([Cy, Cyp]).T.copy(),
                    _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
+        # the grid step of a mode without sweeps does not depend on the stop
+        omega = max(omegas)
+        h = (2 * math.pi / omega / GRID_PER_PERIOD if omega > 0 else
+             1.0 / red.slow if red.slow > 0 else 0.0)
+        out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
         out["fast"] = self.affine is not None and not swp
         if out["fast"]:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
-            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug)
+            out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
+                       gw_both=np.vstack([gw, gw @ aug]),
+                       gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]), gq={},
+                       gwd_both=(self.dirs[:, None] * np.vstack([gw, gw @ aug]).reshape(
+                           2, self.m, -1)).reshape(2 * self.m, -1).T.copy())
+            # the constant generator (w[nx] = 1 exactly: its row of Aug is zero, so
+            # of every propagator too) carries the guards' constant parts
+            out["gwd_both"][nx, :self.m] += self.dirs * rows[:, 2 * n]
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -379,6 +439,14 @@ class ExactSolver(Integrator):
                 YP = YP + ds[:, None] * ey
                 YPP = YPP + dds[:, None] * ey
         return Y, YP, YPP
+
+    def _ys(self, tau, W):
+        """``y, y'`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        if self.sweeps:
+            Y, YP, _ = self._states(tau, W)
+            return Y, YP
+        Z = W @ self.Cy_both
+        return Z[:, :self.n], Z[:, self.n:]
 
     def _point(self, tau, w, rate=False):
         """Guard values at one local instant from its augmented state ``w`` (fast
@@ -479,7 +547,41 @@ class ExactSolver(Integrator):
             self.cache[key] = got
         return got
 
+    def _taylor(self, h):
+        """``Q_j = (Aug h)^j / j!`` (j = 0..K) stacked as ``((K+1) N, N)``, or ``None``.
+
+        On one grid interval ``w(tau_i + s h) = sum_j s^j Q_j w(tau_i)`` for ``s`` in
+        [0, 1]: the state, and a guard affine in it, become polynomials in ``s``
+        (all instants of an interval at once; roots refined on a scalar
+        polynomial).  ``K`` is where the remainder ``theta^(K+1) / (K+1)! e^theta``
+        (``theta`` the 1-norm of ``Aug h`` balanced by a diagonal similarity, so that
+        units do not weigh) drops below ``1e-20``; ``None`` where ``theta > 2``
+        (fast real decays longer than the grid step: the ladder is used there).
+        Cached per (matrix, h) on the mode.
+        """
+        key = (self.key, h, "taylor")
+        got = self.cache.get(key, False)
+        if got is False:
+            got = None
+            B = matrix_balance(self.aug, permute=False, separate=True)[0]
+            theta = float(np.abs(B).sum(axis=0).max()) * h
+            if theta <= 2.0:
+                X = self.aug * h
+                terms = [np.eye(self.N)]
+                bound = theta * math.exp(theta)     # remainder after the terms kept
+                j = 0
+                while bound > TAYLOR_TOL or j < 2:
+                    j += 1
+                    terms.append(terms[-1] @ X / j)
+                    bound *= theta / (j + 1)
+                Q = np.array(terms)
+                got = (Q.reshape(-1, self.N), len(terms), Q.reshape(len(terms), -1))
+            self.cache[key] = got
+        return got
+
     def _grid_step(self, tau_end):
+        if self._h_fixed:
+            return self._h_fixed
         omega = max(self.omegas)
         for ex, ez, al, be, *_ in self.sweeps:
             omega = max(omega, abs(be), abs(be + 2 * al * tau_end))
@@ -509,32 +611,62 @@ class ExactSolver(Integrator):
         """Advance to the first root before ``tstop`` (ROOT_RETURN), to ``tstop``
         (TSTOP_RETURN) or, with ``max_step``, by that much (SUCCESS).
 
-        The guards are scanned one window ahead of what is returned (never past
-        ``tstop``): short steps (``max_step``) are then served from the stored
-        closed form without a new scan.
+        Without ``max_step`` one call scans window after window up to the first
+        root or ``tstop``: one return per event.  After ``MAX_WINDOWS`` windows
+        without a root it returns at the frontier (SUCCESS), so that the loop can
+        check for an interrupt.  The guards are scanned one window ahead of what is
+        returned (never past ``tstop``): short steps (``max_step``) are then served
+        from the stored closed form without a new scan.
         """
         tstop = float(tstop)
         target = min(tstop, self.tcur + self.max_step) if self.max_step > 0 else tstop
         tau_stop, tau_target = tstop - self.t0, target - self.t0
-        if self.first_window and np.any(self.offsets):
+        if self.first_window and self.offsets.any():
             hit = self._leaving_zero(self._grid_step(tau_stop))
             if hit is not None:
                 self.first_window = False
-                Y, YP, _ = self._states(np.array([0.0]), self.w0[None, :])
+                Y, YP = self._ys(np.array([0.0]), self.w0[None, :])
                 return StepResult(self.t0, Y[0], YP[0], ROOT_RETURN, roots=hit)
+        hist = self.history
+        if len(hist) > 1:
+            # only the windows of this advance are interpolated afterwards
+            tau_cur = self.tcur - self.t0
+            keep = 0
+            while keep < len(hist) - 1 and hist[keep][0][-1] <= tau_cur:
+                keep += 1
+            if keep:
+                del hist[:keep]
+        windows = 0
         while True:
             if self._root is not None and self._root[0] <= tau_target:
                 tau_r, w_r, flags = self._root
                 self._root = None
                 self.tcur = self.t0 + tau_r
-                Y, YP, _ = self._states(np.array([tau_r]), w_r[None, :])
+                Y, YP = self._ys(np.array([tau_r]), w_r[None, :])
                 return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
             if self._root is not None or self._front >= tau_target:
                 ys, yps = self.interpolate_many([target])
                 self.tcur = target
                 status = TSTOP_RETURN if target >= tstop else SUCCESS
                 return StepResult(target, ys[0], yps[0], status)
+            if windows >= MAX_WINDOWS:
+                tau_f = self._front
+                self.tcur = self.t0 + tau_f
+                Y, YP = self._ys(np.array([tau_f]), self._wfront[None, :])
+                return StepResult(self.tcur, Y[0], YP[0], SUCCESS)
             self._scan_window(tau_stop)
+            windows += 1
+
+    def _from_grid(self, W, delta, h, ladder):
+        """States ``W`` (points by N) advanced by ``0 <= delta <= h`` each: the Taylor
+        propagators of :meth:`_taylor` where they apply, else :meth:`_advance`."""
+        tay = self._taylor(h)
+        if tay is None:
+            return self._advance(W, delta, h, ladder)
+        Qf, K1, Qnn = tay
+        S = (np.asarray(delta, float) / h)[:, None] ** _POW[:K1]
+        Phi = (S @ Qnn).reshape(S.shape[0], self.N, self.N)
+        return np.matmul(Phi, W[:, :, None])[:, :, 0]
 
     def _scan_window(self, tau_stop):
         """Grid and scan of the next window from the frontier (at most WINDOW steps
@@ -542,37 +674,193 @@ class ExactSolver(Integrator):
         tau_a, w_a = self._front, self._wfront
         h = self._grid_step(tau_stop)
         k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
-        taus = tau_a + h * np.arange(k + 1)
+        taus = tau_a + h * _POW[:k + 1]
         powers, ladder = self._propagators(h)
+        N = self.N
         self._eps = 1e-4 * h
-        W = np.einsum("kij,j->ki", powers[:k + 1], w_a)
-        extra = []
+        W = (powers.reshape(-1, N)[:(k + 1) * N] @ w_a).reshape(k + 1, N)
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
             if lam.size:
                 pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
                 extra = pts[pts < h]
-        if taus[-1] < tau_stop and not (k == WINDOW and tau_a + h * k < tau_stop):
-            extra = np.concatenate([extra, [tau_stop]])
-        if len(extra):
-            ex = np.asarray(extra, float)
-            # each extra instant from the grid point before it
-            base = np.clip(np.floor((ex - tau_a) / h).astype(int), 0, k)
-            We = self._advance(W[base], ex - taus[base], h, ladder)
-            taus = np.concatenate([taus, ex])
+                if extra.size:
+                    base = np.clip(np.floor((extra - tau_a) / h).astype(int), 0, k)
+                    We = self._advance(W[base], extra - taus[base], h, ladder)
+                    taus = np.concatenate([taus, extra])
+                    W = np.vstack([W, We])
+                    order = np.argsort(taus, kind="stable")
+                    taus, W = taus[order], W[order]
+                    keep = np.concatenate([[True], np.diff(taus) > 0])
+                    taus, W = taus[keep], W[keep]
+        if k < WINDOW and taus[-1] < tau_stop:
+            # the stop itself, from the last grid point (less than h before it)
+            We = self._from_grid(W[-1:], [tau_stop - taus[-1]], h, ladder)
+            taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
-            order = np.argsort(taus, kind="stable")
-            taus, W = taus[order], W[order]
-            keep = np.concatenate([[True], np.diff(taus) > 0])
-            taus, W = taus[keep], W[keep]
         self.first_window = False
         self.history.append((taus, W, h, ladder))
-        found = self._scan(taus, W, h, ladder) if self.m else None
+        found = None
+        if self.m:
+            tay = self._taylor(h) if self.fast else None
+            found = (self._scan_fast(taus, W, h, tay) if tay is not None
+                     else self._scan(taus, W, h, ladder))
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
         else:
             self._front, self._wfront = float(taus[-1]), W[-1]
+
+    # -- affine guards on the Taylor polynomials ----------------------------------------
+    def _scan_fast(self, taus, W, h, tay):
+        """:meth:`_scan` for affine guards: on each grid interval a guard is the
+        polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
+        the Taylor propagators), so crossings and maxima are refined on a scalar
+        polynomial to adjacent floating-point instants.
+
+        Candidates (all guards at once): intervals with a sign change of the
+        (shifted) guard in its firing direction, and intervals where its rate
+        turns from rising to falling with both ends on the non-firing side (a
+        maximum: located on the polynomial of the rate and evaluated, so a grazing
+        crossing between grid points is found whatever its depth).  A restart
+        offset is dropped from the first grid instant where the guard is beyond
+        its band on the non-firing side (``direction * g < -|offset|``, the loop's
+        rule), and the scan goes on with the unshifted guard."""
+        m = self.m
+        GR = W @ self.gwd_both          # guards and rates, times their directions
+        self.nres += taus.size
+        d = self.dirs
+        raw = GR[:, :m]
+        rs = GR[:, m:]
+        offsets = self.offsets
+        release = {}
+        if offsets.any():
+            s = raw - d * offsets
+            for k in np.flatnonzero(offsets):
+                out = np.flatnonzero(raw[:, k] < -abs(offsets[k]))
+                if out.size:
+                    release[k] = float(taus[out[0]])
+                    s[out[0]:, k] = raw[out[0]:, k]
+        else:
+            s = raw
+        lo, hi = s[:-1] <= 0, s[1:] > 0
+        cross = lo & hi
+        peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
+        best = None
+        cand = cross | peak
+        rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
+        if len(rows):
+            Qf, K1, _ = tay
+            gq = self.gq.get(h)
+            if gq is None:
+                # coefficients of the guards' polynomials straight from the state:
+                # C[j, k] = gw_k . Q_j w
+                gq = self.gq[h] = np.einsum("jrc,kr->cjk", Qf.reshape(K1, self.N, self.N),
+                                            self.gw).reshape(self.N, K1 * m)
+            C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
+            C[:, 0, :] += self.gc
+            if peak[rows].any():
+                # a maximum is looked at only if the polynomial can reach the firing
+                # side: its largest value on 17 points, plus what a maximum between
+                # two of them can add (|p''| / 8 (1/16)^2, |p''| <= sum j (j-1) |c_j|)
+                vals = d[:, None] * (np.swapaxes(C, 1, 2) @ _SAMPLES[:K1])  # (rows, m, 17)
+                shift = np.where(taus[rows, None] < np.array(
+                    [release.get(k, math.inf) for k in range(m)]), d * offsets, 0.0)
+                curv = np.abs(C).transpose(0, 2, 1) @ _CURV[:K1] / 2048.0
+                reach = vals.max(axis=2) - shift + curv > 0
+                cand[rows] = cross[rows] | (peak[rows] & reach)
+        for r, i in enumerate(rows):
+            ks = np.flatnonzero(cand[i])
+            if not ks.size:
+                continue
+            tau_i, tau_j = float(taus[i]), float(taus[i + 1])
+            for k in ks.tolist():
+                coef = C[r, :, k].tolist()
+                ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
+                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
+                                      ends)
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, k, i, tau_i)
+            if best is not None:
+                break       # a root in a later interval cannot come earlier
+        t_end = best[0] if best is not None else taus[-1]
+        for k, tau_k in release.items():
+            if tau_k <= t_end:
+                offsets[k] = 0.0
+        if best is None:
+            return None
+        tau_r, k_first, i, tau_i = best
+        w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
+        g_r = self.gw @ w_r + self.gc
+        flags = np.zeros(m)
+        for k in range(m):
+            # the guard whose crossing was isolated has fired, whatever the last
+            # digit of its value re-evaluated here; the others if they are out too
+            if k == k_first or self._shifted(k, tau_r, g_r[k], release) > 0:
+                flags[k] = self.dirs[k]
+        return tau_r, w_r, flags
+
+    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing, ends):
+        """First instant in ``[tau_i, tau_j]`` where guard ``k`` (the polynomial
+        ``coef`` in ``s = (tau - tau_i) / h``, shifted as in :meth:`_shifted`) is on
+        its firing side; with ``crossing`` False the interval holds a maximum,
+        located first (``None`` if the guard stays on the non-firing side).
+        ``ends``: the shifted values at both grid instants (from the scan)."""
+        d = float(self.dirs[k])        # Python floats: the loops below are scalar
+        off = float(self.offsets[k])
+        t_rel = release.get(k, math.inf)
+        rc = [d * c for c in coef[::-1]]
+        if not crossing:
+            # the maximum: the root of the rate (its sign change from + to -)
+            rd = [-j * c for j, c in enumerate(rc[::-1])][:0:-1]
+            fa, _ = _horner(rd, 0.0)
+            fb, _ = _horner(rd, (tau_j - tau_i) / h)
+            if not (fa <= 0 < fb):
+                return None
+            b = self._newton(rd, tau_i, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
+                             1e-12 * (tau_j - tau_i))
+            fb, _ = _horner(rc, (b - tau_i) / h)
+            if b < t_rel:
+                fb -= d * off
+            if not fb > 0:
+                return None
+            tau_j = b
+        else:
+            fb = ends[1]
+        fa = ends[0]
+        return self._newton(rc, tau_i, fa, tau_j, fb, tau_i, h, d * off, t_rel, None)
+
+    def _newton(self, rc, a, fa, b, fb, tau_i, h, shift, t_rel, tol):
+        """Root of ``f(tau) = p((tau - tau_i) / h) - (shift before t_rel)`` (``p`` the
+        polynomial of reversed coefficients ``rc``) in a bracket ``f(a) <= 0 < f(b)``:
+        Newton's method kept inside the bracket, each step at least half the final
+        tolerance so that the bracket closes on both sides; down to ``tol``, by
+        default adjacent instants (one rounding unit of ``t0 + tau``).  Returns the
+        right end (the first instant found on the positive side)."""
+        x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not a < x < b:
+            x = 0.5 * (a + b)
+        t0 = self.t0
+        for _ in range(100):
+            eps = tol if tol is not None else 2.0 ** -52 * abs(t0 + b)
+            if b - a <= eps:
+                break
+            fx, dfx = _horner(rc, (x - tau_i) / h)
+            if x < t_rel:
+                fx -= shift
+            if fx > 0:
+                b = x
+            else:
+                a = x
+            if b - a <= eps:
+                break
+            xn = x - fx * h / dfx if dfx else 0.5 * (a + b)
+            # a step across the root, so that the far side of the bracket closes too
+            xn = min(xn, x - 0.5 * eps) if fx > 0 else max(xn, x + 0.5 * eps)
+            if not a < xn < b:
+                xn = 0.5 * (a + b)
+            x = xn
+        return b
 
     def _leaving_zero(self, h):
         """Flags of guards born on their firing side within tolerance (the loop shifted
@@ -580,6 +868,8 @@ class ExactSolver(Integrator):
         they cross at the restart instant itself (a bit hit while it just touches the
         medium), not a band later."""
         self._eps = 1e-4 * h
+        if self.fast:
+            return self._leaving_zero_fast(h)
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -593,6 +883,29 @@ class ExactSolver(Integrator):
         if not np.any(now):
             return None
         return np.where(now, self.dirs, 0.0)
+
+    def _leaving_zero_fast(self, h):
+        """:meth:`_leaving_zero` for affine guards (value, rate and acceleration are
+        dot products with the augmented state; scalar, a few guards)."""
+        m = self.m
+        v = (self.gw_three @ self.w0).tolist()
+        gc, dirs, offsets = self.gc.tolist(), self.dirs.tolist(), self.offsets.tolist()
+        flags = None
+        for k in range(m):
+            off = abs(offsets[k])
+            if off == 0:
+                continue
+            d = dirs[k]
+            side, rate, accel = d * (v[k] + gc[k]), d * v[m + k], d * v[2 * m + k]
+            # leaving at a finite rate, or at rest on the surface and accelerated out
+            # (a bit pushed into the medium it just touches by a force step)
+            if side >= 0 and (rate * h > 2 * off or
+                              (abs(rate) * h <= 2 * off and accel * h * h / 2 > 2 * off)):
+                if flags is None:
+                    flags = np.zeros(m)
+                flags[k] = d
+        self.nres += 1
+        return flags
 
     def _scan(self, taus, W, h, ladder):
         """First crossing on the grid ``taus`` (states ``W``), refined; or None."""
@@ -610,7 +923,7 @@ class ExactSolver(Integrator):
         live = np.flatnonzero(self.offsets)
         release = {}
         for k in live:
-            out = np.flatnonzero(raw[k] < -2.0 * abs(self.offsets[k]))
+            out = np.flatnonzero(raw[k] < -abs(self.offsets[k]))     # the loop's rule
             if out.size:
                 release[k] = float(taus[out[0]])
                 s[k, out[0]:] = raw[k, out[0]:]
@@ -783,7 +1096,7 @@ class ExactSolver(Integrator):
             if self.fast:
                 g = W @ self.gw[k] + self.gc[k]
             else:
-                Y, YP, _ = self._states(taus, W)
+                Y, YP = self._ys(taus, W)
                 g = self.garr(self.t0 + taus, Y.T, YP.T, self.p)[k]
             self.nres += taus.size
             off = np.where(taus >= release.get(k, math.inf), 0.0, self.offsets[k])
@@ -846,17 +1159,32 @@ class ExactSolver(Integrator):
         return b, state(b - tau_l)
 
     def interpolate_many(self, times):
-        """``(y, y')`` at instants inside the current segment (points by unknowns)."""
+        """``(y, y')`` at instants inside the current segment (points by unknowns):
+        each from the grid point at or before it, all at once per grid step."""
         taus = np.asarray(times, float) - self.t0
-        out_W = np.empty((taus.size, self.N))
-        starts = np.array([w[0][0] for w in self.history])
-        which = np.clip(np.searchsorted(starts, taus, side="right") - 1, 0, None)
-        for j in np.unique(which):
-            sel = np.flatnonzero(which == j)
-            tg, W, h, ladder = self.history[j]
-            i = np.clip(np.searchsorted(tg, taus[sel], side="right") - 1, 0, None)
-            out_W[sel] = self._advance(W[i], np.maximum(taus[sel] - tg[i], 0.0), h, ladder)
-        Y, YP, _ = self._states(taus, out_W)
+        hist = self.history
+        h = hist[-1][2]
+        if len(hist) == 1:
+            tg, W = hist[0][0], hist[0][1]
+        elif all(w[2] == h for w in hist):
+            tg = np.concatenate([w[0] for w in hist])
+            W = np.concatenate([w[1] for w in hist])
+        else:      # the grid step changed (sweeps): window by window
+            out_W = np.empty((taus.size, self.N))
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, taus, side="right") - 1, 0)
+            for j in set(which.tolist()):
+                sel = np.flatnonzero(which == j)
+                tg, W, hj, ladder = hist[j]
+                i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
+                out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
+                                             ladder)
+            Y, YP = self._ys(taus, out_W)
+            return Y, YP
+        # the later of equal grid instants (a window's end and the next one's start)
+        i = np.maximum(np.searchsorted(tg, taus, side="right") - 1, 0)
+        out_W = self._from_grid(W[i], np.maximum(taus - tg[i], 0.0), h, hist[-1][3])
+        Y, YP = self._ys(taus, out_W)
         return Y, YP
 
     def interpolate(self, t):
