@@ -19,6 +19,15 @@ import numpy as np
 from ..errors import ChatteringError
 
 
+def _gradient_index(mode):
+    """``mode.guard_grad_index`` as two index arrays (guard, unknown), once per mode."""
+    idx = mode.__dict__.get("_grad_arrays")
+    if idx is None:
+        pairs = np.array(mode.guard_grad_index, dtype=int).reshape(-1, 2)
+        idx = mode._grad_arrays = (pairs[:, 0].copy(), pairs[:, 1].copy())
+    return idx
+
+
 class GuardTools:
     """Guard values, rates, tolerance bands and the projection onto a surface."""
 
@@ -48,16 +57,14 @@ class GuardTools:
         at a root is off by the tolerance of the velocity's scale, not of zero).
         """
         ng = len(mode.guards)
-        band = np.zeros(ng)
         if not ng:
-            return band
-        grads = np.zeros(len(mode.guard_grad_index))
+            return np.zeros(0)
+        gk, gj = _gradient_index(mode)
+        grads = np.zeros(gk.size)
         mode.guard_grad_fn(t, y, yp, self.p, grads)
-        atol = self.tol.atol_vector(mode)
-        rtol, magnitude = self.tol.rtol, self.tol.magnitude
-        for (k, j), gval in zip(mode.guard_grad_index, grads):
-            scale = max(abs(y[j]), magnitude.get(mode.y_syms[j], 0.0))
-            band[k] += abs(gval) * (rtol * scale + atol[j])
+        scale = np.maximum(np.abs(np.asarray(y, float)[gj]), self.tol.scale_of(mode)[gj])
+        contrib = np.abs(grads) * (self.tol.rtol * scale + self.tol.atol_vector(mode)[gj])
+        band = np.bincount(gk, weights=contrib, minlength=ng)
         return 10.0 * band
 
     def project(self, mode, t, y, yp, fired):
@@ -70,15 +77,15 @@ class GuardTools:
         """
         dif = mode.differential & ~mode.pinned
         weights = self.tol.weights(mode, y)
+        gk, gj = _gradient_index(mode)
         for _ in range(2):
             g = self.values(mode, t, y, yp)
-            grads = np.zeros(len(mode.guard_grad_index))
+            grads = np.zeros(gk.size)
             mode.guard_grad_fn(t, y, yp, self.p, grads)
             for gi in fired:
                 row = np.zeros(mode.n)
-                for (k, j), gval in zip(mode.guard_grad_index, grads):
-                    if k == gi.index and dif[j]:
-                        row[j] += gval
+                mine = (gk == gi.index) & dif[gj]
+                np.add.at(row, gj[mine], grads[mine])
                 w2 = (weights * row) ** 2
                 denom = float(np.sum(w2))
                 if denom > 0 and np.all(np.abs(g[gi.index] * weights ** 2 * row / denom)

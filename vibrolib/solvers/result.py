@@ -216,4 +216,8 @@ class Result:
 
 def state_dict(mode, y) -> dict:
     """Names and values of the differential variables of ``mode``."""
-    return {path_of(s): float(y[i]) for i, s in enumerate(mode.y_syms) if mode.differential[i]}
+    named = mode.__dict__.get("_state_names")
+    if named is None:       # (once per mode: names are built from the component tree)
+        named = mode._state_names = [(path_of(s), i) for i, s in enumerate(mode.y_syms)
+                                     if mode.differential[i]]
+    return {name: float(y[i]) for name, i in named}

@@ -37,6 +37,7 @@ class ModeSelection:
         self.chatter = run.chatter
         self.scales = run.scales
         self.result = run.result
+        self._plans: dict = {}      # (old key, new key) -> how transfer() copies
 
     def transfer(self, old, new, t, y, yp):
         """Values of the new mode's unknowns from the state of the old mode.
@@ -47,19 +48,40 @@ class ModeSelection:
         if old is new:
             return np.array(y, dtype=float), np.array(yp, dtype=float)
         y, yp = np.asarray(y, dtype=float), np.asarray(yp, dtype=float)
+        plan = self._plans.get((old.key, new.key))
+        if plan is None:
+            plan = self._plans[(old.key, new.key)] = self._transfer_plan(old, new)
+        y_new = np.zeros(new.n)
+        yp_new = np.zeros(new.n)
+        for target, where, source in plan:
+            out = y_new if target == "y" else yp_new
+            if isinstance(source, list):        # unknowns of the old mode: copied
+                out[where] = y[source]
+            else:                               # expressions: evaluated
+                out[where] = source(t, y, yp, self.p).ravel()
+        return y_new, yp_new
+
+    @staticmethod
+    def _transfer_plan(old, new):
+        """How :meth:`transfer` fills each part of the new mode's ``(y, y')`` from the
+        old mode's: unknowns of the old mode by index (most switches keep the
+        states), everything else by the old mode's evaluator."""
+        plan = []
         dif = [s for i, s in enumerate(new.y_syms) if new.differential[i]]
         alg = [s for i, s in enumerate(new.y_syms) if not new.differential[i]]
-        y_new = np.zeros(new.n)
-        if dif:
-            y_new[new.differential] = old.evaluator(dif)(t, y, yp, self.p).ravel()
-        if alg:
-            y_new[~new.differential] = old.evaluator(alg, missing=0.0)(t, y, yp, self.p).ravel()
-        yp_new = np.zeros(new.n)
-        if new.yp_role:
-            dsyms = list(new.yp_role)
-            idx = [new.yp_role[d] for d in dsyms]
-            yp_new[idx] = old.evaluator(dsyms, missing=0.0)(t, y, yp, self.p).ravel()
-        return y_new, yp_new
+        dsyms = list(new.yp_role)
+        parts = [("y", new.differential, dif, None), ("y", ~new.differential, alg, 0.0),
+                 ("yp", [new.yp_role[d] for d in dsyms], dsyms, 0.0)]
+        for target, where, syms, missing in parts:
+            if not syms:
+                continue
+            # (derivatives always from the old mode's expressions: der(s) = v of the
+            # projected state, not the integrator's y' from before the projection)
+            if target == "y" and all(s in old.y_index for s in syms):
+                plan.append((target, where, [old.y_index[s] for s in syms]))
+            else:
+                plan.append((target, where, old.evaluator(syms, missing=missing)))
+        return plan
 
     def settle(self, mode, t, y, yp, fired, impulses, kind_info):
         """Apply transitions, resets and impulses at ``t``; re-initialise; fixed point.

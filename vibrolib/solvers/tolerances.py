@@ -43,9 +43,8 @@ class Tolerances:
 
     def weights(self, mode, y) -> np.ndarray:
         """``rtol * max(|y|, largest |y| seen) + atol`` per unknown of ``mode``."""
-        atol = self.atol_vector(mode)
-        return np.array([self.rtol * max(abs(y[j]), self.magnitude.get(s, 0.0)) + atol[j]
-                         for j, s in enumerate(mode.y_syms)])
+        return self.rtol * np.maximum(np.abs(np.asarray(y, float)), self.scale_of(mode)) \
+            + self.atol_vector(mode)
 
     def remember(self, seg) -> None:
         """Largest |value| of every unknown of a finished segment."""
