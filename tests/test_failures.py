@@ -554,3 +554,20 @@ def test_ctrl_c_raises_with_the_partial_result(model_a):
         vl.simulate(model_a, 100.0, max_steps=200000, progress=interrupt_at(0.02))
     assert isinstance(info.value, vl.SimulationError)
     assert_partial(info.value.result, status="interrupted")
+
+
+def test_failure_message_names_the_integrator():
+    """A failure says which integrator failed: IDA's own runs "IDA failed at t = ...";
+    the same diagnosis for the exact solver does not blame IDA."""
+    from vibrolib.solvers.diagnostics import Diagnostics
+    from vibrolib.solvers.tolerances import Tolerances
+
+    model = contact_model(lambda bit: sp.sqrt(1 - bit.s) + 1)
+    res = vl.simulate(model, 5.0, on_failure="return")
+    assert res.message.startswith("IDA failed at t = "), res.message
+    p = model.parameter_vector(None)
+    mode = model.mode(model.default_key, model.zero_set(p))
+    diag = Diagnostics(model, p, Tolerances(1e-8, 1e-10, {}), "the exact solver")
+    text = diag.diagnose(mode, 0.5, np.zeros(mode.n), np.zeros(mode.n), "a test")
+    assert text.startswith("The exact solver failed at t = 0.5 s: a test."), text
+    assert "IDA" not in text

@@ -18,7 +18,8 @@ from ..errors import SimulationError
 class Diagnostics:
     """Messages for the failures of one run (``model``, parameter vector ``p``)."""
 
-    def __init__(self, model, p, tolerances):
+    def __init__(self, model, p, tolerances, label="IDA"):
+        self.label = label              # the integrator, as messages name it
         self.model = model
         self.p = p
         self.tol = tolerances
@@ -55,7 +56,7 @@ class Diagnostics:
 
     def diagnose(self, mode, t, y, yp, what, h=None, numeric_error=False,
                  precision=None) -> str:
-        lines = [f"IDA failed at t = {t:.12g} s: {what}."]
+        lines = [f"{self.label[:1].upper()}{self.label[1:]} failed at t = {t:.12g} s: {what}."]
         lines.append(f"  Modes: {self.mode_names(mode)}.")
         lines.append(f"  Last step size: {h:.3g} s." if h else
                      "  Last step size: none (the failure is at the first step).")

@@ -244,6 +244,7 @@ class ExactSolver(Integrator):
     """Closed-form integration of one linear mode (see the module docstring)."""
 
     name = "exact"
+    label = "the exact solver"
     needs_extremum_check = False
     interpolates_behind_root = True
 

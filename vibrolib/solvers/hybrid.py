@@ -92,7 +92,7 @@ class _Run:
         self.restart = RestartGuards(self.guards, self.scales, self.scales.negligible,
                                      self.result)
         self.restart.restarted(self.t_start)
-        self.diag = Diagnostics(model, self.p, self.tol)
+        self.diag = Diagnostics(model, self.p, self.tol, integrator.label)
         self.select = ModeSelection(self)
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root

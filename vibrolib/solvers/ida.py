@@ -86,6 +86,7 @@ class IDASolver(Integrator):
     """One IDA instance for one compiled mode; reinitialised at every restart."""
 
     name = "ida"
+    label = "IDA"
     needs_extremum_check = True
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,

@@ -68,6 +68,8 @@ class Integrator:
     """
 
     name = "integrator"
+    #: how failure messages name it ("IDA failed at t = ...")
+    label = "the integrator"
     #: whether the loop must look for crossings that return within one step
     #: (IDA checks guard signs only at step ends; an exact solver does not need it)
     needs_extremum_check = True
