@@ -247,6 +247,34 @@ def eliminate(equations: list[Equation], unknowns, context: str = "",
     return result
 
 
+def _explicit_derivatives(equations, derivative_syms, nonzero):
+    """Derivatives given by an equation ``c der(x) + g = 0`` with ``g`` free of
+    derivatives (``der(s) = v``): the output evaluation computes them from ``y``
+    exactly, so an expression in them is as good as one in ``y``."""
+    out = set()
+    for eq in equations:
+        present = [s for s in eq.expr.free_symbols if s in derivative_syms]
+        if len(present) != 1:
+            continue
+        form = linear_form(eq.expr, {present[0]})
+        if form is not None and safe_coefficient(form[0].get(present[0], sp.S.Zero),
+                                                 nonzero):
+            out.add(present[0])
+    return out
+
+
+def _solve_for(expr, x, unknowns):
+    """``(coefficient, value)`` if ``expr`` is ``c x + g`` with ``c`` free of unknowns
+    (``g`` may be nonlinear in the other unknowns), else ``None``."""
+    form = linear_form(expr, {x})
+    if form is None or x not in form[0]:
+        return None
+    c = form[0][x]
+    if any(z in unknowns or _is_unknown_sym(z) for z in c.free_symbols):
+        return None
+    return c, -form[1] / c
+
+
 def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
                         nonzero=frozenset()):
     """Stage 4b: after index reduction, solve equations for algebraic unknowns.
@@ -257,6 +285,16 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
     derivatives).  Returns ``(equations, kept y_syms, kept differential,
     solved)`` where ``solved`` maps eliminated unknowns to their expressions
     (in elimination order; later ones may appear in earlier ones).
+
+    Two passes.  The first solves an unknown only from an equation that gives it
+    free of *implicit* derivatives (those the DAE solves for, such as a mass's
+    acceleration), the equation may be nonlinear in the other unknowns: a
+    friction force in slip is then taken from its law ``f = Fkin(v)``, not from
+    the momentum balance ``f = F - m der(v)``.  Both are equivalent on the exact
+    solution, but the output is evaluated from the integrator's ``y'``, which is
+    less accurate than ``y`` (it is off the law by up to 3e-5 N at rtol 1e-10 in
+    a table-law friction).  The second pass is the plain linear elimination (any
+    derivative), with nonlinear laws only for outputs (a heat flow, a power).
     """
     algebraic = {s for s, d in zip(y_syms, differential) if not d}
     eqs = list(equations)
@@ -266,7 +304,49 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
             if s in algebraic:
                 index.setdefault(s, set()).add(i)
     solved: dict = {}
+    y_set = set(y_syms)
+    explicit = _explicit_derivatives(equations, derivative_syms, nonzero)
+    implicit = set(derivative_syms) - explicit
     order = sorted(range(len(eqs)), key=lambda i: len(eqs[i].expr.free_symbols))
+
+    def substitute_solved(x, value, i):
+        solved[x] = value
+        eqs[i] = None
+        for j in index.pop(x, ()):
+            if eqs[j] is None:
+                continue
+            new = eqs[j].expr.xreplace({x: value})
+            eqs[j] = Equation(new, eqs[j].origins)
+            for s in new.free_symbols:
+                if s in algebraic:
+                    index.setdefault(s, set()).add(j)
+
+    # pass 1: expressions free of implicit derivatives, laws nonlinear in the others
+    changed = True
+    while changed:
+        changed = False
+        for i in order:
+            eq = eqs[i]
+            if eq is None:
+                continue
+            present = {s for s in eq.expr.free_symbols if s in algebraic and s not in solved}
+            if not present or eq.expr.free_symbols & implicit:
+                continue
+            unknowns = present | {s for s in eq.expr.free_symbols
+                                  if s in derivative_syms or s in y_set}
+            best = None
+            for x in sorted(present, key=lambda v: (len(index.get(v, ())),
+                                                   getattr(v, "dummy_index", 0))):
+                got = _solve_for(eq.expr, x, unknowns)
+                if got is not None and safe_coefficient(got[0], nonzero):
+                    key = (not got[0].is_number, len(index.get(x, ())),
+                           getattr(x, "dummy_index", 0))
+                    if best is None or key < best[0]:
+                        best = (key, x, got[1])
+            if best is not None:
+                substitute_solved(best[1], best[2], i)
+                changed = True
+    # pass 2: linear elimination of the rest (any derivative)
     for i in order:
         eq = eqs[i]
         if eq is None:
@@ -275,7 +355,7 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
         if not present:
             continue
         unknowns = present | {s for s in eq.expr.free_symbols
-                              if s in derivative_syms or (s in set(y_syms))}
+                              if s in derivative_syms or s in y_set}
         form = linear_form(eq.expr, unknowns)
         if form is None:
             # an output variable (a heat flow, a power) defined by a law nonlinear in
@@ -293,16 +373,7 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
         x = min(cands, key=lambda v: (not coeffs[v].is_number, len(index.get(v, ())),
                                       getattr(v, "dummy_index", 0)))
         value = -(sp.Add(*[c * v for v, c in coeffs.items() if v is not x]) + rest) / coeffs[x]
-        solved[x] = value
-        eqs[i] = None
-        for j in index.pop(x, ()):
-            if eqs[j] is None:
-                continue
-            new = eqs[j].expr.xreplace({x: value})
-            eqs[j] = Equation(new, eqs[j].origins)
-            for s in new.free_symbols:
-                if s in algebraic:
-                    index.setdefault(s, set()).add(j)
+        substitute_solved(x, value, i)
     kept = [(s, d) for s, d in zip(y_syms, differential) if s not in solved]
     return ([e for e in eqs if e is not None], [s for s, _ in kept], [d for _, d in kept],
             solved)
