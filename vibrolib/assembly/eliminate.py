@@ -247,14 +247,17 @@ def eliminate(equations: list[Equation], unknowns, context: str = "",
     return result
 
 
-def _explicit_derivatives(equations, derivative_syms, nonzero):
-    """Derivatives given by an equation ``c der(x) + g = 0`` with ``g`` free of
-    derivatives (``der(s) = v``): the output evaluation computes them from ``y``
-    exactly, so an expression in them is as good as one in ``y``."""
+def _explicit_derivatives(equations, derivative_syms, states, nonzero):
+    """Derivatives given by an equation ``c der(x) + g = 0`` with ``g`` a function of
+    the differential ``states`` and time only (``der(s) = v``): the output
+    evaluation computes them from ``y`` exactly, so an expression in them is as
+    good as one in ``y``.  (``g`` in an algebraic unknown would not do: an
+    acceleration sensor's ``a - der(v)`` does not make ``der(v)`` explicit.)"""
     out = set()
     for eq in equations:
-        present = [s for s in eq.expr.free_symbols if s in derivative_syms]
-        if len(present) != 1:
+        syms = [s for s in eq.expr.free_symbols if _is_unknown_sym(s)]
+        present = [s for s in syms if s in derivative_syms]
+        if len(present) != 1 or any(s not in states for s in syms if s is not present[0]):
             continue
         form = linear_form(eq.expr, {present[0]})
         if form is not None and safe_coefficient(form[0].get(present[0], sp.S.Zero),
@@ -305,8 +308,12 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
                 index.setdefault(s, set()).add(i)
     solved: dict = {}
     y_set = set(y_syms)
-    explicit = _explicit_derivatives(equations, derivative_syms, nonzero)
-    implicit = set(derivative_syms) - explicit
+    states = {s for s, d in zip(y_syms, differential) if d}
+    explicit = _explicit_derivatives(equations, derivative_syms, states, nonzero)
+    # accelerations the DAE solves for: the y' of the other states, and the dummy
+    # derivatives (algebraic unknowns such as der(v) of a mass tied to another one)
+    implicit = (set(derivative_syms) - explicit) | {s for s in algebraic
+                                                    if isinstance(s, DerSym)}
     order = sorted(range(len(eqs)), key=lambda i: len(eqs[i].expr.free_symbols))
 
     def substitute_solved(x, value, i):
@@ -329,7 +336,8 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
             eq = eqs[i]
             if eq is None:
                 continue
-            present = {s for s in eq.expr.free_symbols if s in algebraic and s not in solved}
+            present = {s for s in eq.expr.free_symbols if s in algebraic and s not in solved
+                       and s not in implicit}
             if not present or eq.expr.free_symbols & implicit:
                 continue
             unknowns = present | {s for s in eq.expr.free_symbols
