@@ -93,7 +93,7 @@ def _guarded(fn):
     return call
 
 
-def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
+def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=None):
     """Damped Newton iteration with an affine-invariant step control.
 
     A step is accepted when the simplified Newton correction at the new point is
@@ -104,7 +104,9 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
     rounding error of evaluating its equation (:func:`rounding_floor`): with a
     tight ``atol`` (1e-12 m beside forces of 1e3 N) the update of an
     ill-conditioned system can stay above the weights although nothing better
-    can be computed in double precision.
+    can be computed in double precision.  ``held_terms`` (per residual row) are
+    the sizes of the terms in variables held fixed, not among the unknowns
+    ``x`` (see :func:`rounding_floor`).
     """
     x = np.array(x0, dtype=float)
     if x.size == 0:
@@ -125,7 +127,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30):
         except (np.linalg.LinAlgError, RuntimeError) as exc:
             raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
                                       "values leave some unknowns undetermined or conflict")
-        floor = rounding_floor(J, x, x0, f0)
+        floor = rounding_floor(J, x, x0, f0, held_terms)
         weights = rtol * np.abs(x) + atol
         if np.max(np.abs(dx) / weights) < 1e-3:
             return x + dx
@@ -183,16 +185,24 @@ def _plain_newton(fun, jac, x, rtol, atol, iterations=10):
     return None
 
 
-def rounding_floor(J, x, x0, f0):
+def rounding_floor(J, x, x0, f0, held_terms=None):
     """What each residual is off by when evaluated in double precision near ``x``.
 
-    A residual row is a sum of terms of the size ``|J_ij| |x_j|`` (plus a
-    constant, at most ``|f(x0)| + |J| |x0|``); its rounding error is some
-    hundreds of ulps of the largest of them.
+    A residual row is a sum of terms of the size ``|J_ij| |x_j|`` in the
+    unknowns, ``held_terms`` in the variables held fixed, and a constant of
+    parameters (at most ``|f(x0)|`` plus the other two); its rounding error is
+    some hundreds of ulps of the largest of them.  The held terms matter after an
+    event, where only the accelerations are solved: in a contact network the
+    momentum balance of a 10 g plate holds terms ``k s`` of 3e5 N (1e6 N/m
+    beside positions of 0.1 m, against a constant ``k L`` of the same size) that
+    cancel to a net force of 0.1 N, so its residual cannot get below ~1e-11 N,
+    while the unknowns' terms ``m der(v)`` alone put the floor at 6e-13 N.
     """
     absJ = abs(J) if sps.issparse(J) else np.abs(J)
-    size = absJ @ (np.abs(x) + np.abs(np.asarray(x0, float))) + f0
-    return 1e3 * np.finfo(float).eps * np.asarray(size).ravel()
+    size = np.asarray(absJ @ (np.abs(x) + np.abs(np.asarray(x0, float)))).ravel() + f0
+    if held_terms is not None:
+        size = size + held_terms
+    return 1e3 * np.finfo(float).eps * size
 
 
 def algebraic_rates(mode, t, y, yp, p):
@@ -253,8 +263,15 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
         return _columns(Jy[:, alg], Jyp[:, dif])
 
     x0 = np.concatenate([y[alg], yp[dif]])
+    # the terms of the held states (positions, velocities) in each residual: they
+    # set its rounding floor as much as those of the unknowns
+    Jy0, _ = parts(t, y, yp, p)
+    held = np.flatnonzero(hold)
+    absJ = abs(Jy0[:, held]) if sps.issparse(Jy0) else np.abs(Jy0[:, held])
+    held_terms = np.asarray(absJ @ np.abs(y[held])).ravel()
     x = newton(fun, jac, x0, rtol, atol, f"re-initialisation at t = {t:.17g} s in "
-                                     f"{mode.model.mode_label(mode.key)}")
+                                     f"{mode.model.mode_label(mode.key)}",
+               held_terms=held_terms)
     y_new, yp_new = unpack(x)
     return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
 
