@@ -56,7 +56,7 @@ def test_reinitialisation_converges_where_contact_forces_cancel(preload_mode):
     """At the state of the failed event and at 200 states near it (y to 1e-6, y' to
     1e-2 relative; before the fix 63 of 300 such states failed, and the event's
     own), the accelerations solve, and agree with a direct linear solve to the
-    rounding of the 3e5 N terms (1e-8 N of force; measured 5.7e-11 N)."""
+    rounding of the 3e5 N terms (1e-8 N of force; measured 5.1e-11 N)."""
     model, mode = preload_mode
     assert sorted(mode.names) == sorted(STATE)
     y0 = np.array([STATE[n] for n in mode.names])

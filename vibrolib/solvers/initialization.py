@@ -106,7 +106,8 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=N
     ill-conditioned system can stay above the weights although nothing better
     can be computed in double precision.  ``held_terms`` (per residual row) are
     the sizes of the terms in variables held fixed, not among the unknowns
-    ``x`` (see :func:`rounding_floor`).
+    ``x`` (see :func:`rounding_floor`); they raise the floor only where the
+    iteration would otherwise fail (no progress, or no convergence).
     """
     x = np.array(x0, dtype=float)
     if x.size == 0:
@@ -127,7 +128,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=N
         except (np.linalg.LinAlgError, RuntimeError) as exc:
             raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
                                       "values leave some unknowns undetermined or conflict")
-        floor = rounding_floor(J, x, x0, f0, held_terms)
+        floor = rounding_floor(J, x, x0, f0)
         weights = rtol * np.abs(x) + atol
         if np.max(np.abs(dx) / weights) < 1e-3:
             return x + dx
@@ -150,6 +151,11 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=N
             plain = _plain_newton(fun, jac, x, rtol, atol)
             if plain is not None:
                 return plain
+            # the floor with the terms of the held variables: the last resort only,
+            # so that every solve that converged without it is unchanged
+            floor = rounding_floor(J, x, x0, f0, held_terms)
+            if np.all(np.abs(f) <= floor):
+                return x
             worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
             raise InitializationError(
                 f"{what}: Newton's method made no progress (largest residual "
@@ -162,7 +168,7 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=N
         if np.max(np.abs(lam * dx) / weights) < 1e-3 or not np.any(f) or \
                 np.all(np.abs(f) <= floor):
             return x
-    if floor is not None and np.all(np.abs(f) <= floor):
+    if floor is not None and np.all(np.abs(f) <= rounding_floor(J, x, x0, f0, held_terms)):
         return x
     raise InitializationError(f"{what}: Newton's method did not converge in {max_iter} "
                               f"iterations (largest residual {np.max(np.abs(f)):.3g})")
