@@ -77,7 +77,7 @@ def test_preload_runs_at_atol_1e_10_and_follows_the_closed_form():
     """The example's run at atol 1e-10 (the example uses 1e-9) reaches 100 s and
     follows the periodic closed form of each phase (tests/references/
     msl_preload.py) on the 866 samples of tests/test_msl_examples.py::test_preload,
-    to 1e-6 of the spool's travel (measured 2.2e-10 m of 21 mm)."""
+    to 1e-6 of the spool's travel (measured 4.0e-11 m of 21 mm; 2.3e-10 m at atol 1e-9)."""
     from references import msl_preload as ref
     mod = example("preload")
     t_eval = modelica_grid(100.0, 0.1)

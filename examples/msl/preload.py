@@ -100,9 +100,8 @@ def expected():
 def main():
     model = build()
     t_eval = np.linspace(0.0, STOP, int(round(STOP / INTERVAL)) + 1)
-    # rtol 1e-10 with atol 1e-9: with atol 1e-10 the run stops at t = 46.98886 s in a
-    # re-initialisation (mode outerContactA=clamped, innerContactB=clamped: "Newton's
-    # method made no progress"), vibrolib issue 8 item 4, still so on this branch
+    # rtol 1e-10 with atol 1e-9 (2643 steps); atol 1e-10 runs too (3643 steps, the
+    # same closed-form agreement: tests/test_reinit_rounding.py)
     res = vl.simulate(model, STOP, t_eval=t_eval, rtol=1e-10, atol=1e-9,
                       init={"spool.s": 0.01475, "spool.v": 0.0, "springPlateA.s": -0.093,
                             "springPlateA.v": 0.0, "springPlateB.s": -0.06925,
