@@ -319,20 +319,24 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
     def substitute_solved(x, value, i):
         solved[x] = value
         eqs[i] = None
+        touched = set()
         for j in index.pop(x, ()):
             if eqs[j] is None:
                 continue
             new = eqs[j].expr.xreplace({x: value})
             eqs[j] = Equation(new, eqs[j].origins)
+            touched.add(j)
             for s in new.free_symbols:
                 if s in algebraic:
                     index.setdefault(s, set()).add(j)
+        return touched
 
     # pass 1: expressions free of implicit derivatives, laws nonlinear in the others
-    changed = True
-    while changed:
-        changed = False
-        for i in order:
+    # (swept again over the equations a substitution changed, until none is left)
+    todo = order
+    while todo:
+        touched = set()
+        for i in todo:
             eq = eqs[i]
             if eq is None:
                 continue
@@ -352,8 +356,8 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
                     if best is None or key < best[0]:
                         best = (key, x, got[1])
             if best is not None:
-                substitute_solved(best[1], best[2], i)
-                changed = True
+                touched |= substitute_solved(best[1], best[2], i)
+        todo = [i for i in order if i in touched and eqs[i] is not None]
     # pass 2: linear elimination of the rest (any derivative)
     for i in order:
         eq = eqs[i]
