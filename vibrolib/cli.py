@@ -5,6 +5,7 @@
     vibrolib scenes
     vibrolib simulate penetration --set excitation=pulse --set F0=2.5e5 --json
     vibrolib simulate self-excited --set f=15 --t-end 2 --out run.csv
+    vibrolib simulate penetration --rtol 1e-6 --estimate-error --json
     vibrolib sweep penetration --grid k3=1e6,2e6,5e6 --grid I=200,400,600 --out r.csv
     vibrolib figures --out figures --quick
 
@@ -239,6 +240,12 @@ def cmd_simulate(args) -> int:
     t_end = args.t_end if args.t_end is not None else \
         system.default_t_end(parameter_values(system, params))
     window = _window(args.window, t_end)
+    if args.estimate_error:
+        from .work_precision import error_reference
+        try:
+            error_reference(model, args.solver, args.rtol)     # refused before any run
+        except ParameterError as exc:
+            raise UsageError(f"--estimate-error: {exc}") from None
     bar = ProgressBar(f"{scene.name}", enabled=not args.quiet)
     try:
         # SUNDIALS prints its warnings on the C stdout: keep stdout for our report
@@ -253,6 +260,18 @@ def cmd_simulate(args) -> int:
         bar.close()
     report = make_report(scene, choice, model, params, result, t_end, window,
                          solver=args.solver, rtol=args.rtol, atol=args.atol)
+    if args.estimate_error and result.status != "interrupted":
+        from .work_precision import estimate_errors
+        SIGNALS.arm()           # the reference run can be interrupted like the run
+        try:
+            with c_stdout_to("stderr"):
+                report["errors"] = estimate_errors(model, result, t_end, params=params,
+                                                   solver=args.solver, rtol=args.rtol,
+                                                   atol=args.atol, window=window)
+        except KeyboardInterrupt:
+            report["errors"] = {"error": "interrupted"}
+        finally:
+            SIGNALS.hold()
     if args.out:
         result.to_csv(args.out, metrics.output_names(model))
     if args.json:
@@ -279,7 +298,8 @@ def cmd_simulate(args) -> int:
 
 def _human(report) -> str:
     lines = [f"scene {report['scene']}  t_end = {report['t_end']:g} s  "
-             f"(IDA rtol = {report['solver']['rtol']:g}, atol = {report['solver']['atol']:g})"]
+             f"({report['solver']['name']} rtol = {report['solver']['rtol']:g}, atol = "
+             f"{report['solver']['atol']:g})"]
     lines.append("params:  " + "  ".join(f"{k}={_format_value(v)}"
                                          for k, v in report["params"].items()))
     lines.append("final:   " + "  ".join(f"{k}={v:.9g}" for k, v in report["final"].items()))
@@ -292,11 +312,36 @@ def _human(report) -> str:
     lines.append(f"events:  {report['events']}   steps {st['steps']}, residuals "
                  f"{st['residual_evals']}, Jacobians {st['jacobian_evals']}, "
                  f"{st['runtime_s']:.3g} s wall")
+    if "errors" in report:
+        lines.extend(_human_errors(report["errors"]))
     for text in report.get("warnings", ()):
         lines.append(f"WARNING: {text}")
     if "error" in report:
         lines.append(f"FAILED:  {report['error']}")
     return "\n".join(lines)
+
+
+def _human_errors(errors) -> list:
+    """The ``errors`` of ``--estimate-error`` as text lines."""
+    def fmt(value):
+        return "-" if value is None else format(value, ".2g")
+    head = (f"errors:  against {errors['reference']} ({errors['reference_solver']} at rtol "
+            f"{errors['reference_rtol']:g}); absolute, in each number's unit")
+    if "error" in errors:
+        return [head + f": not estimated, {errors['error']}"]
+    lines = [head]
+    lines.append("  final:      " + "  ".join(f"{k}={fmt(v)}" for k, v in errors["final"].items()))
+    lines.append("  trajectory: " + "  ".join(f"{k}={fmt(v)}"
+                                            for k, v in errors["trajectory"].items())
+                 + "  (largest over the output instants)")
+    lines.append("  metrics:    " + "  ".join(f"{k}={fmt(v)}"
+                                            for k, v in errors["metrics"].items()))
+    lines.append("  events:     " + (f"instants within {fmt(errors['events_s'])} s"
+                                     if errors["events_match"] else
+                                     "the sequence of events differs from the reference's"))
+    if "note" in errors:
+        lines.append(f"  note: {errors['note']}")
+    return lines
 
 
 def cmd_sweep(args) -> int:
@@ -391,6 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-steps", type=int, default=None, metavar="N",
                    help="stop (as a failed run, output kept) after N solver steps")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--estimate-error", action="store_true",
+                   help="also run a reference (the exact solver where it applies, else "
+                        "rtol/100) and report each number's difference to it ('errors')")
     p.add_argument("--out", default=None, metavar="FILE", help="write the time series as CSV")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,

@@ -10,9 +10,18 @@ and how it maps to the paper is in the README and in :data:`FIGURES`.
 narrower band, fewer points on the ROP curves, shorter runs; the titles say
 so.  The full version sweeps at the paper's 0.25, 0.5 and 1 Hz/s.
 
-Accuracy: every run states its IDA tolerances in the figure's footer.  Sweeps
-run at rtol 1e-6 (the final plug position of a quick sweep differs from a run
-at rtol 1e-8 by 1.5e-5 relative); everything else at rtol 1e-8.
+Solvers: scene A's networks are linear in every mode (a spring that only
+pushes, a plug that sticks or slips, constant, pulse and swept forcing), so
+Figs. 3 to 11 use the exact solver (closed form, switches isolated to machine
+precision; its rtol and atol only size the guard bands at restarts).  Scene B
+(Figs. 12 to 15) has an exponential friction law, which the exact solver
+refuses: IDA at rtol 1e-8.  Each figure names its solver and tolerances in its
+footer, in its PNG metadata (``Description``) and in the list of files the
+command prints (:meth:`Figure.accuracy`).
+
+The exact solver needs an output grid (it takes no steps): the time series of
+Figs. 7 to 9 are sampled every :data:`HISTORY_DT`, the sweeps of Figs. 3 to 6
+at 16 fixed phases per excitation cycle; events are added to both.
 """
 
 from __future__ import annotations
@@ -27,8 +36,20 @@ import numpy as np
 
 from .ui import ProgressBar, UsageError, c_stdout_to, mute_c_stdout
 
-SWEEP_TOL = (1e-6, 1e-8)    # rtol, atol of the sweeps
-RUN_TOL = (1e-8, 1e-10)     # rtol, atol of everything else
+RUN_TOL = (1e-8, 1e-10)     # rtol, atol of every run
+SWEEP_TOL = RUN_TOL         # the sweeps (Figs. 3-6): exact, as cheap at 1e-8 as at 1e-6
+EXACT, IDA = "exact", "ida"
+SCENE_A_SOLVER = EXACT      # Figs. 3-11: every mode of scene A is linear
+SCENE_B_SOLVER = IDA        # Figs. 12-15: the friction law is non-linear
+HISTORY_DT = 1e-5           # output spacing of the time series of Figs. 7-9 [s]
+
+
+def accuracy_note(solver, tol=RUN_TOL) -> str:
+    """What made a figure: the solver and its tolerances, in words."""
+    if solver == EXACT:
+        return (f"exact solver (closed form, switches to machine precision; rtol {tol[0]:g}, "
+                f"atol {tol[1]:g} only size the guard bands)")
+    return f"{solver.upper()} rtol {tol[0]:g}, atol {tol[1]:g}"
 
 
 def _default(scene_class, name) -> float:
@@ -98,22 +119,32 @@ def _reporter(key):
     return progress
 
 
-def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None):
+def _grid_only(solver) -> dict:
+    """Options of a run on an output grid: the exact solver then needs no ``max_step``
+    (it would add an output, and a propagation, at every one)."""
+    return {"max_step": 0.0} if solver == EXACT else {}
+
+
+def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None, solver=SCENE_A_SOLVER):
     """Scene A under a sweep from ``f0`` to ``f1`` [Hz]: amplitudes per cycle.
 
     ``c3`` [N s/m], if given, fixes the dashpot instead of the damping ratio.
     Returns per-cycle frequency [Hz], first-harmonic amplitudes of psi3 = x3 -
     x4 [m] and alpha3 = x3' [m/s], x4 [m] at the cycle, and the yields.
     """
-    from .scenes import metrics, penetration, run
+    from .scenes import SweepPenetration, metrics, model_for, parameter_values, run
     if c3 is not None:
         zeta = c3 / (2 * math.sqrt(k3 * _m1_a()))
-    model = penetration("sweep", k3=k3, rate=rate, f0=f0, zeta=zeta, W=SWEEP["W"],
-                        F0=SWEEP["F0"], D=SWEEP["D"])
+    # one assembly per process: the values are run-time inputs
+    model = model_for(SweepPenetration)
+    params = dict(k3=k3, rate=rate, f0=f0, zeta=zeta, W=SWEEP["W"], F0=SWEEP["F0"],
+                  D=SWEEP["D"])
     t_end = (f1 - f0) / rate
-    times = model.system.output_times(model.system.value, t_end, per_cycle=16)
-    res = run(model, t_end, rtol=SWEEP_TOL[0], atol=SWEEP_TOL[1], t_eval=times,
-              progress=_reporter(key))
+    times = model.system.output_times(parameter_values(model.system, params), t_end,
+                                      per_cycle=16)
+    res = run(model, t_end, params=params, rtol=SWEEP_TOL[0], atol=SWEEP_TOL[1],
+              t_eval=times, solver=solver, progress=_reporter(key),
+              **_grid_only(solver))
     t, x3, x4, v3 = _phase_samples(res, times)
     phase = f0 * t + rate * t ** 2 / 2
     mid, psi_amp = metrics.cycle_amplitudes(t, x3 - x4, phase)
@@ -122,7 +153,8 @@ def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None):
     return dict(freq=f0 + rate * mid, psi=psi_amp, alpha=alpha_amp,
                 x4=np.interp(mid, t, x4), yield_freq=f0 + rate * yields,
                 k3=k3, zeta=zeta, rate=rate, steps=res.stats.steps,
-                runtime=res.stats.runtime_s)
+                runtime=res.stats.runtime_s, final_x3=res.final("bit.s"),
+                final_x4=res.final("medium.plug.s"))
 
 
 def _phase_samples(res, times):
@@ -150,26 +182,31 @@ def _phase_samples(res, times):
     return t[first], x3[first], x4[first], v3[first]
 
 
-def job_history(key, excitation, t_end, names, **params):
-    """Time series of a scene A run (every solver step)."""
-    from .scenes import penetration, run
-    model = penetration(excitation, **params)
-    res = run(model, t_end, rtol=RUN_TOL[0], atol=RUN_TOL[1], progress=_reporter(key))
+def job_history(key, excitation, t_end, names, solver=SCENE_A_SOLVER, dt=HISTORY_DT,
+                **params):
+    """Time series of a scene A run: on a grid of spacing ``dt`` [s] and at every
+    event (IDA: every solver step instead, ``dt=None``)."""
+    from .scenes import EXCITATIONS, model_for, run
+    model = model_for(EXCITATIONS[excitation])
+    grid = None if dt is None else np.linspace(0.0, t_end, int(round(t_end / dt)) + 1)
+    res = run(model, t_end, params=params, rtol=RUN_TOL[0], atol=RUN_TOL[1], t_eval=grid,
+              solver=solver, progress=_reporter(key), **(_grid_only(solver) if dt else {}))
     return dict(t=res.t, **{n: res[n] for n in names})
 
 
 def job_self_excited(key, f, periods, names=(), **params):
     """A run of the coupled self-excited scene: metrics and optional time series."""
-    from .scenes import metrics, run, self_excited
-    model = self_excited("coupled", f=f, **params)
-    res = run(model, periods / f, rtol=RUN_TOL[0], atol=RUN_TOL[1], progress=_reporter(key))
+    from .scenes import VARIANTS, metrics, model_for, run
+    model = model_for(VARIANTS["coupled"], {"f": f})
+    res = run(model, periods / f, params=params, rtol=RUN_TOL[0], atol=RUN_TOL[1],
+              solver=SCENE_B_SOLVER, progress=_reporter(key))
     out = dict(metrics=metrics.scene_metrics(model, res),
                touches=metrics.event_times(res, "contact", "touch", (0, res.t_end)),
                yields=metrics.event_times(res, "medium.plug", "yield", (0, res.t_end)),
                arrests=metrics.event_times(res, "medium.plug", "arrest", (0, res.t_end)))
     if names:
         out.update(t=res.t, **{n: res[n] for n in names})
-        out["drive.s"] = model.system.value("v") * res.t
+        out["drive.s"] = params.get("v", model.system.value("v")) * res.t
     return out
 
 
@@ -180,6 +217,12 @@ class Figure:
     number = 0
     title = ""
     paper = ""          # what the paper's figure shows
+    solver = SCENE_A_SOLVER     # the integrator of every run of the figure
+    tol = RUN_TOL               # its (rtol, atol)
+
+    def accuracy(self) -> str:
+        """Which solver and tolerances made the figure (footer, PNG metadata, log)."""
+        return accuracy_note(self.solver, self.tol)
 
     def jobs(self, s: Settings) -> dict:
         """``{key: (function, kwargs)}``; equal keys are computed once."""
@@ -228,9 +271,8 @@ def _footer(fig, text):
     fig.text(0.01, 0.005, text, fontsize=7, color="0.35", ha="left", va="bottom")
 
 
-SWEEP_FOOTER = (f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}; amplitudes: first harmonic "
-                "per excitation cycle; dashed: linear steady state (plug stuck, closed form)")
-RUN_FOOTER = f"IDA rtol {RUN_TOL[0]:g}, atol {RUN_TOL[1]:g}"
+SWEEP_FOOTER = ("amplitudes: first harmonic per excitation cycle; dashed: linear steady state "
+                "(plug stuck, closed form)")
 
 
 class Fig03(Figure):
@@ -267,7 +309,7 @@ class Fig03(Figure):
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
                                       f"{s.sweep_band[0]:g}-{s.sweep_band[1]:g} Hz"),
                      fontsize=9)
-        _footer(fig, SWEEP_FOOTER)
+        _footer(fig, self.accuracy() + "; " + SWEEP_FOOTER)
 
 
 class Fig04(Figure):
@@ -302,8 +344,8 @@ class Fig04(Figure):
                      + _quick_note(s, f"{'/'.join(f'{r:g}' for r in s.sweep_rates)} Hz/s over "
                                       f"{s.sweep_band[0]:g}-{s.sweep_band[1]:g} Hz"),
                      fontsize=9)
-        _footer(fig, f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}; velocity amplitude: "
-                     "first harmonic per excitation cycle")
+        _footer(fig, self.accuracy() + "; velocity amplitude: first harmonic per excitation "
+                     "cycle")
 
 
 K3_SWEEP = (1e6, 2e6, 5e6)
@@ -335,7 +377,7 @@ class Fig05(Figure):
         ax.set_title(f"Fig. 5  Amplitude of the vibration velocity for several k3\nzeta = "
                      f"{SWEEP['zeta']}, sweep {s.k3_rate:g} Hz/s"
                      + _quick_note(s, f"{s.k3_rate:g} Hz/s instead of 1 Hz/s"), fontsize=9)
-        _footer(fig, SWEEP_FOOTER)
+        _footer(fig, self.accuracy() + "; " + SWEEP_FOOTER)
 
 
 class Fig06(Figure):
@@ -366,7 +408,7 @@ class Fig06(Figure):
         fig.suptitle("Fig. 6  Plug displacement during the sweep for several k3, "
                      f"{s.k3_rate:g} Hz/s" + _quick_note(s, f"{s.k3_rate:g} Hz/s instead of "
                                                            "1 Hz/s"), fontsize=9)
-        _footer(fig, f"IDA rtol {SWEEP_TOL[0]:g}, atol {SWEEP_TOL[1]:g}")
+        _footer(fig, self.accuracy())
 
 
 def _pulse_params(k3, F0, f):
@@ -402,7 +444,7 @@ class Fig07(Figure):
         ax1.set_title(f"Fig. 7  Motion under impact loading: x4 advances stepwise\nk3 = 5 MN/m, "
                       f"D = 100 kN, zeta = 0.5, pulses 300 kN x 2 ms at {self.F:g} Hz",
                       fontsize=9)
-        _footer(fig, RUN_FOOTER)
+        _footer(fig, self.accuracy())
 
 
 class _PulseFamily(Figure):
@@ -428,7 +470,7 @@ class _PulseFamily(Figure):
         ax.set_ylabel("bit x3 and plug x4 [mm]")
         ax.legend(fontsize=7, ncol=2)
         ax.set_title(self.heading, fontsize=9)
-        _footer(fig, RUN_FOOTER)
+        _footer(fig, self.accuracy())
 
 
 class Fig08(_PulseFamily):
@@ -486,7 +528,7 @@ class _RopFigure(Figure):
                      f"{_m1_a():g} kg, P/D varied through D"
                      + _quick_note(s, f"{s.rop_points} points, {s.rop_blows} blows per run"),
                      fontsize=9)
-        _footer(fig, RUN_FOOTER + f"; ROP over the second half of {s.rop_blows} blows; "
+        _footer(fig, self.accuracy() + f"; ROP over the second half of {s.rop_blows} blows; "
                      "computed by vibrolib.sweep")
 
 
@@ -512,6 +554,7 @@ SE_NAMES = ["bit_z.s", "bit_z.v", "medium.plug.s", "contact.F", "bit_x.s", "bit_
 
 class Fig12(Figure):
     number = 12
+    solver = SCENE_B_SOLVER
     title = "Self-excited drilling: bit, plug and impact force"
     paper = ("Fig. 12: (a) bit motion and plug motion, the bit always in contact; (b) the "
              "impact force")
@@ -554,7 +597,7 @@ class Fig12(Figure):
                       f"{m['min_medium_force']:.1f} N > 0\nk3 = 3 MN/m, zeta = 0.5, D = 40 N, "
                       "W = 20 N" + _quick_note(s, f"{s.se_periods} periods"), fontsize=9)
         fig.subplots_adjust(hspace=0.55)
-        _footer(fig, RUN_FOOTER + "; metrics over the second half")
+        _footer(fig, self.accuracy() + "; metrics over the second half")
 
 
 def _se_c3() -> float:
@@ -577,6 +620,7 @@ def _se13_cases(s):
 
 class Fig13(Figure):
     number = 13
+    solver = SCENE_B_SOLVER
     title = "Self-excited drilling: ROP against P/D"
     paper = "Fig. 13: ROP against P/D for several k3 at 15 Hz; harder media drill faster"
 
@@ -609,8 +653,8 @@ class Fig13(Figure):
                      + _quick_note(s, f"{len(s.se_k3)} media, {len(s.se_D)} "
                                       f"thresholds, {s.se_periods} periods"), fontsize=9)
         fig.subplots_adjust(wspace=0.3)
-        _footer(fig, RUN_FOOTER + "; metrics over the second half of each run; computed by "
-                     "vibrolib.sweep")
+        _footer(fig, self.accuracy() + "; metrics over the second half of each run; computed "
+                     "by vibrolib.sweep")
 
 
 def _phase(ax, x, v, t, split, xlabel, ylabel):
@@ -624,6 +668,7 @@ def _phase(ax, x, v, t, split, xlabel, ylabel):
 
 class Fig14(Figure):
     number = 14
+    solver = SCENE_B_SOLVER
     title = "Phase portrait of the bit at 10 Hz"
     paper = "Fig. 14: phase portrait of the bit motion, 10 Hz, during penetration"
 
@@ -644,11 +689,12 @@ class Fig14(Figure):
         fig.suptitle("Fig. 14  Phase portrait of the bit at 10 Hz while drilling (coupled)"
                      + _quick_note(s, f"{s.se_periods} periods"), fontsize=9)
         fig.subplots_adjust(wspace=0.35)
-        _footer(fig, RUN_FOOTER)
+        _footer(fig, self.accuracy())
 
 
 class Fig15(Figure):
     number = 15
+    solver = SCENE_B_SOLVER
     title = "Phase portrait of the striker at 15 Hz"
     paper = "Fig. 15: phase portrait of the striker motion, 15 Hz"
 
@@ -667,7 +713,7 @@ class Fig15(Figure):
         ax.set_title("Fig. 15  Phase portrait of the striker at 15 Hz while drilling (coupled)"
                      + _quick_note(s, f"{s.se_periods} periods")
                      + "\nthe impacts are the steep drops of velocity at the right", fontsize=9)
-        _footer(fig, RUN_FOOTER)
+        _footer(fig, self.accuracy())
 
 
 FIGURES = {cls.number: cls() for cls in (Fig03, Fig04, Fig05, Fig06, Fig07, Fig08, Fig09,
@@ -686,13 +732,13 @@ def _weight(fn, kwargs) -> float:
     return 0.5
 
 
-def _study(scene, cases, workers, scheduler, quiet):
+def _study(scene, cases, solver, workers, executor, quiet):
     """The rows of one parameter study; a failed case stops the figures (no gap)."""
     from .errors import SimulationError
     from .sweep import sweep
     with c_stdout_to("devnull"):
-        rows = sweep(scene, cases, rtol=RUN_TOL[0], atol=RUN_TOL[1], workers=workers,
-                     executor=scheduler, progress=not quiet)
+        rows = sweep(scene, cases, rtol=RUN_TOL[0], atol=RUN_TOL[1], solver=solver,
+                     workers=workers, executor=executor, progress=not quiet)
     failed = rows[rows["status"] != "ok"]
     if len(failed):
         raise SimulationError(f"figures: {len(failed)} of {len(rows)} runs of {scene} failed; "
@@ -704,6 +750,22 @@ def _run_job(key, fn, kwargs):
     return key, fn(key, **kwargs)
 
 
+def _select(only) -> list:
+    """The figure numbers of ``only`` (all if ``None``), checked."""
+    numbers = sorted(FIGURES)
+    if only is None:
+        return numbers
+    try:
+        wanted = [int(x) for x in (only.split(",") if isinstance(only, str) else only)]
+    except ValueError:
+        raise UsageError(f"--only {only!r}: expected figure numbers such as 3,4,12") from None
+    bad = [n for n in wanted if n not in FIGURES]
+    if bad:
+        raise UsageError(f"--only: no figure {bad[0]}; valid: "
+                         + ", ".join(str(n) for n in numbers))
+    return sorted(set(wanted))
+
+
 def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None,
                progress_stream=None, scheduler=None) -> list[str]:
     """Compute and write the figures; returns the paths written.
@@ -712,31 +774,25 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
     (e.g. ``"3,4,12"`` or ``[3, 4]``); ``scheduler``: a Dask scheduler's
     address (or a ``dask.distributed.Client``) for the parameter studies of
     Figs. 10, 11 and 13, which run through :func:`vibrolib.sweep`.
+
+    Locally, one pool of ``jobs`` processes (forked where the platform
+    allows) runs the figures' jobs and the cases of the studies: each worker
+    assembles a scene once for all of them, instead of once per job and per
+    study.  Which solver made each figure: :meth:`Figure.accuracy` (also in
+    each PNG's ``Description``).
     """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     settings = QUICK if quick else FULL
-    numbers = sorted(FIGURES)
-    if only is not None:
-        try:
-            wanted = [int(x) for x in (only.split(",") if isinstance(only, str) else only)]
-        except ValueError:
-            raise UsageError(f"--only {only!r}: expected figure numbers such as 3,4,12") from None
-        bad = [n for n in wanted if n not in FIGURES]
-        if bad:
-            raise UsageError(f"--only: no figure {bad[0]}; valid: "
-                             + ", ".join(str(n) for n in numbers))
-        numbers = sorted(set(wanted))
+    numbers = _select(only)
     tasks, studies = {}, {}
     for n in numbers:
         tasks.update(FIGURES[n].jobs(settings))
-        studies.update(FIGURES[n].sweeps(settings))
+        studies.update({key: (scene, cases, FIGURES[n].solver)
+                        for key, (scene, cases) in FIGURES[n].sweeps(settings).items()})
     jobs = min(2, os.cpu_count() or 1) if jobs is None else jobs
-    # the parameter studies (Figs. 10, 11, 13) first, each with its own bar over cases
-    study_rows = {key: _study(scene, cases, jobs, scheduler, quiet)
-                  for key, (scene, cases) in studies.items()}
     weights = {k: _weight(fn, kw) for k, (fn, kw) in tasks.items()}
     total = sum(weights.values()) or 1.0
     done_fraction = {k: 0.0 for k in tasks}
@@ -751,6 +807,8 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
     order = sorted(tasks, key=lambda k: -weights[k])
     if jobs <= 1:
         global _progress_queue
+        study_rows = {key: _study(scene, cases, solver, 1, scheduler, quiet)
+                      for key, (scene, cases, solver) in studies.items()}
         q = queue.Queue()
         _progress_queue = q
         try:
@@ -766,11 +824,18 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
             _progress_queue = None
     else:
         import multiprocessing as mp
+
+        from .sweep import _stop_pool
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
         q = (ctx or mp).Queue()
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(q,)) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker,
+                                   initargs=(q,))
+        try:
+            # the jobs first (the longest runs), then the studies' cases queue behind
+            # them on the same workers
             pending = {pool.submit(_run_job, key, *tasks[key]) for key in order}
+            study_rows = {key: _study(scene, cases, solver, jobs, scheduler or pool, quiet)
+                          for key, (scene, cases, solver) in studies.items()}
             while pending:
                 finished, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
                 for fut in finished:
@@ -785,6 +850,10 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
                     if done_fraction.get(key, 1.0) < 1.0:
                         done_fraction[key] = fraction
                 report()
+        except BaseException:
+            _stop_pool(pool)           # Ctrl-C or a failed study: no queued job runs on
+            raise
+        pool.shutdown(wait=True)
     bar.close()
     results.update(study_rows)
     os.makedirs(out_dir, exist_ok=True)
@@ -794,7 +863,8 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
         fig = plt.figure(figsize=(8.0, 5.2 if n not in (12,) else 8.0), dpi=110)
         figure.draw(fig, results, settings)
         path = os.path.join(out_dir, f"fig{n:02d}.png")
-        fig.savefig(path)
+        fig.savefig(path, metadata={"Title": f"Fig. {n}: {figure.title}",
+                                    "Description": figure.accuracy()})
         plt.close(fig)
         written.append(path)
     return written

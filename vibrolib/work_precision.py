@@ -57,27 +57,137 @@ def _atol(rtol):
 
 
 def _on_grid(res, name, grid):
+    """``name`` at each instant of ``grid``: the last output at or before it (after
+    an event, the state after it)."""
     idx = np.clip(np.searchsorted(res.t, grid, side="right") - 1, 0, None)
     return res[name][idx]
+
+
+def largest_difference(res, ref, grid, name) -> tuple[float, float]:
+    """``(max |res - ref|, max |ref|)`` of variable ``name`` over ``grid`` [its unit]."""
+    want = _on_grid(ref, name, grid)
+    return (float(np.abs(_on_grid(res, name, grid) - want).max()),
+            float(np.abs(want).max()))
+
+
+def event_time_error(res, ref) -> float:
+    """Largest difference of the event instants [s]; ``inf`` when the sequences of
+    (component, guard) differ, 0 for no events."""
+    got = [(e.component, e.guard) for e in res.events]
+    want = [(e.component, e.guard) for e in ref.events]
+    if got != want:
+        return math.inf
+    dt = [abs(a.t - b.t) for a, b in zip(res.events, ref.events)]
+    return float(max(dt)) if dt else 0.0
 
 
 def _errors(res, ref, grid, names):
     from .scenes import metrics
     out = {}
     for key, name in zip(("err_x3", "err_x4"), names):
-        want = _on_grid(ref, name, grid)
-        scale = float(np.abs(want).max()) or 1.0
-        out[key] = float(np.abs(_on_grid(res, name, grid) - want).max() / scale)
-    got = [(e.component, e.guard) for e in res.events]
-    want = [(e.component, e.guard) for e in ref.events]
-    if got == want:
-        dt = [abs(a.t - b.t) for a, b in zip(res.events, ref.events)]
-        out["err_events_s"] = float(max(dt)) if dt else 0.0
-    else:
-        out["err_events_s"] = math.inf
+        diff, scale = largest_difference(res, ref, grid, name)
+        out[key] = diff / (scale or 1.0)
+    out["err_events_s"] = event_time_error(res, ref)
     r, r_ref = metrics.rop(res), metrics.rop(ref)
     out["err_rop"] = (abs(r - r_ref) / abs(r_ref) if r is not None and r_ref
                       else math.nan)
+    return out
+
+
+# ----------------------------------------------------------------------------- one run's errors
+EXACT_NOTE = ("the exact solver's result depends on rtol and atol only through its guard bands "
+              "at restarts: these differences measure that dependence alone, not its rounding "
+              "error (scene A against an independent closed form: tests/test_scene_a_exact.py)")
+
+
+def error_reference(model, solver, rtol) -> tuple[str, str, float]:
+    """The reference run that estimates the error of a run: ``(label, solver, rtol)``.
+
+    The exact solver where it applies to ``model`` and the run is not already
+    exact (label ``"exact"``); otherwise the run's own solver at ``rtol / 100``
+    (label ``"rtol=..."``).  Raises :class:`~vibrolib.ParameterError` when
+    ``rtol / 100`` is below 1e-14 (no tighter run is possible).
+    """
+    from .solvers import integrator
+    ref_rtol = rtol / 100
+    if solver != "exact" and "exact" in integrator.names():
+        try:
+            integrator.integrator_class("exact").check_model(model)
+        except ParameterError:
+            pass                    # a non-linear mode: the tighter run of the same solver
+        else:
+            return "exact", "exact", max(ref_rtol, 1e-14)
+    if ref_rtol < 1e-14:
+        raise ParameterError(f"estimating the error at rtol = {rtol:g} needs a reference at "
+                             f"rtol / 100 = {ref_rtol:g}, below the 1e-14 a run can reach; "
+                             "valid: rtol >= 1e-12 (or a network the exact solver takes)")
+    return f"rtol={ref_rtol:g}", solver, ref_rtol
+
+
+def _difference(a, b):
+    if a is None or b is None:
+        return None
+    if isinstance(a, (list, tuple)):
+        return None
+    return abs(a - b)
+
+
+def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-8, atol=None,
+                    window=None) -> dict:
+    """The error of every reported number of a scene's run, against a reference run.
+
+    The reference (:func:`error_reference`) is the exact solver where it applies,
+    else the same solver at ``rtol / 100`` (``atol / 100``).  It is evaluated at
+    the run's own output instants, so that each number is compared with the
+    same number computed from the reference: the differences are the solver's
+    errors, not the sampling's (a peak between two outputs is not counted).
+
+    Returns
+    -------
+    dict
+        ``reference`` (``"exact"`` or ``"rtol=1e-10"``), ``reference_solver``,
+        ``reference_rtol``; ``metrics``: ``{name: |run - reference|}`` for every
+        metric of the scene (``None`` where either is undefined); ``final``:
+        the same for the final values (``x3`` ... [m, m/s]); ``trajectory``:
+        the largest difference of each of those variables over the run's
+        output instants; ``events_s``: the largest difference of the event
+        instants [s] (``None`` when the sequences of events differ);
+        ``events_match``; a ``note`` for the exact solver; ``error`` if the
+        reference run failed.
+    """
+    from .scenes import metrics, run
+    label, ref_solver, ref_rtol = error_reference(model, solver, rtol)
+    if isinstance(atol, dict):
+        ref_atol = {k: v / 100 for k, v in atol.items()}
+    else:
+        ref_atol = None if atol is None else atol / 100
+    out = {"reference": label, "reference_solver": ref_solver, "reference_rtol": ref_rtol}
+    if solver == "exact":
+        out["note"] = EXACT_NOTE
+    if result.t.size == 0:
+        out["error"] = "the run computed nothing to compare"
+        return out
+    grid = np.unique(result.t)
+    options = {"max_step": 0.0} if ref_solver == "exact" else {}
+    ref = run(model, t_end, params=params, rtol=ref_rtol, atol=ref_atol, t_eval=grid,
+              solver=ref_solver, on_failure="return", **options)
+    if not ref.success:
+        out["error"] = f"the reference run failed: {ref.message}"
+        return out
+    mine = metrics.scene_metrics(model, result, window, params)
+    theirs = metrics.scene_metrics(model, ref, window, params)
+    out["metrics"] = {k: _difference(v, theirs.get(k)) for k, v in mine.items()
+                      if k != "window"}
+    finals = model.system.final_variables()
+    # a run that stopped early has no final values to compare (its metrics are None)
+    out["final"] = {k: abs(result.final(name) - ref.final(name)) if result.success else None
+                    for k, name in finals.items()}
+    reached = grid[grid <= ref.t[-1]]
+    out["trajectory"] = {k: largest_difference(result, ref, reached, name)[0]
+                         for k, name in finals.items()}
+    dt = event_time_error(result, ref)
+    out["events_match"] = math.isfinite(dt)
+    out["events_s"] = dt if math.isfinite(dt) else None
     return out
 
 

@@ -1,0 +1,119 @@
+"""``vibrolib simulate ... --estimate-error``: each reported number's error.
+
+The estimated error of an IDA run of scene A (against the exact solver) is
+compared with its true error against the independent closed form of
+references/scene_a.py (:class:`SceneAExact`, no vibrolib inside); a run of
+the exact solver reports its dependence on the tolerances (zero to rounding);
+scene B (a non-linear friction law, refused by the exact solver) is compared
+with IDA at rtol / 100.  Short runs (0.15-0.3 s): seconds each.
+"""
+
+import json
+import math
+
+import pytest
+
+from vibrolib.cli import main
+
+from references.scene_a import SceneAExact, impulse_train
+
+T_END = 0.3
+
+
+def run_json(capfd, *argv):
+    code = main(list(argv) + ["--json", "--quiet"])
+    out, err = capfd.readouterr()
+    return code, (json.loads(out) if out.strip() else None), err
+
+
+def _keys_complete(report):
+    errors = report["errors"]
+    metrics = set(report["metrics"]) - {"window"}
+    assert set(errors["metrics"]) == metrics        # every reported metric carries its error
+    assert set(errors["final"]) == set(report["final"])
+    assert set(errors["trajectory"]) == set(report["final"])
+    return errors
+
+
+def test_ida_on_scene_a_against_the_exact_solver_and_the_closed_form(capfd):
+    rtol = 1e-6
+    code, report, _ = run_json(capfd, "simulate", "penetration", "--t-end", str(T_END),
+                               "--rtol", str(rtol), "--estimate-error")
+    assert code == 0
+    errors = _keys_complete(report)
+    assert errors["reference"] == "exact" and errors["reference_solver"] == "exact"
+    assert "note" not in errors
+    x3 = report["final"]["x3"]
+    est = errors["final"]["x3"]
+    assert 0 < est < 1e3 * rtol * abs(x3)
+    # the true error, against the closed form (m1 10 kg, k3 5 MN/m, D 100 kN, zeta 0.5,
+    # 600 N s at 10 Hz: the scene's defaults)
+    ref = SceneAExact(10.0, 5e6, 1e5, 2 * 0.5 * math.sqrt(5e6 * 10.0)).run(
+        T_END, impulses=impulse_train(600.0, 10.0, T_END))
+    true_x3 = abs(x3 - ref.final["x"])
+    true_x4 = abs(report["final"]["x4"] - ref.final["x4"])
+    assert est == pytest.approx(true_x3, rel=1e-3, abs=1e-13)
+    assert errors["final"]["x4"] == pytest.approx(true_x4, rel=1e-3, abs=1e-13)
+    # the same event sequence as the reference, the instants within 1e3 rtol of the period
+    assert errors["events_match"] and 0 < errors["events_s"] < 1e3 * rtol * 0.1
+    assert errors["metrics"]["p_over_d"] == 0               # a parameter, no solver error
+    assert errors["metrics"]["slip_episodes"] == 0
+
+
+def test_exact_solver_reports_its_dependence_on_the_tolerances(capfd):
+    code, report, _ = run_json(capfd, "simulate", "penetration", "--t-end", str(T_END),
+                               "--rtol", "1e-6", "--solver", "exact", "--estimate-error")
+    assert code == 0
+    errors = _keys_complete(report)
+    # exact against exact would be 0 by construction: the reference is the exact solver
+    # with its guard bands 100 times tighter, and the JSON says what that measures
+    assert errors["reference"] == "rtol=1e-08" and errors["reference_solver"] == "exact"
+    assert "guard bands" in errors["note"] and "not its rounding error" in errors["note"]
+    x3 = report["final"]["x3"]
+    assert errors["final"]["x3"] <= 1e-12 * abs(x3)
+    assert errors["trajectory"]["x4"] <= 1e-12 * abs(report["final"]["x4"])
+    assert errors["events_match"] and errors["events_s"] <= 1e-12
+
+
+def test_non_linear_scene_against_rtol_over_100(capfd):
+    rtol = 1e-6
+    code, report, _ = run_json(capfd, "simulate", "self-excited", "--set", "variant=rigid",
+                               "--t-end", "0.15", "--rtol", str(rtol), "--estimate-error")
+    assert code == 0
+    errors = _keys_complete(report)
+    assert errors["reference"] == "rtol=1e-08" and errors["reference_solver"] == "ida"
+    assert errors["reference_rtol"] == pytest.approx(rtol / 100)
+    # a real difference, of the order the tolerance allows (striker travel ~ 4 mm)
+    s = abs(report["final"]["striker.s"])
+    assert 0 < errors["final"]["striker.s"] < 1e3 * rtol * s
+    assert errors["metrics"]["impacts"] == 0 and errors["events_match"]
+    assert errors["metrics"]["rop"] is None            # rigid anvil: no medium, no ROP
+
+
+def test_text_output_shows_the_errors(capsys):
+    code = main(["simulate", "penetration", "--t-end", "0.2", "--rtol", "1e-6",
+                 "--estimate-error", "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "errors:  against exact (exact at rtol 1e-08)" in out
+    for part in ("final:      x3=", "trajectory: x3=", "metrics:    rop=", "events:     instants"):
+        assert part in out, part
+
+
+def test_no_reference_tighter_than_1e_14(capfd):
+    code, report, err = run_json(capfd, "simulate", "self-excited", "--set", "variant=rigid",
+                                 "--t-end", "0.05", "--rtol", "1e-13", "--estimate-error")
+    assert code == 2 and report is None                   # refused before any run
+    assert "--estimate-error" in err and "rtol / 100 = 1e-15" in err and \
+        "valid: rtol >= 1e-12" in err
+    # scene A needs no tighter run: the exact solver is its reference at any rtol
+    code, report, _ = run_json(capfd, "simulate", "penetration", "--t-end", "0.05",
+                               "--rtol", "1e-13", "--estimate-error")
+    assert code == 0 and report["errors"]["reference"] == "exact"
+
+
+def test_the_exact_solver_refuses_scene_b_by_name(capfd):
+    code, report, err = run_json(capfd, "simulate", "self-excited", "--set", "variant=rigid",
+                                 "--t-end", "0.05", "--solver", "exact", "--estimate-error")
+    assert code == 2 and report is None
+    assert "ConstantVelocityDrive 'drive'" in err and "use solver='ida'" in err
