@@ -125,7 +125,8 @@ def _grid_only(solver) -> dict:
     return {"max_step": 0.0} if solver == EXACT else {}
 
 
-def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None, solver=SCENE_A_SOLVER):
+def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None, solver=SCENE_A_SOLVER,
+              tol=SWEEP_TOL):
     """Scene A under a sweep from ``f0`` to ``f1`` [Hz]: amplitudes per cycle.
 
     ``c3`` [N s/m], if given, fixes the dashpot instead of the damping ratio.
@@ -142,7 +143,7 @@ def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None, solver=SCENE_A
     t_end = (f1 - f0) / rate
     times = model.system.output_times(parameter_values(model.system, params), t_end,
                                       per_cycle=16)
-    res = run(model, t_end, params=params, rtol=SWEEP_TOL[0], atol=SWEEP_TOL[1],
+    res = run(model, t_end, params=params, rtol=tol[0], atol=tol[1],
               t_eval=times, solver=solver, progress=_reporter(key),
               **_grid_only(solver))
     t, x3, x4, v3 = _phase_samples(res, times)
