@@ -401,8 +401,11 @@ def cmd_figures(args) -> int:
     written = render_all(args.out, quick=args.quick, jobs=args.jobs, quiet=args.quiet,
                          only=args.only, scheduler=args.scheduler)
     if not args.quiet:
+        from .figures import FIGURES
         for path in written:
-            print(path)
+            # each file with the solver and tolerances that made it
+            number = int(os.path.basename(path)[3:5])
+            print(f"{path}  ({FIGURES[number].accuracy()})")
     return EXIT_OK
 
 

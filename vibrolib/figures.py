@@ -201,7 +201,7 @@ def job_self_excited(key, f, periods, names=(), **params):
     model = model_for(VARIANTS["coupled"], {"f": f})
     res = run(model, periods / f, params=params, rtol=RUN_TOL[0], atol=RUN_TOL[1],
               solver=SCENE_B_SOLVER, progress=_reporter(key))
-    out = dict(metrics=metrics.scene_metrics(model, res),
+    out = dict(metrics=metrics.scene_metrics(model, res, None, params),
                touches=metrics.event_times(res, "contact", "touch", (0, res.t_end)),
                yields=metrics.event_times(res, "medium.plug", "yield", (0, res.t_end)),
                arrests=metrics.event_times(res, "medium.plug", "arrest", (0, res.t_end)))
