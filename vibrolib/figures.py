@@ -47,8 +47,8 @@ HISTORY_DT = 1e-5           # output spacing of the time series of Figs. 7-9 [s]
 def accuracy_note(solver, tol=RUN_TOL) -> str:
     """What made a figure: the solver and its tolerances, in words."""
     if solver == EXACT:
-        return (f"exact solver (closed form, switches to machine precision; rtol {tol[0]:g}, "
-                f"atol {tol[1]:g} only size the guard bands)")
+        # short: the footer is one line of 8 inches with the figure's own notes
+        return f"exact solver, closed form (rtol {tol[0]:g}, atol {tol[1]:g}: guard bands only)"
     return f"{solver.upper()} rtol {tol[0]:g}, atol {tol[1]:g}"
 
 
@@ -269,7 +269,7 @@ def _twin_legend(ax, twin, **kw):
 
 
 def _footer(fig, text):
-    fig.text(0.01, 0.005, text, fontsize=7, color="0.35", ha="left", va="bottom")
+    fig.text(0.01, 0.005, text, fontsize=6.5, color="0.35", ha="left", va="bottom")
 
 
 SWEEP_FOOTER = ("amplitudes: first harmonic per excitation cycle; dashed: linear steady state "
