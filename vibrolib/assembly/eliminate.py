@@ -318,13 +318,17 @@ def eliminate_algebraic(equations, y_syms, differential, derivative_syms,
 
     def substitute_solved(x, value, i):
         solved[x] = value
+        source = eqs[i].origins
         eqs[i] = None
         touched = set()
         for j in index.pop(x, ()):
             if eqs[j] is None:
                 continue
             new = eqs[j].expr.xreplace({x: value})
-            eqs[j] = Equation(new, eqs[j].origins)
+            # the equation now holds the law it was solved from: a failure in it
+            # (log of a negative position in a force law) names both components
+            old = eqs[j].origins
+            eqs[j] = Equation(new, old + tuple(o for o in source if o not in old))
             touched.add(j)
             for s in new.free_symbols:
                 if s in algebraic:
