@@ -111,7 +111,8 @@ class _Run:
         return s
 
     def start_solver(self, mode, t, y, yp, offsets, smaller_first_step=None):
-        """The IDA instance of ``mode``, started at ``(t, y, yp)`` with guard offsets."""
+        """The integrator of ``mode``, started at ``(t, y, yp)`` with guard offsets
+        (a new one with a smaller first step when ``smaller_first_step`` is given)."""
         solver = self.solver(mode)
         if smaller_first_step is not None:
             retries = solver.first_step_retries + 1
@@ -161,11 +162,11 @@ class _Run:
     def loop(self, mode, y, yp, wall0):
         """Integrate from the initial state to t_end, handling every event.
 
-        Output instants (``t_eval``) inside a step are taken from IDA's
-        interpolant, except those before a root that IDA has just returned: IDA
-        cannot interpolate behind its last return (it reports the root again), so
-        those are recomputed by a short integration from the step's start with
-        stops at them (:meth:`_outputs_by_integration`).
+        With an output grid (``t_eval``) an integrator that ``advances`` (IDA in
+        its normal mode) is asked for each output instant in turn and returns the
+        state there, or at an earlier root or stop.  Stepping one step at a time
+        (no grid, or a restart shift still live), output instants inside a step
+        come from the integrator's interpolant (:meth:`_outputs_inside`).
         """
         res = self.result
         t = self.t_start
