@@ -3,19 +3,20 @@
     python benchmarks/sweep.py                     # 200 cases, 3 repetitions
     python benchmarks/sweep.py --cases 20 --repeats 1 --t-end 0.1
 
-Measured on the shared 2-core machine on 2026-12-16 (16:15-16:31 UTC; load
-average 8.4 at the start, 11.9 at the end: other jobs on both cores),
-``--cases 200 --repeats 3 --t-end 0.1``::
+Measured on the 2-core machine on 2026-12-16 with nothing else running
+(load average 0.6-2.9 from the benchmark itself), ``--cases 200 --repeats 3``::
 
-    executor   wall s       range s  ratio  case s  overhead/case s  table KiB  max diff
-    serial      72.29  59.47-94.25    1.00   0.342            0.020       93.9         0
-    pool 2      83.45  80.01-97.21    1.15   0.730            0.052       93.9         0
-    dask 2     137.43 129.36-149.97   1.90   1.130            0.122       93.9         0
+    t_end 0.1 s  executor   wall s       range s  ratio  case s  overhead/case s
+                 serial      19.21  19.11-21.96    1.00   0.089            0.007
+                 pool 2      14.15  13.81-14.98    0.74   0.107            0.017
+                 dask 2      19.71  19.56-21.52    1.03   0.165            0.016
+    t_end 0.5 s  serial     125.62 124.17-128.90   1.00   0.609            0.019
+                 pool 2      74.12  72.34-75.37    0.59   0.654            0.044
+                 dask 2      96.32  93.08-97.80    0.77   0.843            0.060
 
-At that load there was no second core to gain: a case's own run time
-(``case s``) doubled on the pool and tripled on Dask against serial, the
-cases waited for the CPU.  An earlier run of 20 cases (load average 11.5)
-gave ratios of 0.54 (pool) and 0.55 (Dask).
+(table 93.9 KiB, rows identical).  The same 0.1 s grid with other jobs on both
+cores (load average 8-12) gave 1.15 (pool) and 1.90 (Dask): without a free
+core the executors only add contention.
 
 The cases: scene A (``penetration``, impulses of I at f = 15 Hz) over a grid of
 k3 (1-5 MN/m) and I (200-600 N s), ``--cases`` of them (10 values of I per
