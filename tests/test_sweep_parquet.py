@@ -144,9 +144,12 @@ def test_a_killed_parquet_sweep_then_the_same_command_again(tmp_path):
     env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}
     out = tmp_path / "r.parquet"
     journal = tmp_path / "r.parquet.journal.csv"
+    # 30 cases: after the second row the other 28 take seconds, so the kill lands
+    # mid-sweep even when this process is descheduled for a while on a loaded machine
+    k3 = [1e6 + 1e5 * i for i in range(30)]
     cmd = [sys.executable, "-m", "vibrolib", "sweep", "penetration", "--grid",
-           "k3=1e6,2e6,3e6,4e6,5e6,6e6", "--set", "f=20", "--t-end", "0.1", "--workers", "1",
-           "--out", str(out), "--quiet"]
+           "k3=" + ",".join(f"{v:g}" for v in k3), "--set", "f=20", "--t-end", "0.1",
+           "--workers", "1", "--out", str(out), "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     deadline = time.monotonic() + 600                   # a safety net only
     while proc.poll() is None and time.monotonic() < deadline:
@@ -159,12 +162,13 @@ def test_a_killed_parquet_sweep_then_the_same_command_again(tmp_path):
     assert not out.exists()
     first = pd.read_csv(journal, float_precision="round_trip")
     first = first[first["status"].notna()]              # not a half-written last line
-    assert 2 <= len(first) < 6
+    assert 2 <= len(first) < len(k3)
     again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
     assert again.returncode == 0, again.stderr
     assert not journal.exists()
     rows = pd.read_parquet(out)
-    assert sorted(rows["k3"]) == [1e6, 2e6, 3e6, 4e6, 5e6, 6e6] and rows["case_id"].is_unique
+    assert sorted(rows["k3"]) == pytest.approx(k3, rel=1e-12) and len(rows) == len(k3)
+    assert rows["case_id"].is_unique
     # the journal's rows were kept, not computed again: the same wall times to the bit
     kept = rows.set_index("case_id").loc[first["case_id"], "runtime_s"]
     assert list(kept) == list(first["runtime_s"])
