@@ -33,12 +33,19 @@ sys.path.insert(0, HERE)
 from exact_vs_ida import PARAMS, T_END, errors, reference  # noqa: E402
 from vibrolib.scenes import penetration, run  # noqa: E402
 from vibrolib.solvers import exact as exact_module  # noqa: E402
-from vibrolib.solvers import hybrid, result  # noqa: E402
+from vibrolib.solvers import chatter, guards, hybrid, result, settle, tolerances  # noqa: E402
 
 SOLVER = ("start", "step", "interpolate_many", "reinitialize", "impulse_jump")
-LOOP = ("_event", "settle", "project", "transfer", "bands", "guard_values", "guard_rates",
-        "leaving_now", "creeping", "check_within_band", "remember_magnitudes",
-        "check_chatter", "_release_offsets", "_outputs_inside", "_budgets", "_due")
+LOOP = {                                 # where each part of the loop lives since the split
+    hybrid._Run: ("_event", "loop", "_outputs_inside", "_budgets"),
+    settle.ModeSelection: ("settle", "transfer"),
+    guards.GuardTools: ("values", "rates", "bands", "project", "restart_offsets",
+                        "missed_crossing"),
+    guards.RestartGuards: ("leaving_now", "creeping", "check_zeno", "release"),
+    tolerances.Tolerances: ("remember", "weights"),
+    chatter.ChatterMonitor: tuple(n for n in ("check", "record")
+                                  if n in chatter.ChatterMonitor.__dict__),
+}
 
 
 class Clocks:
@@ -48,8 +55,9 @@ class Clocks:
         self.acc = {}
         for name in SOLVER:
             self._wrap(exact_module.ExactSolver, name, "exact")
-        for name in LOOP:
-            self._wrap(hybrid._Run, name, "loop")
+        for cls, names in LOOP.items():
+            for name in names:
+                self._wrap(cls, name, "loop")
         self._wrap(result.Segment, "add", "loop")
         self._wrap(result.EventRecord, "__init__", "loop")
 
