@@ -683,7 +683,8 @@ class ExactSolver(Integrator):
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
             if lam.size:
-                pts = np.unique(np.concatenate([(2.0 ** np.arange(-3, 6)) / lam]))
+                # every fast decay gets its points (two with critical or over-damping)
+                pts = np.unique(np.outer(2.0 ** np.arange(-3, 6), 1.0 / lam).ravel())
                 extra = pts[pts < h]
                 if extra.size:
                     base = np.clip(np.floor((extra - tau_a) / h).astype(int), 0, k)
