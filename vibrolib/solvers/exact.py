@@ -843,10 +843,10 @@ class ExactSolver(Integrator):
         if not a < x < b:
             x = 0.5 * (a + b)
         t0 = self.t0
-        for _ in range(100):
+        for _ in range(200):
             eps = tol if tol is not None else 2.0 ** -52 * abs(t0 + b)
             if b - a <= eps:
-                break
+                return b
             fx, dfx = _horner(rc, (x - tau_i) / h)
             if x < t_rel:
                 fx -= shift
@@ -855,13 +855,31 @@ class ExactSolver(Integrator):
             else:
                 a = x
             if b - a <= eps:
-                break
-            xn = x - fx * h / dfx if dfx else 0.5 * (a + b)
-            # a step across the root, so that the far side of the bracket closes too
-            xn = min(xn, x - 0.5 * eps) if fx > 0 else max(xn, x + 0.5 * eps)
+                return b
+            # Newton's step only towards the root (left of x if f(x) > 0): past a
+            # maximum of the guard (f > 0, f' < 0) it points away, and clamping it
+            # to the bracket would crawl by eps per step; bisect instead
+            xn = x - fx * h / dfx if dfx else math.nan
+            if fx > 0:
+                xn = min(xn, x - 0.5 * eps) if a < xn < x else 0.5 * (a + b)
+            else:
+                xn = max(xn, x + 0.5 * eps) if x < xn < b else 0.5 * (a + b)
             if not a < xn < b:
                 xn = 0.5 * (a + b)
             x = xn
+        # not converged in 200 steps (each Newton step shrinks the bracket, each
+        # refused one halves it): close it by bisection, never return early
+        while b - a > (tol if tol is not None else 2.0 ** -52 * abs(t0 + b)):
+            x = 0.5 * (a + b)
+            if not a < x < b:
+                break
+            fx, _ = _horner(rc, (x - tau_i) / h)
+            if x < t_rel:
+                fx -= shift
+            if fx > 0:
+                b = x
+            else:
+                a = x
         return b
 
     def _leaving_zero(self, h):
@@ -1158,6 +1176,15 @@ class ExactSolver(Integrator):
                 if side == -1:
                     fb *= 0.5
                 side = -1
+        while b - a > 2.0 ** -52 * abs(self.t0 + b):
+            # Illinois did not close the bracket in 60 steps: bisect, never stop early
+            c = 0.5 * (a + b)
+            if not a < c < b:
+                break
+            if value(c) > 0:
+                b = c
+            else:
+                a = c
         return b, state(b - tau_l)
 
     def interpolate_many(self, times):

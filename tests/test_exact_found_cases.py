@@ -1,0 +1,64 @@
+"""solver="exact" on the cases a random cross-check of scene A found wrong.
+
+The cross-check (benchmarks/crosscheck.py: random cases in the paper's ranges,
+every excitation, exact and IDA against independent references) found:
+
+* zeta >= 1 under a slow sine: both eigenvalues of the stuck medium are real
+  and the grid step long enough that both decays are "fast" (|lambda| h > 1);
+  the extra grid points for fast decays were built for one decay only and the
+  run failed at t = 0 ("operands could not be broadcast");
+* a yield whose guard crosses zero and peaks inside one grid interval, the
+  interval ending past the peak: the secant start lay past the maximum, where
+  Newton's step points away from the root; it was clamped into the bracket and
+  crawled by one rounding unit per iteration until the iterations ran out, and
+  the switch was reported 0.18 ms late (x3 off by 2.4e-4, x4 by 3.6e-3:
+  silently wrong).
+
+Reference: the DOP853 event-driven solution of tests/references/scene_a.py
+(rtol 1e-12, no vibrolib inside); tolerance 1e-9 of the motion's scale in x3
+and x4, the same switches in the same order, their instants within 1e-8 s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from references.scene_a import SceneA
+from vibrolib.scenes import penetration, run
+
+M1 = 10.0
+
+# the failing case of the cross-check, and an over-damped one at the paper's upper zeta
+CASES = [
+    dict(k3=3244122.9891452845, D=97575.66930840793, zeta=1.0, W=72332.39149537389,
+         F0=89130.83906928045, f=29.53432922851589),
+    dict(k3=2e6, D=1e5, zeta=1.5, W=5e4, F0=9e4, f=5.0),
+    # the late yield (the guard crosses and peaks inside the grid interval of 0.488 ms
+    # that starts at t = 0.0436726 s)
+    dict(k3=2229431.6789161423, D=251761.98403375954, zeta=0.2058338053104582,
+         W=78990.60722264476, F0=222208.18005561348, f=105.2951394453638),
+]
+
+
+@pytest.mark.parametrize("params", CASES, ids=["zeta=1", "zeta=1.5", "peak-in-interval"])
+def test_sine_cases_against_the_reference(params):
+    t_end = 8 / params["f"]
+    x0 = min(params["W"], params["D"]) / params["k3"]
+    force = lambda t: params["F0"] * math.sin(2 * math.pi * params["f"] * t)  # noqa: E731
+    ref = SceneA(M1, params["k3"], params["D"], params["zeta"], W=params["W"],
+                 force=force).run(t_end, x0=x0, t_eval=np.linspace(0, t_end, 401))
+    grid, X, _, X4 = (np.asarray(a) for a in ref.samples)
+    res = run(penetration("sine"), t_end, params=params, t_eval=grid, solver="exact",
+              rtol=1e-10, max_step=0.0)
+    idx = np.searchsorted(res.t, grid, side="right") - 1
+    scale = max(np.abs(X).max(), params["D"] / params["k3"])
+    assert np.abs(res["bit.s"][idx] - X).max() < 1e-9 * scale
+    assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-9 * scale
+    got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
+    want = list(ref.events)
+    assert [g for _, g in got] == [n for _, n in want]
+    assert len(want) >= 8, "the case must switch (yield and arrest) to test the switches"
+    assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-8
