@@ -1,0 +1,238 @@
+"""Random cases in the paper's ranges against independent references (trust).
+
+    python benchmarks/crosscheck.py                      # 40 cases per family
+    python benchmarks/crosscheck.py --cases 150 --seed 2 --families impulse,pulse
+    python benchmarks/crosscheck.py --failures bad.jsonl # every failing case, in full
+
+Where :mod:`stability` moves one factor at a time around a base case, this
+draws whole cases at random (fixed seed: a run is reproducible) from the
+ranges the paper gives, and compares every solver with a reference that
+shares no code with vibrolib (``tests/references``):
+
+* scene A, impulse and pulse trains (``impulse``, ``pulse``): k3 1-5 MN/m,
+  D 50-300 kN, zeta 0.3-1.6 (15 % of the cases exactly 1), blows 5-60 Hz of
+  150-300 kN over 2 ms, W 0 or up to 0.9 D; reference: the event-driven
+  closed form ``SceneAExact`` (exact to rounding);
+* scene A, sine and sweep (``sine``, ``sweep``): F0 0.05-1 D on W up to
+  0.8 D, sine 0.3-1.5 of the natural frequency, sweeps from 0.5-0.9 of it at
+  20-200 Hz/s, zeta 0.05-1.5 or exactly 1; reference: DOP853 at rtol 1e-12
+  with event location (``SceneA``);
+* scene B coupled (``scene_b``), Fig. 13's ranges: f 10 or 15 Hz, k3 1-5 MN/m,
+  D 22-60 N, half the cases with lam 0.85-1.15; reference: DOP853 at rtol
+  1e-12 (``references.scene_b``); IDA only (its friction law is not linear).
+
+Scene A solvers: ``exact`` (rtol 1e-10) and ``ida`` at rtol 1e-10; pass: the
+same switches in the same order and x3, x4 on a 600-point grid within 1e-10
+(exact) or 1e-6 (IDA) of the motion's scale (the larger of the largest |x3|
+and D / k3), the bounds issue 9 states.  Scene B: IDA at rtol 1e-8 (the
+figures' tolerance) and 1e-10; pass: every kind of event the same number of
+times, x4 at the end within 1e-4 (rtol 1e-8) or 1e-6 (1e-10) relative.
+
+The table: per family and solver the cases, passes, the largest and median
+error, the largest event-time difference [s] and the median CPU time per case
+[s].  A failure is printed with its parameters (and with ``--failures`` written
+as JSON lines).  Known, listed with the numbers of the run that found them:
+
+* the references themselves can miss a switch that lasts less than one of
+  their steps (DOP853 locates events on sign changes between steps only):
+  scene B seed 7, k3 = 1.021 MN/m, D = 53.21 N: the reference's own medium
+  force exceeds D by 0.042 N at t = 0.20755 s without a yield; vibrolib yields
+  there for 0.05 ms (x4 + 4.1e-8 m) at rtol 1e-8 and 1e-10 alike.
+* sweeps at zeta = 1 were refused by the exact solver (repeated eigenvalues)
+  until the sweep path that needs no eigenvector basis.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+
+from references import scene_b  # noqa: E402
+from references.scene_a import SceneA, SceneAExact  # noqa: E402
+from vibrolib.scenes import metrics, penetration, run, self_excited  # noqa: E402
+from vibrolib.ui import c_stdout_to  # noqa: E402
+
+M1 = 10.0
+FAMILIES = ("impulse", "pulse", "sine", "sweep", "scene_b")
+BOUND = {"exact": 1e-10, "ida": 1e-6}
+SCENE_B_GUARDS = [("contact", "touch"), ("contact", "release"), ("contact", "separate"),
+                  ("friction", "breakaway"), ("friction", "stop"),
+                  ("medium.plug", "yield"), ("medium.plug", "arrest")]
+
+
+# ----------------------------------------------------------------------------- scene A
+def draw_a(rng, family):
+    """Parameters, t_end and the reference of one random scene-A case."""
+    k3, D = rng.uniform(1e6, 5e6), rng.uniform(5e4, 3e5)
+    if family in ("impulse", "pulse"):
+        zeta = 1.0 if rng.random() < 0.15 else rng.uniform(0.3, 1.6)
+        f, F0, tau = rng.uniform(5, 60), rng.uniform(1.5e5, 3e5), 0.002
+        W = 0.0 if rng.random() < 0.5 else rng.uniform(0, 0.9) * D
+        blows = int(rng.integers(3, 12))
+        t_end = (blows + 0.5) / f
+        c = 2 * zeta * math.sqrt(k3 * M1)
+        ref = SceneAExact(M1, k3, D, c, W=W)
+        times = [n / f for n in range(1, blows + 1)]
+        if family == "impulse":
+            params = dict(k3=k3, D=D, zeta=zeta, W=W, I=F0 * tau, f=f)
+            ref.run(t_end, x0=min(W, D) / k3, impulses=[(t, F0 * tau) for t in times])
+        else:
+            params = dict(k3=k3, D=D, zeta=zeta, W=W, F0=F0, tau=tau, f=f)
+            edges = sorted([(t, F0) for t in times] + [(t + tau, 0.0) for t in times])
+            ref.run(t_end, x0=min(W, D) / k3, force_edges=edges)
+        grid = np.linspace(0.0, t_end, 601)
+        X, _, X4 = ref.evaluate(grid)
+        events = [(t, n) for t, n in ref.events if n != "impulse"]
+        return params, t_end, grid, X, X4, events
+    zeta = 1.0 if rng.random() < 0.3 else rng.uniform(0.05, 1.5)
+    fn = math.sqrt(k3 / M1) / (2 * math.pi)
+    W, F0 = rng.uniform(0, 0.8) * D, rng.uniform(0.05, 1.0) * D
+    if family == "sine":
+        f = rng.uniform(0.3, 1.5) * fn
+        params = dict(k3=k3, D=D, zeta=zeta, W=W, F0=F0, f=f)
+        force = lambda t: F0 * math.sin(2 * math.pi * f * t)  # noqa: E731
+        t_end = 12 / f
+    else:
+        f0, rate = rng.uniform(0.5, 0.9) * fn, rng.uniform(20, 200)
+        params = dict(k3=k3, D=D, zeta=zeta, W=W, F0=F0, f0=f0, rate=rate)
+        force = lambda t: F0 * math.sin(2 * math.pi * (f0 * t + rate * t * t / 2))  # noqa
+        t_end = min(0.3, (1.2 * fn - f0) / rate)
+    ref = SceneA(M1, k3, D, zeta, W=W, force=force).run(
+        t_end, x0=min(W, D) / k3, t_eval=np.linspace(0.0, t_end, 601))
+    grid, X, _, X4 = (np.asarray(a) for a in ref.samples)
+    return params, t_end, grid, X, X4, list(ref.events)
+
+
+def check_a(model, family, solver, case):
+    params, t_end, grid, X, X4, want = case
+    opts = {"max_step": 0.0} if solver == "exact" else {}
+    t0 = time.process_time()
+    try:
+        res = run(model, t_end, params=params, t_eval=grid, solver=solver, rtol=1e-10, **opts)
+    except Exception as exc:  # a failure is a finding, reported with the case
+        return dict(ok=False, error=f"{type(exc).__name__}: {exc}"[:300], params=params,
+                    t_end=t_end)
+    cpu = time.process_time() - t0
+    idx = np.searchsorted(res.t, grid, side="right") - 1
+    scale = max(np.abs(X).max(), params["D"] / params["k3"])
+    err = max(np.abs(res["bit.s"][idx] - X).max(), np.abs(res["medium.plug.s"][idx] - X4).max())
+    err = float(err / scale)
+    got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
+    same = [g for _, g in got] == [n for _, n in want]
+    dt = max((abs(a - b) for (a, _), (b, _) in zip(got, want)), default=0.0) if same else None
+    ok = same and err <= BOUND[solver]
+    out = dict(ok=ok, err=err, dt=dt, cpu=cpu, events=len(got))
+    if not ok:
+        out.update(params=params, t_end=t_end, got=[g for _, g in got][:20],
+                   want=[n for _, n in want][:20])
+    return out
+
+
+# ----------------------------------------------------------------------------- scene B
+def draw_b(rng):
+    f = float(rng.choice([10.0, 15.0]))
+    over = dict(k3=float(rng.uniform(1e6, 5e6)), D=float(rng.uniform(22, 60)))
+    if rng.random() < 0.5:
+        over["lam"] = float(rng.uniform(0.85, 1.15))
+    t_end = int(rng.integers(5, 15)) / f
+    return f, over, t_end, scene_b.solve(t_end, f, coupled=True, **over)
+
+
+def check_b(rtol, case):
+    f, over, t_end, ref = case
+    t0 = time.process_time()
+    try:
+        res = run(self_excited("coupled", f=f), t_end, params=over, rtol=rtol,
+                  atol=rtol * 1e-2)
+    except Exception as exc:
+        return dict(ok=False, error=f"{type(exc).__name__}: {exc}"[:300], params=over,
+                    f=f, t_end=t_end)
+    cpu = time.process_time() - t0
+    dt, counts = 0.0, []
+    for comp, guard in SCENE_B_GUARDS:
+        a, b = metrics.event_times(res, comp, guard, (0.0, t_end)), ref.event_times(comp, guard)
+        if a.size != b.size:
+            counts.append([comp, guard, int(a.size), int(b.size)])
+        elif a.size:
+            dt = max(dt, float(np.abs(a - b).max()))
+    x4, x4_ref = res.final("medium.plug.s"), ref.plug(t_end)
+    err = abs(x4 - x4_ref) / max(abs(x4_ref), 1e-12)
+    ok = not counts and err <= (1e-4 if rtol >= 1e-8 else 1e-6)
+    out = dict(ok=ok, err=err, dt=dt if not counts else None, cpu=cpu, events=len(res.events))
+    if not ok:
+        out.update(params=over, f=f, t_end=t_end, counts=counts)
+    return out
+
+
+# ----------------------------------------------------------------------------- main
+def collect(families, args):
+    """Rows of the table and the failing cases, family by family."""
+    rows, failures = [], []
+    for family in families:
+        rng = np.random.default_rng([args.seed, FAMILIES.index(family)])
+        if family == "scene_b":
+            configs = [("ida rtol 1e-8", lambda c: check_b(1e-8, c)),
+                       ("ida rtol 1e-10", lambda c: check_b(1e-10, c))]
+            cases = [draw_b(rng) for _ in range(args.cases)]
+        else:
+            model = penetration(family)
+            configs = [(s, (lambda c, s=s: check_a(model, family, s, c)))
+                       for s in ("exact", "ida")]
+            cases = [draw_a(rng, family) for _ in range(args.cases)]
+        for label, check in configs:
+            results = [check(c) for c in cases]
+            for k, r in enumerate(results):
+                if not r["ok"]:
+                    failures.append(dict(family=family, solver=label, case=k, **r))
+            errs = [r["err"] for r in results if "err" in r]
+            dts = [r["dt"] for r in results if r.get("dt") is not None]
+            cpus = [r["cpu"] for r in results if "cpu" in r]
+            rows.append((family, label, len(results), sum(r["ok"] for r in results),
+                         max(errs, default=math.nan), float(np.median(errs)) if errs else math.nan,
+                         max(dts, default=math.nan),
+                         float(np.median(cpus)) if cpus else math.nan))
+    return rows, failures
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=int, default=40, help="cases per family")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    ap.add_argument("--failures", help="write every failing case as a JSON line here")
+    args = ap.parse_args(argv)
+    families = [f for f in args.families.split(",") if f]
+    unknown = set(families) - set(FAMILIES)
+    if unknown:
+        ap.error(f"unknown families {sorted(unknown)}; choose from {', '.join(FAMILIES)}")
+    with c_stdout_to("stderr"):          # SUNDIALS' C-level warnings off the table
+        rows, failures = collect(families, args)
+    print(f"seed {args.seed}, {args.cases} cases per family")
+    print("| family | solver | cases | pass | max error | median error | max dt [s] "
+          "| median CPU [s] |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    for fam, label, n, ok, emax, emed, dtmax, cpu in rows:
+        print(f"| {fam} | {label} | {n} | {ok} | {emax:.2e} | {emed:.2e} | {dtmax:.2e} "
+              f"| {cpu:.3f} |")
+    for f in failures:
+        print("FAILED", json.dumps({k: v for k, v in f.items() if k not in ("got", "want")}))
+    if args.failures:
+        with open(args.failures, "w") as fh:
+            for f in failures:
+                fh.write(json.dumps(f) + "\n")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
