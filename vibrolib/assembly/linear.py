@@ -6,13 +6,14 @@ The exact solver (:mod:`vibrolib.solvers.exact`) integrates it in closed form
 when every forcing term ``c_i(t, p)`` is one of::
 
     a(p)                                        constant (also inputs: pulses)
+    a(p) t^j                                    polynomial (a drive's ramp v t)
     a(p) sin(w(p) t + phi(p)),  a(p) cos(...)   harmonic
     a(p) sin(alpha(p) t^2 + beta(p) t + phi(p)) linear sweep (alpha = pi rate)
 
 This module splits each ``c_i`` symbolically into such terms, once per mode
 (cached as ``mode.linear_form``), and compiles one numeric function of ``p``
-for all amplitudes, frequencies and phases.  Anything else in ``t`` (``t``
-itself, ``exp(t)``, a Heaviside step, a sine of a sine) and every non-linear
+for all amplitudes, frequencies and phases.  Anything else in ``t`` (``exp(t)``,
+``t sin(w t)``, a Heaviside step, a sine of a sine) and every non-linear
 mode are refused with a :class:`~vibrolib.errors.ParameterError` naming the
 equation and its component.
 """
@@ -26,8 +27,8 @@ from ..symbols import DerSym, VarSym, t
 from ..errors import ParameterError
 from .codegen import Program
 
-ACCEPTED = ("constants, impulses, rectangular pulses, a sin(w t + phi) or cos(w t + phi), "
-            "and linear sweeps a sin(2 pi (f0 t + rate t^2/2) + phi)")
+ACCEPTED = ("constants, impulses, rectangular pulses, polynomials in t (ramps), "
+            "a sin(w t + phi) or cos(w t + phi), and linear sweeps a sin(2 pi (f0 t + rate t^2/2) + phi)")
 
 
 def _refuse(where, what):
@@ -37,24 +38,32 @@ def _refuse(where, what):
 
 
 def split_forcing(expr, where):
-    """Split ``expr(t, p)`` into ``(constant, sines, sweeps)``.
+    """Split ``expr(t, p)`` into ``(constant, sines, sweeps, polys)``.
 
-    ``sines`` are ``(amplitude, omega, phase)`` of ``amplitude sin(omega t + phase)``,
+    ``polys`` are ``(amplitude, j)`` of ``amplitude t^j`` (``j >= 1``), ``sines``
+    ``(amplitude, omega, phase)`` of ``amplitude sin(omega t + phase)``,
     ``sweeps`` ``(amplitude, alpha, beta, phase)`` of
     ``amplitude sin(alpha t^2 + beta t + phase)`` (sympy expressions free of ``t``).
     Raises ParameterError (naming ``where``) for any other dependence on ``t``.
     """
     expr = sp.expand(sp.sympify(expr), trig=False)
-    const, sines, sweeps = sp.S.Zero, [], []
+    const, sines, sweeps, polys = sp.S.Zero, [], [], []
     for term in sp.Add.make_args(expr):
         if not term.has(t):
             const += term
             continue
+        if term.is_polynomial(t):
+            # one monomial after the expansion: a t^j (a drive's ramp v t, j = 1)
+            amp, j = term.as_coeff_exponent(t)
+            if j.is_Integer and j >= 1 and not amp.has(t):
+                polys.append((amp, int(j)))
+                continue
         factors = sp.Mul.make_args(term)
         timed = [f for f in factors if f.has(t)]
         amp = sp.Mul(*[f for f in factors if not f.has(t)])
         if len(timed) != 1 or not isinstance(timed[0], (sp.sin, sp.cos)):
-            _refuse(where, f"the term {term} is not a constant, a sine or a linear sweep in t")
+            _refuse(where, f"the term {term} is not a constant, a polynomial, a sine or a "
+                           "linear sweep in t")
         trig = timed[0]
         try:
             poly = sp.Poly(sp.expand(trig.args[0]), t)
@@ -69,7 +78,7 @@ def split_forcing(expr, where):
             sines.append((amp, c1, phase))
         else:
             sweeps.append((amp, c2, c1, phase))
-    return const, sines, sweeps
+    return const, sines, sweeps, polys
 
 
 def _unknowns(expr):
@@ -114,7 +123,9 @@ class LinearForm:
     residual (length ``mode.n``), ``sines`` an array of rows ``(equation, a, omega,
     phase)``, ``sweeps`` of rows ``(equation, a, alpha, beta, phase)``, for
     ``a sin(omega t + phase)`` and ``a sin(alpha t^2 + beta t + phase)`` added to
-    the residual of ``equation``.
+    the residual of ``equation``.  ``ramps(p)`` returns the polynomial part: a
+    matrix ``P`` (``mode.n`` by :attr:`degree`), ``P[i, j - 1] t^j`` added to the
+    residual of equation ``i``.
     """
 
     def __init__(self, mode):
@@ -131,17 +142,18 @@ class LinearForm:
                                 "it is not linear in the unknowns with constant coefficients")
             _refuse(mode.model.mode_label(mode.key), "the mode is not linear")
         zero = {s: sp.S.Zero for s in unknown}
-        exprs, consts, sines, sweeps = [], [], [], []
+        exprs, consts, sines, sweeps, polys = [], [], [], [], []
         for i, e in enumerate(mode.equations):
             c = e.xreplace(zero)
             if c == 0:
                 continue
-            const, sn, sw = split_forcing(c, f"{mode.describe_equation(i)} "
-                                             f"({mode.model.mode_label(mode.key)})")
+            const, sn, sw, po = split_forcing(c, f"{mode.describe_equation(i)} "
+                                                 f"({mode.model.mode_label(mode.key)})")
             if const != 0:
                 consts.append((i, const))
             sines += [(i, *s) for s in sn]
             sweeps += [(i, *s) for s in sw]
+            polys += [(i, *s) for s in po]
         self.const_rows = np.array([i for i, _ in consts], dtype=np.int64)
         self.sine_rows = np.array([s[0] for s in sines], dtype=np.int64)
         self.sweep_rows = np.array([s[0] for s in sweeps], dtype=np.int64)
@@ -150,6 +162,10 @@ class LinearForm:
             exprs += list(s[1:])
         for s in sweeps:
             exprs += list(s[1:])
+        self.poly_rows = np.array([s[0] for s in polys], dtype=np.int64)
+        self.poly_powers = np.array([s[2] for s in polys], dtype=np.int64)
+        self.degree = int(self.poly_powers.max()) if polys else 0    # highest power of t
+        exprs += [s[1] for s in polys]
         self._fn = Program(mode.refs).vector_function("linear_forcing", exprs)
         self._out = np.zeros(len(exprs))
         self._zero = np.zeros(mode.n)
@@ -165,12 +181,23 @@ class LinearForm:
         c0 = np.zeros(self.n)
         c0[self.const_rows] = out[:nc]
         sines = out[nc:nc + 3 * ns].reshape(ns, 3)
-        sweeps = out[nc + 3 * ns:].reshape(-1, 4)
+        nw = 4 * self.sweep_rows.size
+        sweeps = out[nc + 3 * ns:nc + 3 * ns + nw].reshape(-1, 4)
         if not (np.all(np.isfinite(out))):
             raise ParameterError(f"solver='exact': the forcing of "
                                  f"{self.mode.model.mode_label(self.mode.key)} is not finite "
                                  "for these parameters")
         return c0, sines, sweeps
+
+    def ramps(self, p):
+        """``P`` (``n`` by :attr:`degree`): ``P[i, j - 1]`` is the coefficient of ``t^j``
+        in the residual of equation ``i`` (absolute time ``t``)."""
+        P = np.zeros((self.n, self.degree))
+        if self.degree:
+            self.values(p)
+            np.add.at(P, (self.poly_rows, self.poly_powers - 1),
+                      self._out[self._out.size - self.poly_rows.size:])
+        return P
 
 
 def linear_form(mode) -> LinearForm:

@@ -7,8 +7,11 @@ A linear mode is ``Jy y + Jyp y' + c(t) = 0`` with constant matrices.  With
     [x'; z] = -M^-1 (Jy[:, x] x + c(t))
 
 The forcing ``c(t)`` (split by :mod:`vibrolib.assembly.linear`) is constants,
-sines and linear sweeps.  Constants and sines have linear generators (a zero
-block; a 2x2 rotation block per sine), so ``w = [x, generators]`` obeys
+polynomials in ``t`` (a drive's ramp), sines and linear sweeps.  Constants,
+polynomials and sines have linear generators (a zero block; a nilpotent Jordan
+chain ``u_j = t^j / j!``, ``u_j' = u_(j-1)``, started at ``t0^j / j!`` so that the
+matrices depend on ``p`` alone; a 2x2 rotation block per sine), so
+``w = [x, generators]`` obeys
 ``w' = Aug w`` and ``w(t0 + tau) = expm(Aug tau) w(t0)``.  The matrix
 exponential is exact for any eigenstructure (repeated eigenvalues of critical
 damping, the zero eigenvalue of a stuck plug whose constant forcing grows
@@ -327,6 +330,11 @@ class ExactSolver(Integrator):
         g0[0] = 1.0
         for k, (a, w, ph) in enumerate(self._sines):
             g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+        # the ramps' chain t^j / j! at the start (absolute time: the matrices stay
+        # those of p alone, and t = t0 + tau is carried exactly by the chain)
+        i0 = 1 + 2 * len(self._sines)
+        for j in range(1, self._degree + 1):
+            g0[i0 + j - 1] = g0[i0 + j - 2] * t0 / j if j > 1 else t0
         self.w0 = np.concatenate([y0[red.dif], g0])
         # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
         self.sweeps = [(ex, ez, al, be + 2 * al * t0,
@@ -343,7 +351,8 @@ class ExactSolver(Integrator):
         mode, nx, n = self.mode, red.nx, self.n
         c0, sines, sweeps = self.lf.values(p)
         ns = sines.shape[0]
-        ng = 1 + 2 * ns
+        deg = self.lf.degree
+        ng = 1 + 2 * ns + deg
         G = np.zeros((n, ng))
         G[:, 0] = c0
         S = np.zeros((ng, ng))
@@ -353,6 +362,14 @@ class ExactSolver(Integrator):
             G[self.lf.sine_rows[k], i] += a
             S[i, i + 1], S[i + 1, i] = w, -w
             omegas.append(abs(w))
+        if deg:
+            # ramps: generators u_j = t^j / j! after the sines, a nilpotent Jordan
+            # chain u_j' = u_(j-1) ending at the constant u_0 = 1 (index 0)
+            i0 = 1 + 2 * ns
+            G[:, i0:] = self.lf.ramps(p) * np.array([math.factorial(j)
+                                                     for j in range(1, deg + 1)])
+            for j in range(deg):
+                S[i0 + j, i0 + j - 1 if j else 0] = 1.0
         H = -red.Minv @ G
         Qx, Qz = H[:nx], H[nx:]
         N = nx + ng
@@ -377,6 +394,7 @@ class ExactSolver(Integrator):
         Cyp[red.alg] = Cy[red.alg] @ aug
         out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
                    Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   _degree=deg,
                    Cy_both=np.vstack([Cy, Cyp]).T.copy(),
                    _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
         # the grid step of a mode without sweeps does not depend on the stop
