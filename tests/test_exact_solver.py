@@ -23,6 +23,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg as sla
+import sympy as sp
 
 import vibrolib as vl
 from vibrolib.scenes import penetration, run
@@ -401,9 +402,11 @@ def test_nonlinear_friction_refused():
         vl.simulate(model, 0.1, solver="exact")
 
 
-def test_polynomial_force_refused():
-    model = oscillator(vl.PrescribedForce("ramp", force=3.0 * vl.t ** 2))
-    with pytest.raises(vl.ParameterError, match=r"solver='exact'.*ramp.*not a constant, a sine"):
+def test_non_polynomial_force_refused():
+    # polynomials in t are accepted (tests/test_exact_ramp.py); t sin(t) is not
+    model = oscillator(vl.PrescribedForce("ramp", force=3.0 * vl.t * sp.sin(vl.t)))
+    with pytest.raises(vl.ParameterError, match=r"solver='exact'.*ramp.*not a constant, a "
+                       r"polynomial, a sine"):
         vl.simulate(model, 0.1, solver="exact")
 
 
