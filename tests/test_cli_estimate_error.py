@@ -116,4 +116,5 @@ def test_the_exact_solver_refuses_scene_b_by_name(capfd):
     code, report, err = run_json(capfd, "simulate", "self-excited", "--set", "variant=rigid",
                                  "--t-end", "0.05", "--solver", "exact", "--estimate-error")
     assert code == 2 and report is None
-    assert "ConstantVelocityDrive 'drive'" in err and "use solver='ida'" in err
+    # the drive's ramp is linear forcing now; the falling friction law is not
+    assert "DryFriction 'friction': mode 'slip_pos'" in err and "use solver='ida'" in err

@@ -12,11 +12,15 @@ References, each with its tolerance:
   ``Fs / (k v)``, slip of ``(pi + 2 phi) / w`` with ``tan phi = v k / (w (Fs - Fk))``,
   stick of ``2 (Fs - Fk) / (k v)``; event times to 1e-10 s over 5 cycles;
 * the same started at t0 = 1e3 s and 1e6 s (the ramp's value v t large): event
-  times within a few rounding units of t, the drive's position v t to rounding;
+  times within 16 rounding units of t and of v t / v (positions are absolute, so
+  the spring's stretch carries the rounding of v t), the drive's position v t to
+  4 rounding units;
 * scene B (rigid, coupled) refused: its friction law's slip modes are non-linear;
 * scene B with the friction law set to Coulomb (linear in every mode) against IDA
-  at rtol 1e-10: the same event sequence, event times to 1e-8 s, states on a
-  grid to 1e-6 of each variable's range (contact force 1e-5).
+  at rtol 1e-12, atol 1e-14: the same event sequence, event times to 1e-10 s,
+  states on a grid to 1e-7 of each variable's range (measured: 4e-12 s and 6e-9;
+  IDA at rtol 1e-10 with the scene's atol differs by 7e-10 s and 5e-7, its own
+  error: the difference shrinks with IDA's tolerance, not with the exact solver's).
 """
 
 from __future__ import annotations
@@ -159,7 +163,8 @@ def test_stick_slip_late_start(stick_slip_model, t0, atol):
     to rounding.  (At 1e6 s the stop instant's rounding, 1.2e-10 s, leaves a
     velocity of 2e-10 m/s in the stuck mode; atol 1e-8 puts it inside the band.)"""
     res, got, want = stick_slip_run(stick_slip_model, t0, 3, atol=atol)
-    np.testing.assert_allclose(got, want, rtol=0, atol=8 * np.spacing(t0))
+    np.testing.assert_allclose(got, want, rtol=0,
+                               atol=16 * (np.spacing(t0) + np.spacing(V * t0) / V))
     s = res["drive.flange.s"]
     np.testing.assert_allclose(s, V * res.t, rtol=0, atol=4 * np.spacing(V * res.t[-1]))
 
@@ -185,10 +190,7 @@ def coulomb(cls):
     return Coulomb
 
 
-SCENE_B_SCALES = {"bit_x.s": 1.0, "bit_x.v": 1.0, "striker.s": 1.0, "striker.v": 1.0,
-                  "friction.f": 1.0, "contact.F": 10.0}
-"""Tolerance factors of the states compared on the grid (the contact force is steep:
-an event time's error times its rate)."""
+SCENE_B_STATES = ("bit_x.s", "bit_x.v", "striker.s", "striker.v", "friction.f", "contact.F")
 
 
 @pytest.mark.parametrize("variant", [RigidSelfExcited, CoupledSelfExcited])
@@ -196,17 +198,17 @@ def test_scene_b_coulomb_against_ida(variant):
     model = vl.assemble(coulomb(variant)("self_excited", f=15))
     grid = np.linspace(0.0, 0.5, 501)
     ex = run(model, 0.5, rtol=1e-12, solver="exact", t_eval=grid)
-    ida = run(model, 0.5, rtol=1e-10, solver="ida", t_eval=grid)
+    ida = run(model, 0.5, rtol=1e-12, atol=1e-14, solver="ida", t_eval=grid)
     assert ex.success and ida.success
     assert [(e.component, e.guard) for e in ex.events] == \
         [(e.component, e.guard) for e in ida.events]
     assert sum(e.guard == "touch" for e in ex.events) >= 2
     np.testing.assert_allclose([e.t for e in ex.events], [e.t for e in ida.events],
-                               rtol=0, atol=1e-8)
-    names = dict(SCENE_B_SCALES)
+                               rtol=0, atol=1e-10)
+    names = SCENE_B_STATES
     if variant is CoupledSelfExcited:
-        names.update({"bit_z.s": 1.0, "medium.plug.s": 1.0})
-    for name, factor in names.items():
+        names += ("bit_z.s", "medium.plug.s")
+    for name in names:
         span = float(np.ptp(ida[name]))
-        np.testing.assert_allclose(ex[name], ida[name], rtol=0, atol=1e-6 * factor * span,
+        np.testing.assert_allclose(ex[name], ida[name], rtol=0, atol=1e-7 * span,
                                    err_msg=name)
