@@ -212,3 +212,26 @@ def test_scene_b_coulomb_against_ida(variant):
         span = float(np.ptp(ida[name]))
         np.testing.assert_allclose(ex[name], ida[name], rtol=0, atol=1e-7 * span,
                                    err_msg=name)
+
+
+def test_ramp_crossing_between_grid_points():
+    """A free mass under the ramp force 12 - 6 t: ``x = -t^3 + 6 t^2 - 9 t + 2``, falling
+    to a minimum at t = 1 and rising to a maximum at t = 3 above a stop at x = 1: both
+    extrema lie between two points of a grid set by no eigenvalue (the mode has none
+    but zero), the rate is negative at both ends.  The touch is at the cubic's root."""
+    mass = vl.Mass("mass", m=1.0)
+    push = vl.PrescribedForce("push", force=12.0 - 6.0 * vl.t)
+    wall = vl.Fixed("wall")
+    stop = vl.KelvinVoigtContact("stop", k=1e3, c=0.0, g=1.0, law="linear")
+    model = vl.assemble(vl.System("cubic", components=[mass, push, wall, stop], connections=[
+        vl.connect(mass.flange_b, push.flange, stop.flange_a),
+        vl.connect(stop.flange_b, wall.flange)]))
+    t0 = 0.5
+    res = vl.simulate(model, 20.5, t_start=t0, init={
+        "mass.s": -t0 ** 3 + 6 * t0 ** 2 - 9 * t0 + 2, "mass.v": -3 * t0 ** 2 + 12 * t0 - 9},
+        **EXACT)
+    assert res.success, res.message
+    touch = [e.t for e in res.events if e.guard == "touch"]
+    roots = np.roots([-1.0, 6.0, -9.0, 2.0 - 1.0])
+    want = min(r.real for r in roots if abs(r.imag) < 1e-12 and 1.0 < r.real < 3.0)
+    assert touch and touch[0] == pytest.approx(want, abs=1e-10)

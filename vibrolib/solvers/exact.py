@@ -401,6 +401,15 @@ class ExactSolver(Integrator):
         omega = max(omegas)
         h = (2 * math.pi / omega / GRID_PER_PERIOD if omega > 0 else
              1.0 / red.slow if red.slow > 0 else 0.0)
+        if deg and not swp:
+            # a ramp's response is a polynomial with extrema of its own, at instants no
+            # eigenvalue tells: a step where the Taylor propagators apply (balanced
+            # 1-norm of Aug h at most 2), so that every interval is a polynomial whose
+            # largest value is bounded (:meth:`_scan_fast`)
+            B = matrix_balance(aug, permute=False, separate=True)[0]
+            norm = float(np.abs(B).sum(axis=0).max())
+            if norm > 0:
+                h = min(h, 2.0 / norm) if h > 0 else 2.0 / norm
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
         out["fast"] = self.affine is not None and not swp
@@ -765,6 +774,11 @@ class ExactSolver(Integrator):
         lo, hi = s[:-1] <= 0, s[1:] > 0
         cross = lo & hi
         peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
+        if self._degree:
+            # a ramp's polynomial response can rise and fall back between two grid
+            # points without its rate changing sign at them: every interval is
+            # looked at, kept if its polynomial can reach the firing side
+            peak = lo & ~hi
         best = None
         cand = cross | peak
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
@@ -832,12 +846,23 @@ class ExactSolver(Integrator):
         if not crossing:
             # the maximum: the root of the rate (its sign change from + to -)
             rd = [-j * c for j, c in enumerate(rc[::-1])][:0:-1]
+            span = (tau_j - tau_i) / h
             fa, _ = _horner(rd, 0.0)
-            fb, _ = _horner(rd, (tau_j - tau_i) / h)
+            fb, _ = _horner(rd, span)
+            a = tau_i
+            if not (fa <= 0 < fb) and self._degree:
+                # (ramps) the largest of 257 samples, and the maximum next to it
+                ss = np.linspace(0.0, span, 257)
+                vals = np.polyval(rc, ss)
+                i = int(np.argmax(vals))
+                lo_s, hi_s = ss[max(i - 1, 0)], ss[min(i + 1, 256)]
+                fa, _ = _horner(rd, lo_s)
+                fb, _ = _horner(rd, hi_s)
+                a, tau_j = tau_i + lo_s * h, tau_i + hi_s * h
             if not (fa <= 0 < fb):
                 return None
-            b = self._newton(rd, tau_i, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
-                             1e-12 * (tau_j - tau_i))
+            b = self._newton(rd, a, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
+                             1e-12 * (tau_j - a))
             fb, _ = _horner(rc, (b - tau_i) / h)
             if b < t_rel:
                 fb -= d * off
