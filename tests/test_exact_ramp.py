@@ -11,7 +11,10 @@ References, each with its tolerance:
 * stick-slip of a drive-spring-block on Coulomb friction (Fs > Fk): breakaway at
   ``Fs / (k v)``, slip of ``(pi + 2 phi) / w`` with ``tan phi = v k / (w (Fs - Fk))``,
   stick of ``2 (Fs - Fk) / (k v)``; event times to 1e-10 s over 5 cycles;
-* the same started at t0 = 1e3 s and 1e6 s (the ramp's value v t large): event
+* a free mass under a ramp force, its cubic motion rising above a stop and falling
+  back between two grid points: the touch at the cubic's root, 1e-10 s;
+* 1000 s of the ramp: the mass within 1e-13 of v t of the closed form;
+* the stick-slip started at t0 = 1e3 s and 1e6 s (the ramp's value v t large): event
   times within 16 rounding units of t and of v t / v (positions are absolute, so
   the spring's stretch carries the rounding of v t), the drive's position v t to
   4 rounding units;
@@ -235,3 +238,23 @@ def test_ramp_crossing_between_grid_points():
     roots = np.roots([-1.0, 6.0, -9.0, 2.0 - 1.0])
     want = min(r.real for r in roots if abs(r.imag) < 1e-12 and 1.0 < r.real < 3.0)
     assert touch and touch[0] == pytest.approx(want, abs=1e-10)
+
+
+def test_long_ramp_keeps_its_accuracy():
+    """1000 s of the drive pulling the spring-mass (12 700 periods, v t = 300 m): the
+    drive's position is v t to rounding, the mass's the closed form to 1e-13 of v t
+    (positions are absolute: what accumulates is the rounding of a state of 300 m over
+    64 000 grid steps; measured 3e-15)."""
+    m, k, v, T = 2.0, 800.0, 0.3, 1e3
+    w = math.sqrt(k / m)
+    model = spring_mass(vl.ConstantVelocityDrive("drive", v=v), m, k, drive_end=True)
+    res = vl.simulate(model, T, init={"mass.s": 0.0, "mass.v": 0.0},
+                      t_eval=np.linspace(T - 1.0, T, 101), **EXACT)
+    assert res.success, res.message
+    late = res.t >= T - 1.0
+    t_late = res.t[late]
+    assert t_late.size == 101
+    want = v * t_late - v / w * np.sin(w * t_late)
+    np.testing.assert_allclose(res["mass.s"][late], want, rtol=0, atol=1e-13 * v * T)
+    np.testing.assert_allclose(res["drive.flange.s"][late], v * t_late, rtol=0,
+                               atol=4 * np.spacing(v * T))
