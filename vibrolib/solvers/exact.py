@@ -55,7 +55,12 @@ side (its largest value on 17 points plus the curvature bound of what lies
 between them); the maximum is located by Newton's method on the rate's
 polynomial, the crossing by Newton's method on the guard's, kept inside the
 bracket and closed to adjacent instants.  Outputs inside an interval come from
-the same polynomials (all instants at once).
+the same polynomials (all instants at once).  With a ramp (forcing polynomial in ``t``)
+a guard's extrema lie at instants no eigenvalue tells: the step is at most
+where the balanced 1-norm of ``Aug h`` is 2 (the Taylor propagators apply), and
+every interval whose polynomial can reach the firing side is examined, whatever
+the rates at its ends (guards not affine in the state keep the rate test of
+``_scan``).
 
 ``step`` scans window after window to the first root or the stop (one return
 per event, at most ``MAX_WINDOWS`` windows per call).  A restart offset is
