@@ -213,9 +213,11 @@ __all__ = ["LinearForm", "linear_form", "split_forcing", "check_model", "check_e
 
 
 def affine_guards(mode):
-    """``f(p) -> (m, 2n + 1)`` rows ``[dg/dy, dg/dy', g(y = y' = 0)]`` when every guard
-    is affine in ``y`` and ``y'`` with coefficients free of ``t`` (then guards and
-    their rates along the closed form are dot products); else ``None``."""
+    """``f(p) -> (m, 2n + 1 + d)`` rows ``[dg/dy, dg/dy', g(y = y' = 0), b_1 .. b_d]``
+    when every guard is affine in ``y`` and ``y'`` with coefficients free of ``t``
+    and a rest ``g(y = y' = 0) + sum_j b_j t^j`` polynomial in ``t`` (a drive's ramp
+    in a spring's force; ``d = f.degree``, 0 without) (then guards and their rates
+    along the closed form are dot products); else ``None``."""
     if hasattr(mode, "_exact_affine"):
         return mode._exact_affine
     where = {}
@@ -224,7 +226,7 @@ def affine_guards(mode):
             kind, idx = ref.split("[")
             where[sym] = (kind, int(idx[:-1]))
     n = mode.n
-    exprs, ok = [], True
+    exprs, rows, ok = [], [], True
     for g in mode.guard_exprs:
         row = [sp.S.Zero] * (2 * n)
         syms = [s for s in g.free_symbols if s in where]
@@ -236,12 +238,23 @@ def affine_guards(mode):
             kind, i = where[s]
             row[i if kind == "y" else n + i] += d
         const = g.xreplace({s: sp.S.Zero for s in syms})
-        if not ok or any(str(x) == "t" for x in const.free_symbols):
-            ok = False
+        if not ok:
             break
-        exprs += row + [const]
+        tsym = [x for x in const.free_symbols if str(x) == "t"]
+        powers = {}
+        if tsym:
+            poly = sp.Poly(sp.expand(const), tsym[0]) if const.is_polynomial(tsym[0]) \
+                else None
+            if poly is None or any(c.has(tsym[0]) for c in poly.coeffs()):
+                ok = False
+                break
+            powers = {mon[0]: c for mon, c in zip(poly.monoms(), poly.coeffs())}
+        rows.append((row, powers.pop(0, sp.S.Zero) if tsym else const, powers))
     fn = None
     if ok and mode.guards:
+        degree = max([max(pw, default=0) for _, _, pw in rows], default=0)
+        for row, const, pw in rows:
+            exprs += row + [const] + [pw.get(j, sp.S.Zero) for j in range(1, degree + 1)]
         vec = Program(mode.refs).vector_function("affine_guards", exprs)
         size = len(exprs)
         zero = np.zeros(n)
@@ -249,6 +262,7 @@ def affine_guards(mode):
         def fn(p):
             out = np.zeros(size)
             vec(0.0, zero, zero, p, out)
-            return out.reshape(len(mode.guards), 2 * n + 1)
+            return out.reshape(len(mode.guards), 2 * n + 1 + degree)
+        fn.degree = degree
     mode._exact_affine = fn
     return fn

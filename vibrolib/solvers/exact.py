@@ -356,7 +356,8 @@ class ExactSolver(Integrator):
         mode, nx, n = self.mode, red.nx, self.n
         c0, sines, sweeps = self.lf.values(p)
         ns = sines.shape[0]
-        deg = self.lf.degree
+        # the chain reaches the highest power of t in the forcing or in a guard
+        deg = max(self.lf.degree, getattr(self.affine, "degree", 0) if self.affine else 0)
         ng = 1 + 2 * ns + deg
         G = np.zeros((n, ng))
         G[:, 0] = c0
@@ -371,8 +372,8 @@ class ExactSolver(Integrator):
             # ramps: generators u_j = t^j / j! after the sines, a nilpotent Jordan
             # chain u_j' = u_(j-1) ending at the constant u_0 = 1 (index 0)
             i0 = 1 + 2 * ns
-            G[:, i0:] = self.lf.ramps(p) * np.array([math.factorial(j)
-                                                     for j in range(1, deg + 1)])
+            G[:, i0:i0 + self.lf.degree] = self.lf.ramps(p) * np.array(
+                [math.factorial(j) for j in range(1, self.lf.degree + 1)])
             for j in range(deg):
                 S[i0 + j, i0 + j - 1 if j else 0] = 1.0
         H = -red.Minv @ G
@@ -417,10 +418,14 @@ class ExactSolver(Integrator):
                 h = min(h, 2.0 / norm) if h > 0 else 2.0 / norm
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
-        out["fast"] = self.affine is not None and not swp
+        out["fast"] = (self.affine is not None and not swp
+                       and getattr(self.affine, "degree", 0) <= deg)
         if out["fast"]:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
+            for j in range(1, rows.shape[1] - 2 * n):
+                # a guard's b_j t^j on the ramps' chain, u_j = t^j / j!
+                gw[:, nx + 2 * ns + j] += rows[:, 2 * n + j] * math.factorial(j)
             out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
                        gw_both=np.vstack([gw, gw @ aug]),
                        gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]), gq={},
