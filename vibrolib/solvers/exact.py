@@ -7,8 +7,11 @@ A linear mode is ``Jy y + Jyp y' + c(t) = 0`` with constant matrices.  With
     [x'; z] = -M^-1 (Jy[:, x] x + c(t))
 
 The forcing ``c(t)`` (split by :mod:`vibrolib.assembly.linear`) is constants,
-sines and linear sweeps.  Constants and sines have linear generators (a zero
-block; a 2x2 rotation block per sine), so ``w = [x, generators]`` obeys
+polynomials in ``t`` (a drive's ramp), sines and linear sweeps.  Constants,
+polynomials and sines have linear generators (a zero block; a nilpotent Jordan
+chain ``u_j = t^j / j!``, ``u_j' = u_(j-1)``, started at ``t0^j / j!`` so that the
+matrices depend on ``p`` alone; a 2x2 rotation block per sine), so
+``w = [x, generators]`` obeys
 ``w' = Aug w`` and ``w(t0 + tau) = expm(Aug tau) w(t0)``.  The matrix
 exponential is exact for any eigenstructure (repeated eigenvalues of critical
 damping, the zero eigenvalue of a stuck plug whose constant forcing grows
@@ -52,7 +55,12 @@ side (its largest value on 17 points plus the curvature bound of what lies
 between them); the maximum is located by Newton's method on the rate's
 polynomial, the crossing by Newton's method on the guard's, kept inside the
 bracket and closed to adjacent instants.  Outputs inside an interval come from
-the same polynomials (all instants at once).
+the same polynomials (all instants at once).  With a ramp (forcing polynomial in ``t``)
+a guard's extrema lie at instants no eigenvalue tells: the step is at most
+where the balanced 1-norm of ``Aug h`` is 2 (the Taylor propagators apply), and
+every interval whose polynomial can reach the firing side is examined, whatever
+the rates at its ends (guards not affine in the state keep the rate test of
+``_scan``).
 
 ``step`` scans window after window to the first root or the stop (one return
 per event, at most ``MAX_WINDOWS`` windows per call).  A restart offset is
@@ -327,6 +335,11 @@ class ExactSolver(Integrator):
         g0[0] = 1.0
         for k, (a, w, ph) in enumerate(self._sines):
             g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+        # the ramps' chain t^j / j! at the start (absolute time: the matrices stay
+        # those of p alone, and t = t0 + tau is carried exactly by the chain)
+        i0 = 1 + 2 * len(self._sines)
+        for j in range(1, self._degree + 1):
+            g0[i0 + j - 1] = g0[i0 + j - 2] * t0 / j if j > 1 else t0
         self.w0 = np.concatenate([y0[red.dif], g0])
         # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
         self.sweeps = [(ex, ez, al, be + 2 * al * t0,
@@ -343,7 +356,9 @@ class ExactSolver(Integrator):
         mode, nx, n = self.mode, red.nx, self.n
         c0, sines, sweeps = self.lf.values(p)
         ns = sines.shape[0]
-        ng = 1 + 2 * ns
+        # the chain reaches the highest power of t in the forcing or in a guard
+        deg = max(self.lf.degree, getattr(self.affine, "degree", 0) if self.affine else 0)
+        ng = 1 + 2 * ns + deg
         G = np.zeros((n, ng))
         G[:, 0] = c0
         S = np.zeros((ng, ng))
@@ -353,6 +368,14 @@ class ExactSolver(Integrator):
             G[self.lf.sine_rows[k], i] += a
             S[i, i + 1], S[i + 1, i] = w, -w
             omegas.append(abs(w))
+        if deg:
+            # ramps: generators u_j = t^j / j! after the sines, a nilpotent Jordan
+            # chain u_j' = u_(j-1) ending at the constant u_0 = 1 (index 0)
+            i0 = 1 + 2 * ns
+            G[:, i0:i0 + self.lf.degree] = self.lf.ramps(p) * np.array(
+                [math.factorial(j) for j in range(1, self.lf.degree + 1)])
+            for j in range(deg):
+                S[i0 + j, i0 + j - 1 if j else 0] = 1.0
         H = -red.Minv @ G
         Qx, Qz = H[:nx], H[nx:]
         N = nx + ng
@@ -377,18 +400,32 @@ class ExactSolver(Integrator):
         Cyp[red.alg] = Cy[red.alg] @ aug
         out = dict(Qx=Qx, Qz=Qz, S=S, aug=aug, nx=nx, N=N, omegas=omegas, Cy=Cy, Cyp=Cyp,
                    Cypp=Cyp @ aug, Ey=Cy[:, :nx], key=aug.tobytes(), _sines=sines.copy(),
+                   _degree=deg,
                    Cy_both=np.vstack([Cy, Cyp]).T.copy(),
                    _sweeps=swp, _taylor_span=1e-4 / rho if rho > 0 else math.inf)
         # the grid step of a mode without sweeps does not depend on the stop
         omega = max(omegas)
         h = (2 * math.pi / omega / GRID_PER_PERIOD if omega > 0 else
              1.0 / red.slow if red.slow > 0 else 0.0)
+        if deg and not swp:
+            # a ramp's response is a polynomial with extrema of its own, at instants no
+            # eigenvalue tells: a step where the Taylor propagators apply (balanced
+            # 1-norm of Aug h at most 2), so that every interval is a polynomial whose
+            # largest value is bounded (:meth:`_scan_fast`)
+            B = matrix_balance(aug, permute=False, separate=True)[0]
+            norm = float(np.abs(B).sum(axis=0).max())
+            if norm > 0:
+                h = min(h, 2.0 / norm) if h > 0 else 2.0 / norm
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
-        out["fast"] = self.affine is not None and not swp
+        out["fast"] = (self.affine is not None and not swp
+                       and getattr(self.affine, "degree", 0) <= deg)
         if out["fast"]:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
+            for j in range(1, rows.shape[1] - 2 * n):
+                # a guard's b_j t^j on the ramps' chain, u_j = t^j / j!
+                gw[:, nx + 2 * ns + j] += rows[:, 2 * n + j] * math.factorial(j)
             out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
                        gw_both=np.vstack([gw, gw @ aug]),
                        gw_three=np.vstack([gw, gw @ aug, gw @ aug @ aug]), gq={},
@@ -748,6 +785,11 @@ class ExactSolver(Integrator):
         lo, hi = s[:-1] <= 0, s[1:] > 0
         cross = lo & hi
         peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
+        if self._degree:
+            # a ramp's polynomial response can rise and fall back between two grid
+            # points without its rate changing sign at them: every interval is
+            # looked at, kept if its polynomial can reach the firing side
+            peak = lo & ~hi
         best = None
         cand = cross | peak
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
@@ -815,12 +857,23 @@ class ExactSolver(Integrator):
         if not crossing:
             # the maximum: the root of the rate (its sign change from + to -)
             rd = [-j * c for j, c in enumerate(rc[::-1])][:0:-1]
+            span = (tau_j - tau_i) / h
             fa, _ = _horner(rd, 0.0)
-            fb, _ = _horner(rd, (tau_j - tau_i) / h)
+            fb, _ = _horner(rd, span)
+            a = tau_i
+            if not (fa <= 0 < fb) and self._degree:
+                # (ramps) the largest of 257 samples, and the maximum next to it
+                ss = np.linspace(0.0, span, 257)
+                vals = np.polyval(rc, ss)
+                i = int(np.argmax(vals))
+                lo_s, hi_s = ss[max(i - 1, 0)], ss[min(i + 1, 256)]
+                fa, _ = _horner(rd, lo_s)
+                fb, _ = _horner(rd, hi_s)
+                a, tau_j = tau_i + lo_s * h, tau_i + hi_s * h
             if not (fa <= 0 < fb):
                 return None
-            b = self._newton(rd, tau_i, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
-                             1e-12 * (tau_j - tau_i))
+            b = self._newton(rd, a, fa, tau_j, fb, tau_i, h, 0.0, math.inf,
+                             1e-12 * (tau_j - a))
             fb, _ = _horner(rc, (b - tau_i) / h)
             if b < t_rel:
                 fb -= d * off
