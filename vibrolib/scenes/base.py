@@ -214,12 +214,17 @@ def registry() -> dict:
     """``{name: SceneEntry}`` of every concrete :class:`Scene` subclass defined so far.
 
     Built on each call from the class hierarchy, so a scene defined later (in
-    a test, a notebook) is there at once.  The last class defined for a name
-    and choice wins.
+    a test, a notebook) is there at once.  A class is registered only if it
+    names its scene or its choice itself (in its own body): a subclass that
+    inherits both (a variant built for one script, e.g. another friction law)
+    does not silently replace the scene the command line and the sweeps run.
+    Of two classes that name the same scene and choice, the later one wins.
     """
     entries = {}
     for cls in _walk(Scene):
         if not (cls.scene and _concrete(cls)):
+            continue
+        if "scene" not in vars(cls) and not (cls.choice and cls.choice in vars(cls)):
             continue
         value = getattr(cls, cls.choice) if cls.choice else ""
         entry = entries.get(cls.scene)
