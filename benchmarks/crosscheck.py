@@ -31,15 +31,32 @@ times, x4 at the end within 1e-4 (rtol 1e-8) or 1e-6 (1e-10) relative.
 The table: per family and solver the cases, passes, the largest and median
 error, the largest event-time difference [s] and the median CPU time per case
 [s].  A failure is printed with its parameters (and with ``--failures`` written
-as JSON lines).  Known, listed with the numbers of the run that found them:
+as JSON lines).  A scene-A case where exact and IDA report the same switches
+and the reference other ones is counted as "ref?", not as a failure.  What the
+first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
 
-* the references themselves can miss a switch that lasts less than one of
-  their steps (DOP853 locates events on sign changes between steps only):
-  scene B seed 7, k3 = 1.021 MN/m, D = 53.21 N: the reference's own medium
-  force exceeds D by 0.042 N at t = 0.20755 s without a yield; vibrolib yields
-  there for 0.05 ms (x4 + 4.1e-8 m) at rtol 1e-8 and 1e-10 alike.
-* sweeps at zeta = 1 were refused by the exact solver (repeated eigenvalues)
-  until the sweep path that needs no eigenvector basis.
+* two defects of the exact solver, fixed and kept as tests
+  (tests/test_exact_found_cases.py): a sine on a medium with zeta >= 1 failed
+  at t = 0, and a yield whose guard crossed and peaked inside one grid
+  interval was found 0.18 ms late (x4 off by 3.6e-3: silently wrong);
+* the references can miss a switch shorter than one of their steps (DOP853
+  locates events on sign changes between steps): a 19 us yield at t =
+  0.09777 s (sweep, k3 = 2.04 MN/m, D = 147.5 kN, zeta = 0.337, W = 47.3 kN,
+  F0 = 110 kN, f0 = 60.6 Hz, 139.6 Hz/s) that exact and IDA both find; scene
+  B, k3 = 1.021 MN/m, D = 53.21 N, 10 Hz: the reference's own medium force
+  exceeds D by 0.042 N at t = 0.20755 s without a yield, vibrolib yields for
+  0.05 ms (x4 + 4.1e-8 m) at rtol 1e-8 and 1e-10 alike;
+* runs whose motion amplifies errors: a sweep where the bit leaves the medium
+  and comes back 20 times (k3 = 4.77 MN/m, D = 65.6 kN, zeta = 0.117, W =
+  5.4 kN, F0 = 45.8 kN, f0 = 94.2 Hz, 48.1 Hz/s, 0.3 s): each flight
+  multiplies a difference of the touch instant by about 3, so IDA at rtol
+  1e-10 (1.3e-10 s at the first touches) ends 3e-5 s and 2e-3 of x3 away, and
+  even the exact solver 1.9e-7; a global error a tolerance cannot bound,
+  which ``vibrolib simulate --estimate-error`` shows;
+* scene A's stuck plug drifts by about 1e-22 m under IDA (x4 is an unknown
+  with x4' = 0): why the error scale is max(|x3|, D / k3), never |x4| alone;
+* before the sweep path that needs no eigenvector basis, sweeps at zeta = 1
+  were refused (43 of 150 sweep cases).
 """
 
 from __future__ import annotations
@@ -176,6 +193,22 @@ def check_b(rtol, case):
 
 
 # ----------------------------------------------------------------------------- main
+def _suspect_reference(exact, ida):
+    """Mark the cases where exact and IDA report the same switches and the reference
+    other ones: a switch shorter than one of the reference's steps that its event
+    location (sign changes between steps) missed, not a fault of vibrolib's."""
+    for a, b in zip(exact, ida):
+        if not a["ok"] and not b["ok"] and "got" in a and a["got"] == b.get("got") \
+                and a["got"] != a["want"]:
+            a["reference_suspect"] = b["reference_suspect"] = True
+
+
+def _passes(results) -> str:
+    ok = sum(r["ok"] for r in results)
+    suspect = sum(bool(r.get("reference_suspect")) for r in results)
+    return f"{ok} (+{suspect} ref?)" if suspect else str(ok)
+
+
 def collect(families, args):
     """Rows of the table and the failing cases, family by family."""
     rows, failures = [], []
@@ -190,15 +223,17 @@ def collect(families, args):
             configs = [(s, (lambda c, s=s: check_a(model, family, s, c)))
                        for s in ("exact", "ida")]
             cases = [draw_a(rng, family) for _ in range(args.cases)]
-        for label, check in configs:
-            results = [check(c) for c in cases]
+        by_label = {label: [check(c) for c in cases] for label, check in configs}
+        if "exact" in by_label:
+            _suspect_reference(by_label["exact"], by_label["ida"])
+        for label, results in by_label.items():
             for k, r in enumerate(results):
-                if not r["ok"]:
+                if not r["ok"] and not r.get("reference_suspect"):
                     failures.append(dict(family=family, solver=label, case=k, **r))
             errs = [r["err"] for r in results if "err" in r]
             dts = [r["dt"] for r in results if r.get("dt") is not None]
             cpus = [r["cpu"] for r in results if "cpu" in r]
-            rows.append((family, label, len(results), sum(r["ok"] for r in results),
+            rows.append((family, label, len(results), _passes(results),
                          max(errs, default=math.nan), float(np.median(errs)) if errs else math.nan,
                          max(dts, default=math.nan),
                          float(np.median(cpus)) if cpus else math.nan))
