@@ -107,6 +107,8 @@ _CACHE_SIZE = 64
 _POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
 _SAMPLES = np.linspace(0.0, 1.0, 17)[None, :] ** _POW[:, None]    # s^j at 17 points
 _CURV = _POW * (_POW - 1.0)                                      # j (j - 1)
+_POW4 = np.arange(_POW.size) % 4
+_FACT = np.array([float(math.factorial(j)) for j in range(_POW.size)])
 
 
 def _cache(mode):
@@ -150,18 +152,23 @@ class _Reduction:
         self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
         self._modal = None
 
-    def modal(self, what):
-        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked."""
+    def modal(self, what, strict=True):
+        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked: an
+        ill-conditioned basis (repeated eigenvalues) raises, or with ``strict``
+        False gives ``None`` (the sweep is then summed by Taylor series)."""
         if self._modal is None:
             lam, V = np.linalg.eig(self.A)
             cond = np.linalg.cond(V)
-            if not cond < 1e8:
-                raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode "
-                                      f"with repeated eigenvalues (eigenvector condition "
-                                      f"{cond:.2g}); its closed form is not implemented; "
-                                      "use solver='ida'")
-            self._modal = (lam, V, np.linalg.inv(V))
-        return self._modal
+            self._modal = (lam, V, np.linalg.inv(V)) if cond < 1e8 else cond
+        if isinstance(self._modal, tuple):
+            return self._modal
+        if not strict:
+            return None
+        raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode with "
+                              f"repeated eigenvalues (eigenvector condition "
+                              f"{self._modal:.2g}); its Taylor form needs guards affine in "
+                              "y and y' and a grid step where the Taylor propagator "
+                              "applies; use solver='ida'")
 
 
 def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
@@ -247,6 +254,9 @@ class ExactSolver(Integrator):
     label = "the exact solver"
     needs_extremum_check = False
     interpolates_behind_root = True
+    _sweep_fast = True
+    """Sweeps on modes with affine guards take the Taylor path (:meth:`_scan_sweep`);
+    False (private, for benchmarks) restores the ladder path of refinement rounds."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -317,7 +327,7 @@ class ExactSolver(Integrator):
         y0 = np.asarray(y0, float)
         yp0 = np.asarray(yp0, float)
         red = self.red = _reduction(mode, t0, y0, yp0, p)
-        key = (id(red), p.tobytes())
+        key = (id(red), p.tobytes(), self._sweep_fast)
         mats = self.cache.get(key)
         if mats is None:
             mats = self.cache[key] = self._matrices(red, p)
@@ -334,6 +344,7 @@ class ExactSolver(Integrator):
                        for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
         self.tcur = self.t0
         self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
+        self._xfront = np.zeros(self.nx)        # the sweeps' response there
         self.first_window = True
         self.history = []       # (taus, W, h, ladder) of every window of this segment
 
@@ -361,12 +372,19 @@ class ExactSolver(Integrator):
         aug[:nx, nx:] = Qx
         aug[nx:, nx:] = S
         swp = []
+        label = mode.model.mode_label(mode.key)
+        # the sweeps' fast path (affine guards) can do without an eigenvector basis
+        taylor_ok = (self.affine is not None or not self.m) and self._sweep_fast
         for k, (a, al, be, ph) in enumerate(sweeps):
             e = -red.Minv[:, self.lf.sweep_rows[k]] * a
             if al == 0:
                 raise ParameterError("solver='exact': a sweep of rate 0 (use a Sine)")
-            lam, V, Vinv = red.modal(mode.model.mode_label(mode.key))
-            swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
+            modal = red.modal(label, strict=not taylor_ok)
+            if modal is None:       # repeated eigenvalues: summed by Taylor series
+                swp.append((e[:nx], e[nx:], al, be, ph, None, None, None))
+            else:
+                lam, V, Vinv = modal
+                swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
         # fastest rate of Aug (the sweeps are evaluated in closed form apart)
         rho = max([float(np.max(np.abs(red.lam))) if red.lam.size else 0.0] + omegas)
         # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
@@ -386,7 +404,11 @@ class ExactSolver(Integrator):
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
         out["fast"] = self.affine is not None and not swp
-        if out["fast"]:
+        # affine guards with sweeps: the same plus the sweeps' parts (_scan_sweep)
+        out["fsw"] = taylor_ok and bool(swp)
+        out["chain"] = any(sw[5] is None for sw in swp)
+        out["swtay"] = {}
+        if out["fast"] or out["fsw"]:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
             out.update(gw=gw, gc=rows[:, 2 * n], gw_rate=gw @ aug,
@@ -397,26 +419,51 @@ class ExactSolver(Integrator):
             # the constant generator (w[nx] = 1 exactly: its row of Aug is zero, so
             # of every propagator too) carries the guards' constant parts
             out["gwd_both"][nx, :self.m] += self.dirs * rows[:, 2 * n]
+        if out["fsw"] and self.affine is not None:
+            # guard = gw . w + gc + gx . x_sw + sum (gs sigma + gsp sigma'), from
+            # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey (A x_sw + ex sigma) + ey sigma'
+            ry, ryp = rows[:, :n], rows[:, n:2 * n]
+            Ey = Cy[:, :nx]
+            out["gx"] = ry @ Ey + ryp @ Ey @ red.A
+            out["gs"], out["gsp"] = [], []
+            for ex, ez, *_ in swp:
+                ey = np.zeros(n)
+                ey[red.alg] = ez
+                out["gs"].append(ryp @ (Ey @ ex) + ry @ ey)
+                out["gsp"].append(ryp @ ey)
         return out
 
     # -- closed form ------------------------------------------------------------------
     def _sweep(self, tau):
         """Sweep parts at local times ``tau``: x_sw, and sigma, sigma', sigma'' per sweep."""
         tau = np.atleast_1d(np.asarray(tau, float))
-        xs = np.zeros((tau.size, self.nx))
+        xs = self._sweep_x(tau)
         sig = []
-        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
-            both = _faddeeva_erf_diff(np.concatenate([lam, lam]), tau,
-                                      np.repeat([al, -al], lam.size),
-                                      np.repeat([be, -be], lam.size),
-                                      np.repeat([ph, -ph], lam.size))
-            jp, jm = both[:, :lam.size], both[:, lam.size:]
-            xs += (((jp - jm) / 2j * coef[None, :]) @ V.T).real
+        for ex, ez, al, be, ph, *_ in self.sweeps:
             th = al * tau * tau + be * tau + ph
             dth = 2 * al * tau + be
             s, c = np.sin(th), np.cos(th)
             sig.append((s, dth * c, 2 * al * c - dth * dth * s))
         return xs, sig
+
+    def _sweep_x(self, tau):
+        """The sweeps' response ``x_sw`` at local times ``tau`` (points by nx): the
+        Faddeeva closed form in modal coordinates, or (repeated eigenvalues) the
+        Taylor series from the stored grid (:meth:`_chain_x`)."""
+        if self.chain or (self.fsw and self.history):
+            return self._chain_x(tau)
+        return self._faddeeva_x(tau)
+
+    def _faddeeva_x(self, tau):
+        """``x_sw`` at ``tau`` by the Faddeeva closed form: with ``sin theta =
+        Im exp(i theta)`` and the modes closed under conjugation (``A`` and ``e_x``
+        real), ``x_sw = Im(V (J(lambda) coef))``, ``J`` the integral of
+        :func:`_faddeeva_erf_diff`."""
+        xs = np.zeros((tau.size, self.nx))
+        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
+            J = _faddeeva_erf_diff(lam, tau, al, be, ph)
+            xs += ((J * coef[None, :]) @ V.T).imag
+        return xs
 
     def _states(self, tau, W):
         """``y, y', y''`` (points by unknowns) from augmented states ``W`` at ``tau``."""
@@ -700,20 +747,246 @@ class ExactSolver(Integrator):
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
-        self.history.append((taus, W, h, ladder))
+        sd = self._sweep_data(h) if self.fsw else None
+        if self.chain and sd is None:
+            raise SimulationError(
+                f"solver='exact': {self.mode.model.mode_label(self.mode.key)}: a swept "
+                "sine drives a mode with repeated eigenvalues and the Taylor propagator "
+                f"does not apply at the grid step {h:.3g} s (a real decay faster than the "
+                "grid); use solver='ida'")
+        XS = None
+        if sd is not None:
+            XS, SIG = self._grid_sweeps(taus, h, sd)
+        self.history.append((taus, W, h, ladder, XS))
         found = None
         if self.m:
-            tay = self._taylor(h) if self.fast else None
-            found = (self._scan_fast(taus, W, h, tay) if tay is not None
-                     else self._scan(taus, W, h, ladder))
+            if sd is not None:
+                Z = np.hstack([W, XS] + SIG)
+                found = self._scan_fast(
+                    taus, W, h, None, GR=Z @ sd["GR"],
+                    coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
+                                                         self._sigma_coefs(taus[rows], h, sd), sd))
+            else:
+                tay = self._taylor(h) if self.fast else None
+                found = (self._scan_fast(taus, W, h, tay) if tay is not None
+                         else self._scan(taus, W, h, ladder))
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
+            if self.chain:
+                self._xfront = self._chain_x(np.array([found[0]]))[0]
         else:
             self._front, self._wfront = float(taus[-1]), W[-1]
+            if XS is not None:
+                self._xfront = XS[-1]
+
+    # -- sweeps on the Taylor polynomials -----------------------------------------------
+    def _sweep_data(self, h):
+        """Taylor data of the sweeps on a grid interval of length ``h`` (cached per
+        ``h`` with the mode's matrices), or ``None`` where :meth:`_taylor` does not
+        apply.
+
+        With ``s = (tau - tau_i) / h`` in [0, 1] and ``sigma(s) = sum_l sigma_l s^l``
+        (:meth:`_sigma_coefs`), the response ``x_sw(s) = sum_j s^j X_j`` obeys
+        ``dx_sw/ds = h (A x_sw + e_x sigma)``, so ``X_(j+1) = h (A X_j + e_x
+        sigma_j) / (j + 1)``: ``X_j = P_j X_0 + R_j sigma`` with ``P_j = (A h)^j / j!``
+        and ``R_j[:, l] = h^(j-l) A^(j-1-l) e_x l! / j!`` (``l < j``).  ``K`` terms,
+        where the remainder bound of :meth:`_taylor` holds for the 1-norm of ``Aug h``
+        plus the sweep's phase advance over the interval (at most ``2 pi / 16``, the
+        grid rule, and ``2 |alpha| h^2``).  ``C``: the guards' coefficients from
+        ``z = [w, x_sw, sigma of each sweep]``, ``C[z, j, k]`` (:meth:`_sweep_coefs`).
+        """
+        got = self.swtay.get(h, False)
+        if got is not False:
+            return got
+        tay = self._taylor(h)
+        got = None
+        if tay is not None:
+            Qf, K1, _ = tay
+            nx, N, m = self.nx, self.N, self.m
+            B = matrix_balance(self.aug, permute=False, separate=True)[0]
+            theta = float(np.abs(B).sum(axis=0).max()) * h
+            theta += (2 * math.pi / GRID_PER_PERIOD
+                      + 2 * max(abs(sw[2]) for sw in self.sweeps) * h * h)
+            bound, j = theta * math.exp(theta), 0
+            while bound > TAYLOR_TOL or j < 2:
+                j += 1
+                bound *= theta / (j + 1)
+            K = max(j + 1, K1)
+            Ah = self.red.A * h
+            P = [np.eye(nx)]
+            for j in range(1, K):
+                P.append(P[-1] @ Ah / j)
+            P = np.array(P)
+            R = []
+            for ex, *_ in self.sweeps:
+                Rq = np.zeros((K, nx, K + 1))
+                for l in range(K - 1):
+                    v = h * ex / (l + 1)
+                    Rq[l + 1, :, l] = v
+                    for j in range(l + 1, K - 1):
+                        v = Ah @ v / (j + 1)
+                        Rq[j + 1, :, l] = v
+                R.append(Rq)
+            PhiA = P.sum(axis=0)
+            # Gauss-Legendre on [0, 1]: error ~ (n!)^4 / ((2n+1) (2n)!^3) theta^(2n)
+            nq = 4
+            while (math.factorial(nq) ** 4 / ((2 * nq + 1) * math.factorial(2 * nq) ** 3)
+                   * max(theta, 1.0) ** (2 * nq) > TAYLOR_TOL):
+                nq += 1
+            x, wq = np.polynomial.legendre.leggauss(nq)
+            nodes, wq = (x + 1) / 2, wq / 2
+            # expm(A h (1 - r)) = sum_j (1 - r)^j P_j
+            Er = np.einsum("qj,jab->qab", (1 - nodes)[:, None] ** _POW[:K], P)
+            V = [(wq[:, None] * h) * (Er @ ex) for ex, *_ in self.sweeps]   # (nq, nx)
+            PA = np.empty((WINDOW + 1, nx, nx))
+            PA[0] = np.eye(nx)
+            for i in range(1, WINDOW + 1):
+                PA[i] = PA[i - 1] @ PhiA
+            # T[i, l] = Phi_A^(i - l) for l <= i (X_(i+1) gets b_l through it), else 0
+            idx = np.arange(WINDOW)[:, None] - np.arange(WINDOW)[None, :]
+            T = np.where((idx >= 0)[:, :, None, None], PA[np.maximum(idx, 0)], 0.0)
+            T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
+            # c_j(b) = sum_m M[m, j] b^m: c_0 = 1, c_1 = i b,
+            # (j + 1) c_(j+1) = i (b c_j + 2 a c_(j-1))
+            M = []
+            for sw in self.sweeps:
+                a = sw[2] * h * h
+                Mq = np.zeros((K + 1, K + 1), complex)
+                Mq[0, 0] = 1.0
+                for j in range(K):
+                    Mq[1:, j + 1] = 1j * Mq[:-1, j] / (j + 1)
+                    if j:
+                        Mq[:, j + 1] += 2j * a * Mq[:, j - 1] / (j + 1)
+                M.append(Mq)
+            got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
+                       Pf=P.reshape(K, -1), Rf=[Rq.reshape(K, -1) for Rq in R])
+            if m:
+                # guards and rates (times their directions) at the grid points from
+                # [w, x_sw, (sigma, sigma', sigma'') per sweep]
+                d = self.dirs
+                rowsx = np.hstack([d * self.gx.T, d * (self.gx @ self.red.A).T])
+                blocks = [self.gwd_both, rowsx]
+                for (ex, *_), gs, gsp in zip(self.sweeps, self.gs, self.gsp):
+                    z = np.zeros(m)
+                    blocks += [np.concatenate([d * gs, d * (self.gx @ ex)])[None, :],
+                               np.concatenate([d * gsp, d * gs])[None, :],
+                               np.concatenate([z, d * gsp])[None, :]]
+                got["GR"] = np.vstack(blocks)
+                Q = Qf.reshape(K1, N, N)
+                blocks = [np.zeros((N, K, m)), np.einsum("jrc,kr->cjk", P, self.gx)]
+                blocks[0][:, :K1] = np.einsum("jrc,kr->cjk", Q, self.gw)
+                for Rq, gs, gsp in zip(R, self.gs, self.gsp):
+                    Cs = np.einsum("jrl,kr->ljk", Rq, self.gx)
+                    for j in range(K):
+                        Cs[j, j] += gs                  # sigma itself
+                        Cs[j + 1, j] += gsp * (j + 1) / h   # sigma' = (d/ds) sigma / h
+                    blocks.append(Cs)
+                C = np.concatenate(blocks, axis=0)
+                got["C"] = C.reshape(C.shape[0], K * m)
+        self.swtay[h] = got
+        return got
+
+    def _sigma_coefs(self, taus, h, sd):
+        """Per sweep, the Taylor coefficients in ``s`` (points, K + 1) of
+        ``sin theta(tau_i + s h)`` at each ``tau_i``: ``exp(i theta) = exp(i theta_i)
+        c(b)``, ``b = theta'(tau_i) h``, where ``c_j(b) = sum_m M[j, m] b^m`` are the
+        coefficients of ``exp(i (b s + a s^2))`` (``a = alpha h^2``, ``M`` from
+        :meth:`_sweep_data`)."""
+        taus = np.asarray(taus, float)
+        n = _POW[:sd["K"] + 1]
+        out = []
+        for (ex, ez, al, be, ph, *_), M in zip(self.sweeps, sd["M"]):
+            th = al * taus * taus + be * taus + ph
+            b = (2 * al * taus + be) * h
+            c = (b[:, None] ** n) @ M
+            out.append((np.exp(1j * th)[:, None] * c).imag)
+        return out
+
+    def _grid_sweeps(self, taus, h, sd):
+        """The sweeps' response on the window's grid (points, nx) and, per sweep,
+        ``sigma, sigma', sigma''`` there (points, 3).
+
+        Over a full step ``X_(i+1) = Phi_A X_i + b_i`` with ``b_i = int_0^h
+        expm(A (h - r)) e_x sigma(tau_i + r) dr`` by Gauss-Legendre quadrature
+        (:meth:`_sweep_data`: an entire integrand of bounded rate, the rule's error
+        far below rounding), summed from the frontier's value as the augmented
+        state's powers are: ``X_i = Phi_A^i X_0 + sum_(l < i) Phi_A^(i-1-l) b_l``.
+        Intervals shorter than ``h`` (the stop, the first window's extra points)
+        use the Taylor series (:meth:`_chain_step`)."""
+        n = taus.size - 1
+        L = np.diff(taus)
+        full = np.abs(L - h) <= 1e-12 * h
+        sig3 = []
+        b = np.zeros((n, self.nx))
+        r = sd["nodes"] * h
+        for (ex, ez, al, be, ph, *_), Vq in zip(self.sweeps, sd["V"]):
+            th = al * taus * taus + be * taus + ph
+            dth = 2 * al * taus + be
+            sn, cs = np.sin(th), np.cos(th)
+            sig3 += [sn[:, None], (dth * cs)[:, None], (2 * al * cs - dth * dth * sn)[:, None]]
+            tq = taus[:-1, None] + r[None, :]
+            b += np.sin(al * tq * tq + be * tq + ph) @ Vq
+        X = np.empty((n + 1, self.nx))
+        X[0] = self._xfront
+        lead = n if full.all() else int(np.argmin(full))
+        if lead:
+            k = lead * self.nx
+            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, self.nx)
+                             + sd["PA"][1:lead + 1] @ X[0])
+        for i in range(lead, n):
+            if full[i]:
+                X[i + 1] = sd["PhiA"] @ X[i] + b[i]
+            else:
+                X[i + 1] = self._chain_step(X[i:i + 1],
+                                            self._sigma_coefs(taus[i:i + 1], h, sd),
+                                            L[i:i + 1] / h, sd)[0]
+        return X, sig3
+
+    def _chain_step(self, X0, sig, s, sd):
+        """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
+        with the sweeps' coefficients ``sig`` there."""
+        S = np.asarray(s, float)[:, None] ** _POW[:sd["K"]]
+        nx, p = self.nx, S.shape[0]
+        out = np.matmul((S @ sd["Pf"]).reshape(p, nx, nx), X0[:, :, None])[:, :, 0]
+        for sg, Rf in zip(sig, sd["Rf"]):
+            out += np.matmul((S @ Rf).reshape(p, nx, -1), sg[:, :, None])[:, :, 0]
+        return out
+
+    def _chain_x(self, tau):
+        """``x_sw`` at local times ``tau`` of this segment: the Taylor series from the
+        stored grid point at or before each instant (the Faddeeva closed form in
+        windows scanned without the Taylor data)."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        out = np.zeros((tau.size, self.nx))
+        hist = self.history
+        if not hist:
+            return out
+        starts = np.array([w[0][0] for w in hist])
+        which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+        for j in set(which.tolist()):
+            sel = np.flatnonzero(which == j)
+            tg, _, hj, _, XS = hist[j]
+            if XS is None:
+                out[sel] = self._faddeeva_x(tau[sel])
+                continue
+            sd = self._sweep_data(hj)
+            i = np.maximum(np.searchsorted(tg, tau[sel], side="right") - 1, 0)
+            s = np.maximum(tau[sel] - tg[i], 0.0) / hj
+            sig = self._sigma_coefs(tg[i], hj, sd)
+            out[sel] = self._chain_step(XS[i], sig, s, sd)
+        return out
+
+    def _sweep_coefs(self, W, XS, sig, sd):
+        """The guards' polynomials on the intervals from each grid point (points, K,
+        m), constant parts included, from ``z = [w, x_sw, sigma]`` (one product)."""
+        Z = np.hstack([W, XS] + sig)
+        C = (Z @ sd["C"]).reshape(W.shape[0], sd["K"], self.m)
+        C[:, 0, :] += self.gc
+        return C
 
     # -- affine guards on the Taylor polynomials ----------------------------------------
-    def _scan_fast(self, taus, W, h, tay):
+    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None):
         """:meth:`_scan` for affine guards: on each grid interval a guard is the
         polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
         the Taylor propagators), so crossings and maxima are refined on a scalar
@@ -726,11 +999,17 @@ class ExactSolver(Integrator):
         crossing between grid points is found whatever its depth).  A restart
         offset is dropped from the first grid instant where the guard is beyond
         its band on the non-firing side (``direction * g < -|offset|``, the loop's
-        rule), and the scan goes on with the unshifted guard."""
+        rule), and the scan goes on with the unshifted guard.
+
+        ``GR`` (guards and rates at the grid points, times their directions) and
+        ``coefs(rows)`` (the polynomials' coefficients (rows, K, m) on the intervals
+        from those grid points, constant parts included): given when the guards
+        carry more than the augmented state (the sweeps, :meth:`_scan_window`)."""
         m = self.m
-        GR = W @ self.gwd_both          # guards and rates, times their directions
-        self.nres += taus.size
         d = self.dirs
+        if GR is None:
+            GR = W @ self.gwd_both          # guards and rates, times their directions
+        self.nres += taus.size
         raw = GR[:, :m]
         rs = GR[:, m:]
         offsets = self.offsets
@@ -750,7 +1029,10 @@ class ExactSolver(Integrator):
         best = None
         cand = cross | peak
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
-        if len(rows):
+        if len(rows) and coefs is not None:
+            C = coefs(rows)
+            K1 = C.shape[1]
+        elif len(rows):
             Qf, K1, _ = tay
             gq = self.gq.get(h)
             if gq is None:
@@ -792,7 +1074,11 @@ class ExactSolver(Integrator):
             return None
         tau_r, k_first, i, tau_i = best
         w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
-        g_r = self.gw @ w_r + self.gc
+        if coefs is None:
+            g_r = self.gw @ w_r + self.gc
+        else:
+            Ci = coefs([i])[0]
+            g_r = ((tau_r - tau_i) / h) ** _POW[:Ci.shape[0]] @ Ci
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
@@ -871,6 +1157,14 @@ class ExactSolver(Integrator):
         self._eps = 1e-4 * h
         if self.fast:
             return self._leaving_zero_fast(h)
+        sd = self._sweep_data(h) if self.fsw and self.m else None
+        if sd is not None:
+            # value, rate and acceleration from the guards' polynomials at tau = 0
+            taus = np.zeros(1)
+            sig = self._sigma_coefs(taus, h, sd)
+            C = self._sweep_coefs(self.w0[None, :], np.zeros((1, self.nx)), sig, sd)[0]
+            v = np.concatenate([C[0], C[1] / h, 2 * C[2] / (h * h)]).tolist()
+            return self._leaving_zero_fast(h, v)
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -885,12 +1179,17 @@ class ExactSolver(Integrator):
             return None
         return np.where(now, self.dirs, 0.0)
 
-    def _leaving_zero_fast(self, h):
+    def _leaving_zero_fast(self, h, v=None):
         """:meth:`_leaving_zero` for affine guards (value, rate and acceleration are
-        dot products with the augmented state; scalar, a few guards)."""
+        dot products with the augmented state; scalar, a few guards).  ``v``: values,
+        rates and accelerations given (sweeps, constant parts included)."""
         m = self.m
-        v = (self.gw_three @ self.w0).tolist()
-        gc, dirs, offsets = self.gc.tolist(), self.dirs.tolist(), self.offsets.tolist()
+        gc = self.gc.tolist()
+        if v is None:
+            v = (self.gw_three @ self.w0).tolist()
+        else:
+            gc = [0.0] * m
+        dirs, offsets = self.dirs.tolist(), self.offsets.tolist()
         flags = None
         for k in range(m):
             off = abs(offsets[k])
@@ -1176,7 +1475,7 @@ class ExactSolver(Integrator):
             which = np.maximum(np.searchsorted(starts, taus, side="right") - 1, 0)
             for j in set(which.tolist()):
                 sel = np.flatnonzero(which == j)
-                tg, W, hj, ladder = hist[j]
+                tg, W, hj, ladder = hist[j][:4]
                 i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
                 out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
                                              ladder)
