@@ -206,6 +206,19 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
     return math.sqrt(math.pi) / (2 * g) * out
 
 
+def _phase_series(a, K):
+    """``M`` (K + 1, K + 1) with ``exp(i (b s + a s^2)) = sum_j c_j(b) s^j + O(s^(K+1))``
+    and ``c_j(b) = sum_m M[m, j] b^m``: ``c_0 = 1``, ``c_1 = i b``, ``(j + 1) c_(j+1) =
+    i (b c_j + 2 a c_(j-1))`` (from ``E' = i (b + 2 a s) E``)."""
+    M = np.zeros((K + 1, K + 1), complex)
+    M[0, 0] = 1.0
+    for j in range(K):
+        M[1:, j + 1] = 1j * M[:-1, j] / (j + 1)
+        if j:
+            M[:, j + 1] += 2j * a * M[:, j - 1] / (j + 1)
+    return M
+
+
 def _horner(rc, x):
     """Value and derivative at ``x`` of the polynomial of reversed coefficients ``rc``."""
     v = dv = 0.0
@@ -847,18 +860,7 @@ class ExactSolver(Integrator):
             idx = np.arange(WINDOW)[:, None] - np.arange(WINDOW)[None, :]
             T = np.where((idx >= 0)[:, :, None, None], PA[np.maximum(idx, 0)], 0.0)
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
-            # c_j(b) = sum_m M[m, j] b^m: c_0 = 1, c_1 = i b,
-            # (j + 1) c_(j+1) = i (b c_j + 2 a c_(j-1))
-            M = []
-            for sw in self.sweeps:
-                a = sw[2] * h * h
-                Mq = np.zeros((K + 1, K + 1), complex)
-                Mq[0, 0] = 1.0
-                for j in range(K):
-                    Mq[1:, j + 1] = 1j * Mq[:-1, j] / (j + 1)
-                    if j:
-                        Mq[:, j + 1] += 2j * a * Mq[:, j - 1] / (j + 1)
-                M.append(Mq)
+            M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
                        Pf=P.reshape(K, -1), Rf=[Rq.reshape(K, -1) for Rq in R])
             if m:
