@@ -420,6 +420,16 @@ class ExactSolver(Integrator):
         # affine guards with sweeps: the same plus the sweeps' parts (_scan_sweep)
         out["fsw"] = taylor_ok and bool(swp)
         out["chain"] = any(sw[5] is None for sw in swp)
+        if swp:
+            # [y, y'] = [w, x_sw, (sigma, sigma') per sweep] @ Mys
+            Ey = Cy[:, :nx]
+            blocks = [np.hstack([Cy.T, Cyp.T]), np.hstack([Ey.T, (Ey @ red.A).T])]
+            for ex, ez, *_ in swp:
+                ey = np.zeros(n)
+                ey[red.alg] = ez
+                blocks += [np.concatenate([ey, Ey @ ex])[None, :],
+                           np.concatenate([np.zeros(n), ey])[None, :]]
+            out["Mys"] = np.vstack(blocks)
         out["swtay"] = {}
         if out["fast"] or out["fsw"]:
             rows = self.affine(p)
@@ -444,6 +454,8 @@ class ExactSolver(Integrator):
                 ey[red.alg] = ez
                 out["gs"].append(ryp @ (Ey @ ex) + ry @ ey)
                 out["gsp"].append(ryp @ ey)
+            out["gx_e"] = [out["gx"] @ ex for ex, *_ in swp]
+            out["gx_ae"] = [out["gx"] @ (red.A @ ex) for ex, *_ in swp]
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -503,6 +515,13 @@ class ExactSolver(Integrator):
 
     def _ys(self, tau, W):
         """``y, y'`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        if self.sweeps and self.fsw:
+            parts = [W, self._sweep_x(tau)]
+            for ex, ez, al, be, ph, *_ in self.sweeps:
+                th = al * tau * tau + be * tau + ph
+                parts += [np.sin(th)[:, None], ((2 * al * tau + be) * np.cos(th))[:, None]]
+            Z = np.hstack(parts) @ self.Mys
+            return Z[:, :self.n], Z[:, self.n:]
         if self.sweeps:
             Y, YP, _ = self._states(tau, W)
             return Y, YP
@@ -770,7 +789,8 @@ class ExactSolver(Integrator):
         XS = None
         if sd is not None:
             XS, SIG = self._grid_sweeps(taus, h, sd)
-        self.history.append((taus, W, h, ladder, XS))
+        entry = (taus, W, h, ladder, XS, {})
+        self.history.append(entry)
         found = None
         if self.m:
             if sd is not None:
@@ -778,7 +798,7 @@ class ExactSolver(Integrator):
                 found = self._scan_fast(
                     taus, W, h, None, GR=Z @ sd["GR"],
                     coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
-                                                         self._sigma_coefs(taus[rows], h, sd), sd))
+                                                         self._window_sig(entry, rows), sd))
             else:
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
@@ -786,8 +806,7 @@ class ExactSolver(Integrator):
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
-            if self.chain:
-                self._xfront = self._chain_x(np.array([found[0]]))[0]
+            self._xfront = None         # at the root: from the window if asked for
         else:
             self._front, self._wfront = float(taus[-1]), W[-1]
             if XS is not None:
@@ -896,14 +915,35 @@ class ExactSolver(Integrator):
         coefficients of ``exp(i (b s + a s^2))`` (``a = alpha h^2``, ``M`` from
         :meth:`_sweep_data`)."""
         taus = np.asarray(taus, float)
-        n = _POW[:sd["K"] + 1]
+        K1 = sd["K"] + 1
+        n = _POW[:K1]
         out = []
         for (ex, ez, al, be, ph, *_), M in zip(self.sweeps, sd["M"]):
             th = al * taus * taus + be * taus + ph
             b = (2 * al * taus + be) * h
-            c = (b[:, None] ** n) @ M
-            out.append((np.exp(1j * th)[:, None] * c).imag)
+            c = (b[:, None] ** n) @ M.view(float).reshape(K1, 2 * K1)   # [Re, Im] interleaved
+            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c
+            out.append(np.sin(th)[:, None] * c[:, 0::2] + np.cos(th)[:, None] * c[:, 1::2])
         return out
+
+    def _window_sig(self, entry, idx):
+        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window, each
+        computed once (the scan, the root's guards and state, the outputs ask for the
+        same intervals)."""
+        taus, h, memo = entry[0], entry[2], entry[5]
+        idx = np.asarray(idx, dtype=np.intp)
+        if "sig" not in memo:
+            memo["sig"] = [np.empty((taus.size, self._sweep_data(h)["K"] + 1))
+                           for _ in self.sweeps]
+            memo["have"] = np.zeros(taus.size, bool)
+        have = memo["have"]
+        miss = np.unique(idx[~have[idx]])
+        if miss.size:
+            for S, new in zip(memo["sig"], self._sigma_coefs(taus[miss], h,
+                                                             self._sweep_data(h))):
+                S[miss] = new
+            have[miss] = True
+        return [S[idx] for S in memo["sig"]]
 
     def _grid_sweeps(self, taus, h, sd):
         """The sweeps' response on the window's grid (points, nx) and, per sweep,
@@ -930,6 +970,8 @@ class ExactSolver(Integrator):
             tq = taus[:-1, None] + r[None, :]
             b += np.sin(al * tq * tq + be * tq + ph) @ Vq
         X = np.empty((n + 1, self.nx))
+        if self._xfront is None:
+            self._xfront = self._chain_x(np.array([taus[0]]))[0]
         X[0] = self._xfront
         lead = n if full.all() else int(np.argmin(full))
         if lead:
@@ -964,19 +1006,23 @@ class ExactSolver(Integrator):
         hist = self.history
         if not hist:
             return out
-        starts = np.array([w[0][0] for w in hist])
-        which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
-        for j in set(which.tolist()):
-            sel = np.flatnonzero(which == j)
-            tg, _, hj, _, XS = hist[j]
+        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
+            which, groups = None, [len(hist) - 1]
+        else:
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+            groups = sorted(set(which.tolist()))
+        for j in groups:
+            sel = slice(None) if which is None else np.flatnonzero(which == j)
+            entry = hist[j]
+            tg, _, hj, _, XS = entry[:5]
             if XS is None:
                 out[sel] = self._faddeeva_x(tau[sel])
                 continue
-            sd = self._sweep_data(hj)
             i = np.maximum(np.searchsorted(tg, tau[sel], side="right") - 1, 0)
             s = np.maximum(tau[sel] - tg[i], 0.0) / hj
-            sig = self._sigma_coefs(tg[i], hj, sd)
-            out[sel] = self._chain_step(XS[i], sig, s, sd)
+            out[sel] = self._chain_step(XS[i], self._window_sig(entry, i), s,
+                                        self._sweep_data(hj))
         return out
 
     def _sweep_coefs(self, W, XS, sig, sd):
@@ -1065,7 +1111,7 @@ class ExactSolver(Integrator):
                 hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
                                       ends)
                 if hit is not None and (best is None or hit < best[0]):
-                    best = (hit, k, i, tau_i)
+                    best = (hit, k, i, tau_i, r)
             if best is not None:
                 break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
@@ -1074,13 +1120,12 @@ class ExactSolver(Integrator):
                 offsets[k] = 0.0
         if best is None:
             return None
-        tau_r, k_first, i, tau_i = best
+        tau_r, k_first, i, tau_i, r = best
         w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
         if coefs is None:
             g_r = self.gw @ w_r + self.gc
         else:
-            Ci = coefs([i])[0]
-            g_r = ((tau_r - tau_i) / h) ** _POW[:Ci.shape[0]] @ Ci
+            g_r = ((tau_r - tau_i) / h) ** _POW[:K1] @ C[r]
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
@@ -1159,14 +1204,21 @@ class ExactSolver(Integrator):
         self._eps = 1e-4 * h
         if self.fast:
             return self._leaving_zero_fast(h)
-        sd = self._sweep_data(h) if self.fsw and self.m else None
-        if sd is not None:
-            # value, rate and acceleration from the guards' polynomials at tau = 0
-            taus = np.zeros(1)
-            sig = self._sigma_coefs(taus, h, sd)
-            C = self._sweep_coefs(self.w0[None, :], np.zeros((1, self.nx)), sig, sd)[0]
-            v = np.concatenate([C[0], C[1] / h, 2 * C[2] / (h * h)]).tolist()
-            return self._leaving_zero_fast(h, v)
+        if self.fsw and self.m and self.affine is not None:
+            # value, rate and acceleration at tau = 0 (x_sw(0) = 0, x_sw' = e_x sigma,
+            # x_sw'' = A e_x sigma + e_x sigma'), with sigma's derivatives there
+            v = self.gw_three @ self.w0
+            v[:self.m] += self.gc
+            for (ex, ez, al, be, ph, *_), gs, gsp, gxe, gxae in zip(
+                    self.sweeps, self.gs, self.gsp, self.gx_e, self.gx_ae):
+                sn, cs = math.sin(ph), math.cos(ph)
+                s0, s1 = sn, be * cs
+                s2 = 2 * al * cs - be * be * sn
+                s3 = -be ** 3 * cs - 6 * al * be * sn
+                v += np.concatenate([gs * s0 + gsp * s1,
+                                     gxe * s0 + gs * s1 + gsp * s2,
+                                     gxae * s0 + gxe * s1 + gs * s2 + gsp * s3])
+            return self._leaving_zero_fast(h, v.tolist())
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)

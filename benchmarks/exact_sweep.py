@@ -1,0 +1,125 @@
+"""Scene A under linear sweeps through ``solver="exact"``: the Taylor path against the
+ladder path it replaced, run time and error.
+
+    python benchmarks/exact_sweep.py                 # the short case, 3 runs each
+    python benchmarks/exact_sweep.py --full          # and one full-resolution sweep
+    python benchmarks/exact_sweep.py --full --ladder-repeat 1
+
+Cases (Figs. 3-6's job, ``vibrolib.figures.job_sweep``: ``SWEEP`` parameters, W =
+65 kN, F0 = 10 kN, D = 100 kN, zeta = 0.1, output instants 16 per cycle of the
+sweep, rtol 1e-8, ``max_step=0``):
+
+* ``short``: k3 = 5 MN/m, 4 Hz/s from 100 to 130 Hz (7.5 s through the resonance at
+  112.5 Hz, ~1250 switches);
+* ``full`` (``--full``): k3 = 5 MN/m, 1 Hz/s from 40 to 200 Hz (160 s, one of the
+  paper's sweeps at full resolution).
+
+Each case runs with the Taylor path (the default) and with the ladder path
+(``ExactSolver._sweep_fast = False``: refinement rounds of 63 points on the
+Faddeeva closed form, then regula falsi), in the same process, medians of the
+CPU times (``time.process_time``, BLAS pinned to one thread).  ``error`` is the
+difference between the two paths: the largest deviation of x3 and x4 on the
+output instants relative to their largest magnitude, and the largest difference
+of the switching instants [s] (the same switches in the same order is checked).
+Prints a markdown table; writes ``exact_sweep.csv`` next to this script.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from vibrolib import figures  # noqa: E402
+from vibrolib.scenes import SweepPenetration, model_for, parameter_values, run  # noqa: E402
+from vibrolib.solvers.exact import ExactSolver  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CASES = {"short": (5e6, 4.0, 100.0, 130.0), "full": (5e6, 1.0, 40.0, 200.0)}
+
+
+def one_run(k3, rate, f0, f1, fast):
+    """One sweep as ``figures.job_sweep`` runs it: (CPU s, Result, output instants)."""
+    ExactSolver._sweep_fast = fast
+    model = model_for(SweepPenetration)
+    params = dict(k3=k3, rate=rate, f0=f0, zeta=figures.SWEEP["zeta"],
+                  W=figures.SWEEP["W"], F0=figures.SWEEP["F0"], D=figures.SWEEP["D"])
+    t_end = (f1 - f0) / rate
+    times = model.system.output_times(parameter_values(model.system, params), t_end,
+                                      per_cycle=16)
+    t0 = time.process_time()
+    res = run(model, t_end, params=params, rtol=figures.SWEEP_TOL[0],
+              atol=figures.SWEEP_TOL[1], t_eval=times, solver="exact", max_step=0.0)
+    cpu = time.process_time() - t0
+    ExactSolver._sweep_fast = True
+    return cpu, res, times
+
+
+def switches(res):
+    return [(e.t, e.component, e.guard) for e in res.events if e.kind == "guard"]
+
+
+def compare(a, b, times):
+    """(states' relative deviation, largest switching-time difference [s])."""
+    ea, eb = switches(a), switches(b)
+    if [e[1:] for e in ea] != [e[1:] for e in eb]:
+        return float("nan"), float("nan")
+    dt = max((abs(x[0] - y[0]) for x, y in zip(ea, eb)), default=0.0)
+    worst = 0.0
+    for name in ("bit.s", "medium.plug.s"):
+        ia = np.searchsorted(a.t, times, side="right") - 1
+        ib = np.searchsorted(b.t, times, side="right") - 1
+        va, vb = a[name][ia], b[name][ib]
+        worst = max(worst, float(np.max(np.abs(va - vb)) / np.max(np.abs(vb))))
+    return worst, dt
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--ladder-repeat", type=int, default=None,
+                    help="runs of the ladder path (default: --repeat)")
+    ap.add_argument("--full", action="store_true", help="also the 160 s sweep")
+    args = ap.parse_args(argv)
+    lrep = args.ladder_repeat or args.repeat
+    one_run(5e6, 4.0, 100.0, 100.5, True)            # warm-up: assembly, caches
+    one_run(5e6, 4.0, 100.0, 100.5, False)
+    rows = []
+    for name in ["short"] + (["full"] if args.full else []):
+        case = CASES[name]
+        fast = [one_run(*case, True) for _ in range(args.repeat)]
+        ladder = [one_run(*case, False) for _ in range(lrep)]
+        tf = float(np.median([c for c, *_ in fast]))
+        tl = float(np.median([c for c, *_ in ladder]))
+        res_f, times = fast[-1][1], fast[-1][2]
+        ne = len(switches(res_f))
+        err, dt = compare(res_f, ladder[-1][1], times)
+        rows.append(dict(case=name, k3=case[0], rate=case[1], f0=case[2], f1=case[3],
+                         switches=ne, outputs=len(times), taylor_s=tf, ladder_s=tl,
+                         taylor_us_per_switch=1e6 * tf / ne,
+                         ladder_us_per_switch=1e6 * tl / ne, speedup=tl / tf,
+                         state_dev=err, time_dev_s=dt, runs=f"{args.repeat}/{lrep}"))
+    print(f"| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
+          f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] | runs |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+    for r in rows:
+        print(f"| {r['case']} | {r['rate']:g} Hz/s, {r['f0']:g}-{r['f1']:g} Hz | "
+              f"{r['switches']} | {r['taylor_s']:.2f} | {r['taylor_us_per_switch']:.0f} | "
+              f"{r['ladder_s']:.2f} | {r['ladder_us_per_switch']:.0f} | "
+              f"{r['speedup']:.2f} | {r['state_dev']:.1e} | {r['time_dev_s']:.1e} | "
+              f"{r['runs']} |")
+    with open(os.path.join(HERE, "exact_sweep.csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
