@@ -3,7 +3,7 @@ ladder path it replaced, run time and error.
 
     python benchmarks/exact_sweep.py                 # the short case, 3 runs each
     python benchmarks/exact_sweep.py --full          # and one full-resolution sweep
-    python benchmarks/exact_sweep.py --full --ladder-repeat 1
+    python benchmarks/exact_sweep.py --full --ladder-repeat 1   # the slow path once
 
 Cases (Figs. 3-6's job, ``vibrolib.figures.job_sweep``: ``SWEEP`` parameters, W =
 65 kN, F0 = 10 kN, D = 100 kN, zeta = 0.1, output instants 16 per cycle of the
@@ -85,7 +85,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--ladder-repeat", type=int, default=None,
-                    help="runs of the ladder path (default: --repeat)")
+                    help="runs of the ladder path on the full sweep (default: --repeat)")
     ap.add_argument("--full", action="store_true", help="also the 160 s sweep")
     args = ap.parse_args(argv)
     lrep = args.ladder_repeat or args.repeat
@@ -95,7 +95,8 @@ def main(argv=None):
     for name in ["short"] + (["full"] if args.full else []):
         case = CASES[name]
         fast = [one_run(*case, True) for _ in range(args.repeat)]
-        ladder = [one_run(*case, False) for _ in range(lrep)]
+        ladder = [one_run(*case, False)
+                  for _ in range(lrep if name == "full" else args.repeat)]
         tf = float(np.median([c for c, *_ in fast]))
         tl = float(np.median([c for c, *_ in ladder]))
         res_f, times = fast[-1][1], fast[-1][2]
@@ -105,7 +106,8 @@ def main(argv=None):
                          switches=ne, outputs=len(times), taylor_s=tf, ladder_s=tl,
                          taylor_us_per_switch=1e6 * tf / ne,
                          ladder_us_per_switch=1e6 * tl / ne, speedup=tl / tf,
-                         state_dev=err, time_dev_s=dt, runs=f"{args.repeat}/{lrep}"))
+                         state_dev=err, time_dev_s=dt,
+                         runs=f"{args.repeat}/{len(ladder)}"))
     print(f"| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
           f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] | runs |")
     print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")

@@ -6,8 +6,8 @@ sweeps' parts).  Checked here:
 
 * against the ladder path it replaces (refinement rounds on the Faddeeva closed
   form, kept behind ``ExactSolver._sweep_fast = False``): the same events in the
-  same order, their times within 1e-12 s, x3, x3' and x4 on the output grid within
-  1e-12 of their largest magnitude; an event-free stretch of many windows checks
+  same order, their times within 1e-12 s, every unknown (x3, x3', x4, the
+  forces) on the output grid within 1e-12 of its largest magnitude; an event-free stretch of many windows checks
   that the chained sweep response does not drift from the closed form;
 * critical damping (zeta = 1, a repeated eigenvalue without an eigenvector basis,
   which the ladder path refuses) against an independent reference (scipy DOP853 at
@@ -57,7 +57,9 @@ def assert_same(fast, ladder, grid, min_events):
     assert [e[1:] for e in ef] == [e[1:] for e in el]
     dt = np.abs(np.array([e[0] for e in ef]) - np.array([e[0] for e in el]))
     assert dt.size == 0 or dt.max() <= 1e-12, dt.max()
-    for name in NAMES:
+    # every unknown: states, the algebraic forces (the swept force itself among them)
+    assert fast.names() == ladder.names() and set(NAMES) <= set(fast.names())
+    for name in fast.names():
         a, b = on_grid(fast, name, grid), on_grid(ladder, name, grid)
         scale = np.abs(b).max()
         assert np.abs(a - b).max() <= 1e-12 * scale, (name, np.abs(a - b).max() / scale)

@@ -21,9 +21,28 @@ modal coordinates ``A = V diag(lambda) V^-1``: per mode the integral of
 the square ``erf(u(tau)) - erf(u(0))`` with ``u`` linear in ``s``; it is
 computed through the Faddeeva function ``w(z) = exp(-z^2) erfc(-i z)``
 (``scipy.special.wofz``) as ``erf(u) = sign (1 - exp(-u^2) w(i sign u))``, which
-is bounded for every argument, so nothing overflows however long the sweep.  A
-sweep on a mode whose eigenvector basis is ill-conditioned (repeated
-eigenvalues) is refused.
+is bounded for every argument, so nothing overflows however long the sweep.
+The ladder path below uses it at every instant it evaluates.
+
+Sweeps on modes with affine guards (scene A) take the Taylor path instead
+(:meth:`ExactSolver._grid_sweeps`, :meth:`ExactSolver._scan_fast`), which needs
+no eigenvector basis, so repeated eigenvalues (critical damping) are exact too.
+On a grid interval, ``s = (tau - tau_i) / h`` in [0, 1], ``sin theta(tau_i + s
+h)`` is a polynomial in ``s`` whose coefficients follow from ``exp(i theta)``'s
+short recursion (:func:`_phase_series`), and the response obeys ``dx_sw/ds = h (A
+x_sw + e_x sin theta)``, so its Taylor coefficients follow from ``x_sw(tau_i)``
+and those of the sine; both are truncated where the remainder bound of the
+propagators (below) holds for ``Aug h`` plus the sine's phase advance over the
+interval.  The response at the grid points is summed from interval to interval,
+``x_sw(tau_(i+1)) = expm(A h) x_sw(tau_i) + int_0^h expm(A (h - r)) e_x sin
+theta(tau_i + r) dr``, the integral by Gauss-Legendre quadrature of an order
+whose error bound is below 1e-20 (an entire integrand of bounded rate), all
+points of a window in one product with the powers of ``expm(A h)`` (as the
+augmented state's), from ``x_sw = 0`` at the restart.  An affine guard is then a
+polynomial on each interval, refined as in the next paragraph but one; states at
+roots and outputs come from the same polynomials.  The private flag
+``ExactSolver._sweep_fast = False`` restores the ladder path (benchmarks); it
+refuses a sweep on a mode whose eigenvector basis is ill-conditioned.
 
 Root isolation: the guards (shifted by the loop's restart offsets) are
 evaluated on a grid of spacing ``h``, a power of two not longer than 1/16 of the
@@ -268,7 +287,7 @@ class ExactSolver(Integrator):
     needs_extremum_check = False
     interpolates_behind_root = True
     _sweep_fast = True
-    """Sweeps on modes with affine guards take the Taylor path (:meth:`_scan_sweep`);
+    """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);
     False (private, for benchmarks) restores the ladder path of refinement rounds."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
@@ -417,7 +436,7 @@ class ExactSolver(Integrator):
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
         out["fast"] = self.affine is not None and not swp
-        # affine guards with sweeps: the same plus the sweeps' parts (_scan_sweep)
+        # affine guards with sweeps: the same plus the sweeps' parts (_grid_sweeps)
         out["fsw"] = taylor_ok and bool(swp)
         out["chain"] = any(sw[5] is None for sw in swp)
         if swp:
@@ -881,7 +900,7 @@ class ExactSolver(Integrator):
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
-                       Pf=P.reshape(K, -1), Rf=[Rq.reshape(K, -1) for Rq in R])
+                       PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             if m:
                 # guards and rates (times their directions) at the grid points from
                 # [w, x_sw, (sigma, sigma', sigma'') per sweep]
@@ -937,8 +956,9 @@ class ExactSolver(Integrator):
                            for _ in self.sweeps]
             memo["have"] = np.zeros(taus.size, bool)
         have = memo["have"]
-        miss = np.unique(idx[~have[idx]])
+        miss = idx[~have[idx]]
         if miss.size:
+            miss = np.unique(miss)
             for S, new in zip(memo["sig"], self._sigma_coefs(taus[miss], h,
                                                              self._sweep_data(h))):
                 S[miss] = new
@@ -991,11 +1011,9 @@ class ExactSolver(Integrator):
         """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
         with the sweeps' coefficients ``sig`` there."""
         S = np.asarray(s, float)[:, None] ** _POW[:sd["K"]]
-        nx, p = self.nx, S.shape[0]
-        out = np.matmul((S @ sd["Pf"]).reshape(p, nx, nx), X0[:, :, None])[:, :, 0]
-        for sg, Rf in zip(sig, sd["Rf"]):
-            out += np.matmul((S @ Rf).reshape(p, nx, -1), sg[:, :, None])[:, :, 0]
-        return out
+        z = np.hstack([X0] + sig)
+        p = S.shape[0]
+        return np.matmul((S @ sd["PRf"]).reshape(p, self.nx, -1), z[:, :, None])[:, :, 0]
 
     def _chain_x(self, tau):
         """``x_sw`` at local times ``tau`` of this segment: the Taylor series from the
@@ -1090,6 +1108,7 @@ class ExactSolver(Integrator):
                                             self.gw).reshape(self.N, K1 * m)
             C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
             C[:, 0, :] += self.gc
+        if len(rows):
             if peak[rows].any():
                 # a maximum is looked at only if the polynomial can reach the firing
                 # side: its largest value on 17 points, plus what a maximum between
