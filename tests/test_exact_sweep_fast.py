@@ -92,20 +92,26 @@ def test_the_ladder_path_refuses_critical_damping_under_a_sweep(monkeypatch):
         run(model, 0.05, t_eval=np.linspace(0, 0.05, 11), **EXACT)
 
 
-def test_critical_damping_under_a_sweep_against_the_reference(monkeypatch):
+@pytest.mark.parametrize("k3, t_end", [
+    (K3, 0.3),
+    # a double real eigenvalue of -1e4 1/s, far faster than the sweep: the grid is
+    # cut for the Taylor path (the reference takes most of the time)
+    pytest.param(1e9, 0.04, marks=pytest.mark.slow),
+])
+def test_critical_damping_under_a_sweep_against_the_reference(monkeypatch, k3, t_end):
     """zeta = 1: the stuck mode's matrix is a Jordan block.  The force pulls the
     bit off (F0 A > W) and pushes the plug to slip (W + F0 A > D)."""
-    F0, W, f0, rate, t_end = 8e4, 6.5e4, 40.0, 50.0, 0.3
-    model = penetration("sweep", F0=F0, W=W, D=D, zeta=1.0, f0=f0, rate=rate)
-    grid = np.linspace(0.0, t_end, 1201)
+    F0, W, f0, rate = 8e4, 6.5e4, 40.0, 50.0
+    model = penetration("sweep", F0=F0, W=W, D=D, zeta=1.0, f0=f0, rate=rate, k3=k3)
+    grid = np.linspace(0.0, t_end, int(4000 * t_end) + 1)
     res = run(model, t_end, t_eval=grid, **EXACT)
     monkeypatch.setattr(scene_a_ref, "RTOL", 1e-13)
-    ref = SceneA(M1, K3, D, 1.0, W=W, force=lambda t: F0 * math.sin(
+    ref = SceneA(M1, k3, D, 1.0, W=W, force=lambda t: F0 * math.sin(
         2 * math.pi * (f0 * t + rate * t * t / 2))).run(t_end, t_eval=grid)
-    names = {"touch": "touch", "separate": "separate", "yield": "yield", "arrest": "arrest"}
+    names = {"touch", "separate", "yield", "arrest"}
     got = guard_events(res)
     want = [(t, n) for t, n in ref.events if n in names]
-    assert len(want) >= 10 and {"yield", "separate"} <= {n for _, n in want}
+    assert len(want) >= 6 and {"yield", "separate"} <= {n for _, n in want}
     assert [g[2] for g in got] == [n for _, n in want]
     dt = np.abs(np.array([g[0] for g in got]) - np.array([t for t, _ in want]))
     assert dt.max() <= 1e-9, dt.max()

@@ -439,6 +439,8 @@ class ExactSolver(Integrator):
         # affine guards with sweeps: the same plus the sweeps' parts (_grid_sweeps)
         out["fsw"] = taylor_ok and bool(swp)
         out["chain"] = any(sw[5] is None for sw in swp)
+        out["aug_norm"] = (float(np.abs(matrix_balance(aug, permute=False, separate=True)[0])
+                                 .sum(axis=0).max()) if out["chain"] else 0.0)
         if swp:
             # [y, y'] = [w, x_sw, (sigma, sigma') per sweep] @ Mys
             Ey = Cy[:, :nx]
@@ -690,6 +692,10 @@ class ExactSolver(Integrator):
             h = 1.0 / self.red.slow
         else:
             h = max(tau_end - (self.tcur - self.t0), 1e-300) / 4
+        if self.chain:
+            # repeated eigenvalues under a sweep: only the Taylor path applies, so
+            # the grid is short enough for it (a real decay faster than the sweep)
+            h = min(h, 1.0 / self.aug_norm) if self.aug_norm > 0 else h
         return 2.0 ** math.floor(math.log2(h))
 
     # -- guards -------------------------------------------------------------------------
