@@ -747,7 +747,8 @@ class ExactSolver(Integrator):
                 tau_r, w_r, flags = self._root
                 self._root = None
                 self.tcur = self.t0 + tau_r
-                Y, YP = self._ys(np.array([tau_r]), w_r[None, :])
+                Y, YP = (self._ys_taylor(np.array([tau_r])) if self.history[-1][4] is not None
+                         else self._ys(np.array([tau_r]), w_r[None, :]))
                 return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
             if self._root is not None or self._front >= tau_target:
                 ys, yps = self.interpolate_many([target])
@@ -907,6 +908,30 @@ class ExactSolver(Integrator):
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
+            # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
+            # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
+            n = self.n
+            Q = Qf.reshape(K1, N, N)
+            Ey = self.Cy[:, :nx]
+            EA = Ey @ self.red.A
+            Yw = np.zeros((N, K, 2 * n))
+            Yw[:, :K1, :n] = np.einsum("ar,jrc->cja", self.Cy, Q)
+            Yw[:, :K1, n:] = np.einsum("ar,jrc->cja", self.Cyp, Q)
+            Yx = np.concatenate([np.einsum("ar,jrc->cja", Ey, P),
+                                 np.einsum("ar,jrc->cja", EA, P)], axis=2)
+            blocks = [Yw, Yx]
+            for (ex, ez, *_), Rq in zip(self.sweeps, R):
+                ey = np.zeros(n)
+                ey[self.red.alg] = ez
+                Ys = np.concatenate([np.einsum("ar,jrl->lja", Ey, Rq),
+                                     np.einsum("ar,jrl->lja", EA, Rq)], axis=2)
+                for j in range(K):
+                    Ys[j, j, :n] += ey
+                    Ys[j, j, n:] += Ey @ ex
+                    Ys[j + 1, j, n:] += ey * (j + 1) / h
+                blocks.append(Ys)
+            Yt = np.concatenate(blocks, axis=0)
+            got["Y"] = Yt.reshape(Yt.shape[0], K * 2 * n)
             if m:
                 # guards and rates (times their directions) at the grid points from
                 # [w, x_sw, (sigma, sigma', sigma'') per sweep]
@@ -1048,6 +1073,42 @@ class ExactSolver(Integrator):
             out[sel] = self._chain_step(XS[i], self._window_sig(entry, i), s,
                                         self._sweep_data(hj))
         return out
+
+    def _ys_taylor(self, tau):
+        """``(y, y')`` at local times ``tau`` of this segment (windows scanned on the
+        Taylor path): ``[y, y'] = sum_j s^j z Y_j`` from the grid point at or before
+        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`)."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        hist = self.history
+        n2 = 2 * self.n
+        out = np.empty((tau.size, n2))
+        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
+            which, groups = None, [len(hist) - 1]
+        else:
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+            groups = sorted(set(which.tolist()))
+        for j in groups:
+            sel = slice(None) if which is None else np.flatnonzero(which == j)
+            entry = hist[j]
+            tg, W, hj, _, XS = entry[:5]
+            t_sel = tau[sel]
+            if XS is None:      # scanned on the ladder path
+                Y, YP = self._ys(t_sel, self._from_grid_at(entry, t_sel))
+                out[sel] = np.hstack([Y, YP])
+                continue
+            sd = self._sweep_data(hj)
+            i = np.maximum(np.searchsorted(tg, t_sel, side="right") - 1, 0)
+            S = (np.maximum(t_sel - tg[i], 0.0) / hj)[:, None] ** _POW[:sd["K"]]
+            z = np.hstack([W[i], XS[i]] + self._window_sig(entry, i))
+            Zc = (z @ sd["Y"]).reshape(z.shape[0], sd["K"], n2)
+            out[sel] = np.einsum("pj,pjo->po", S, Zc)
+        return out[:, :self.n], out[:, self.n:]
+
+    def _from_grid_at(self, entry, tau):
+        tg, W, hj, ladder = entry[:4]
+        i = np.maximum(np.searchsorted(tg, tau, side="right") - 1, 0)
+        return self._from_grid(W[i], np.maximum(tau - tg[i], 0.0), hj, ladder)
 
     def _sweep_coefs(self, W, XS, sig, sd):
         """The guards' polynomials on the intervals from each grid point (points, K,
@@ -1542,6 +1603,8 @@ class ExactSolver(Integrator):
         each from the grid point at or before it, all at once per grid step."""
         taus = np.asarray(times, float) - self.t0
         hist = self.history
+        if hist[-1][4] is not None:
+            return self._ys_taylor(taus)
         h = hist[-1][2]
         if len(hist) == 1:
             tg, W = hist[0][0], hist[0][1]
