@@ -22,6 +22,24 @@ difference between the two paths: the largest deviation of x3 and x4 on the
 output instants relative to their largest magnitude, and the largest difference
 of the switching instants [s] (the same switches in the same order is checked).
 Prints a markdown table; writes ``exact_sweep.csv`` next to this script.
+
+Result on 2026-12-16 (``--full --ladder-repeat 1``; two cores shared with other
+jobs, load average 5-8 during most of it, so the absolute times are ~2x those of
+an idle machine; the ratios are from the same run):
+
+=====  ==================  ========  ========  =========  ========  =========  =====
+case   sweep               switches  Taylor s  us/switch  ladder s  us/switch  ratio
+=====  ==================  ========  ========  =========  ========  =========  =====
+short  4 Hz/s, 100-130 Hz      1252      4.19       3345     10.42       8320   2.49
+full   1 Hz/s, 40-200 Hz       5194     27.74       5341     54.41      10476   1.96
+=====  ==================  ========  ========  =========  ========  =========  =====
+
+Deviation between the paths: x3, x4 1.3e-13 (short) and 1.1e-11 (full), switching
+instants 5.5e-14 s and 6.3e-13 s.  In the full sweep it is 1e-15 before the first
+slip (59 s; one segment of 59 s), grows over the 2600 slips of 59-83 s (each plug
+step fixed by an arrest instant that agrees to rounding) and stays at 1.05e-11
+after them.  Against scipy's DOP853 at rtol 1e-13 over 40-60 Hz (20 s, no
+switch) both paths are off by 6.7e-13 and 6.4e-13 in x3.
 """
 
 from __future__ import annotations
