@@ -34,6 +34,11 @@ short  4 Hz/s, 100-130 Hz      1252      4.19       3345     10.42       8320   
 full   1 Hz/s, 40-200 Hz       5194     27.74       5341     54.41      10476   1.96
 =====  ==================  ========  ========  =========  ========  =========  =====
 
+The ladder path measured here already has the cheaper Faddeeva evaluation of this
+change (one integral per eigenvalue instead of two).  Against the code before the
+change (commit 6ed2dac, exported apart), ``figures.job_sweep`` of the short case
+took 9.0-9.8 s CPU against 2.85-3.0 s (load average 3.4, same minute): 3.2x.
+
 Deviation between the paths: x3, x4 1.3e-13 (short) and 1.1e-11 (full), switching
 instants 5.5e-14 s and 6.3e-13 s.  In the full sweep it is 1e-15 before the first
 slip (59 s; one segment of 59 s), grows over the 2600 slips of 59-83 s (each plug
