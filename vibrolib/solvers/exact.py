@@ -24,9 +24,28 @@ modal coordinates ``A = V diag(lambda) V^-1``: per mode the integral of
 the square ``erf(u(tau)) - erf(u(0))`` with ``u`` linear in ``s``; it is
 computed through the Faddeeva function ``w(z) = exp(-z^2) erfc(-i z)``
 (``scipy.special.wofz``) as ``erf(u) = sign (1 - exp(-u^2) w(i sign u))``, which
-is bounded for every argument, so nothing overflows however long the sweep.  A
-sweep on a mode whose eigenvector basis is ill-conditioned (repeated
-eigenvalues) is refused.
+is bounded for every argument, so nothing overflows however long the sweep.
+The ladder path below uses it at every instant it evaluates.
+
+Sweeps on modes with affine guards (scene A) take the Taylor path instead
+(:meth:`ExactSolver._grid_sweeps`, :meth:`ExactSolver._scan_fast`), which needs
+no eigenvector basis, so repeated eigenvalues (critical damping) are exact too.
+On a grid interval, ``s = (tau - tau_i) / h`` in [0, 1], ``sin theta(tau_i + s
+h)`` is a polynomial in ``s`` whose coefficients follow from ``exp(i theta)``'s
+short recursion (:func:`_phase_series`), and the response obeys ``dx_sw/ds = h (A
+x_sw + e_x sin theta)``, so its Taylor coefficients follow from ``x_sw(tau_i)``
+and those of the sine; both are truncated where the remainder bound of the
+propagators (below) holds for ``Aug h`` plus the sine's phase advance over the
+interval.  The response at the grid points is summed from interval to interval,
+``x_sw(tau_(i+1)) = expm(A h) x_sw(tau_i) + int_0^h expm(A (h - r)) e_x sin
+theta(tau_i + r) dr``, the integral by Gauss-Legendre quadrature of an order
+whose error bound is below 1e-20 (an entire integrand of bounded rate), all
+points of a window in one product with the powers of ``expm(A h)`` (as the
+augmented state's), from ``x_sw = 0`` at the restart.  An affine guard is then a
+polynomial on each interval, refined as in the next paragraph but one; states at
+roots and outputs come from the same polynomials.  The private flag
+``ExactSolver._sweep_fast = False`` restores the ladder path (benchmarks); it
+refuses a sweep on a mode whose eigenvector basis is ill-conditioned.
 
 Root isolation: the guards (shifted by the loop's restart offsets) are
 evaluated on a grid of spacing ``h``, a power of two not longer than 1/16 of the
@@ -115,6 +134,8 @@ _CACHE_SIZE = 64
 _POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
 _SAMPLES = np.linspace(0.0, 1.0, 17)[None, :] ** _POW[:, None]    # s^j at 17 points
 _CURV = _POW * (_POW - 1.0)                                      # j (j - 1)
+_POW4 = np.arange(_POW.size) % 4
+_FACT = np.array([float(math.factorial(j)) for j in range(_POW.size)])
 
 
 def _cache(mode):
@@ -158,18 +179,23 @@ class _Reduction:
         self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
         self._modal = None
 
-    def modal(self, what):
-        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked."""
+    def modal(self, what, strict=True):
+        """Eigenvalues, eigenvectors and their inverse (for sweeps), checked: an
+        ill-conditioned basis (repeated eigenvalues) raises, or with ``strict``
+        False gives ``None`` (the sweep is then summed by Taylor series)."""
         if self._modal is None:
             lam, V = np.linalg.eig(self.A)
             cond = np.linalg.cond(V)
-            if not cond < 1e8:
-                raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode "
-                                      f"with repeated eigenvalues (eigenvector condition "
-                                      f"{cond:.2g}); its closed form is not implemented; "
-                                      "use solver='ida'")
-            self._modal = (lam, V, np.linalg.inv(V))
-        return self._modal
+            self._modal = (lam, V, np.linalg.inv(V)) if cond < 1e8 else cond
+        if isinstance(self._modal, tuple):
+            return self._modal
+        if not strict:
+            return None
+        raise SimulationError(f"solver='exact': {what}: a swept sine drives a mode with "
+                              f"repeated eigenvalues (eigenvector condition "
+                              f"{self._modal:.2g}); its Taylor form needs guards affine in "
+                              "y and y' and a grid step where the Taylor propagator "
+                              "applies; use solver='ida'")
 
 
 def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
@@ -205,6 +231,19 @@ def _faddeeva_erf_diff(lam, tau, alpha, beta, phi):
         K = lam * (tau - sstar) + 1j * (alpha * sstar ** 2 + beta * sstar + phi) + us * us
         out = out + np.where(jump, (sg1 - sg0) * np.exp(np.where(jump, K, 0.0)), 0.0)
     return math.sqrt(math.pi) / (2 * g) * out
+
+
+def _phase_series(a, K):
+    """``M`` (K + 1, K + 1) with ``exp(i (b s + a s^2)) = sum_j c_j(b) s^j + O(s^(K+1))``
+    and ``c_j(b) = sum_m M[m, j] b^m``: ``c_0 = 1``, ``c_1 = i b``, ``(j + 1) c_(j+1) =
+    i (b c_j + 2 a c_(j-1))`` (from ``E' = i (b + 2 a s) E``)."""
+    M = np.zeros((K + 1, K + 1), complex)
+    M[0, 0] = 1.0
+    for j in range(K):
+        M[1:, j + 1] = 1j * M[:-1, j] / (j + 1)
+        if j:
+            M[:, j + 1] += 2j * a * M[:, j - 1] / (j + 1)
+    return M
 
 
 def _horner(rc, x):
@@ -255,6 +294,9 @@ class ExactSolver(Integrator):
     label = "the exact solver"
     needs_extremum_check = False
     interpolates_behind_root = True
+    _sweep_fast = True
+    """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);
+    False (private, for benchmarks) restores the ladder path of refinement rounds."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -325,7 +367,7 @@ class ExactSolver(Integrator):
         y0 = np.asarray(y0, float)
         yp0 = np.asarray(yp0, float)
         red = self.red = _reduction(mode, t0, y0, yp0, p)
-        key = (id(red), p.tobytes())
+        key = (id(red), p.tobytes(), self._sweep_fast)
         mats = self.cache.get(key)
         if mats is None:
             mats = self.cache[key] = self._matrices(red, p)
@@ -347,6 +389,7 @@ class ExactSolver(Integrator):
                        for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
         self.tcur = self.t0
         self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
+        self._xfront = np.zeros(self.nx)        # the sweeps' response there
         self.first_window = True
         self.history = []       # (taus, W, h, ladder) of every window of this segment
 
@@ -384,12 +427,19 @@ class ExactSolver(Integrator):
         aug[:nx, nx:] = Qx
         aug[nx:, nx:] = S
         swp = []
+        label = mode.model.mode_label(mode.key)
+        # the sweeps' fast path (affine guards) can do without an eigenvector basis
+        taylor_ok = (self.affine is not None or not self.m) and self._sweep_fast
         for k, (a, al, be, ph) in enumerate(sweeps):
             e = -red.Minv[:, self.lf.sweep_rows[k]] * a
             if al == 0:
                 raise ParameterError("solver='exact': a sweep of rate 0 (use a Sine)")
-            lam, V, Vinv = red.modal(mode.model.mode_label(mode.key))
-            swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
+            modal = red.modal(label, strict=not taylor_ok)
+            if modal is None:       # repeated eigenvalues: summed by Taylor series
+                swp.append((e[:nx], e[nx:], al, be, ph, None, None, None))
+            else:
+                lam, V, Vinv = modal
+                swp.append((e[:nx], e[nx:], al, be, ph, lam, V, Vinv @ e[:nx]))
         # fastest rate of Aug (the sweeps are evaluated in closed form apart)
         rho = max([float(np.max(np.abs(red.lam))) if red.lam.size else 0.0] + omegas)
         # y = Cy w, y' = Cyp w, y'' = Cypp w (without the sweeps' parts)
@@ -418,9 +468,26 @@ class ExactSolver(Integrator):
                 h = min(h, 2.0 / norm) if h > 0 else 2.0 / norm
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
-        out["fast"] = (self.affine is not None and not swp
-                       and getattr(self.affine, "degree", 0) <= deg)
-        if out["fast"]:
+        # guards affine in y, y' and polynomial in t up to the ramps' degree
+        affine_ok = self.affine is not None and getattr(self.affine, "degree", 0) <= deg
+        out["fast"] = affine_ok and not swp
+        # affine guards with sweeps: the same plus the sweeps' parts (_grid_sweeps)
+        out["fsw"] = taylor_ok and bool(swp) and (affine_ok or not self.m)
+        out["chain"] = any(sw[5] is None for sw in swp)
+        out["aug_norm"] = (float(np.abs(matrix_balance(aug, permute=False, separate=True)[0])
+                                 .sum(axis=0).max()) if out["chain"] else 0.0)
+        if swp:
+            # [y, y'] = [w, x_sw, (sigma, sigma') per sweep] @ Mys
+            Ey = Cy[:, :nx]
+            blocks = [np.hstack([Cy.T, Cyp.T]), np.hstack([Ey.T, (Ey @ red.A).T])]
+            for ex, ez, *_ in swp:
+                ey = np.zeros(n)
+                ey[red.alg] = ez
+                blocks += [np.concatenate([ey, Ey @ ex])[None, :],
+                           np.concatenate([np.zeros(n), ey])[None, :]]
+            out["Mys"] = np.vstack(blocks)
+        out["swtay"] = {}
+        if (out["fast"] or out["fsw"]) and self.affine is not None:
             rows = self.affine(p)
             gw = rows[:, :n] @ Cy + rows[:, n:2 * n] @ Cyp
             for j in range(1, rows.shape[1] - 2 * n):
@@ -434,26 +501,53 @@ class ExactSolver(Integrator):
             # the constant generator (w[nx] = 1 exactly: its row of Aug is zero, so
             # of every propagator too) carries the guards' constant parts
             out["gwd_both"][nx, :self.m] += self.dirs * rows[:, 2 * n]
+        if out["fsw"] and self.affine is not None:
+            # guard = gw . w + gc + gx . x_sw + sum (gs sigma + gsp sigma'), from
+            # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey (A x_sw + ex sigma) + ey sigma'
+            ry, ryp = rows[:, :n], rows[:, n:2 * n]
+            Ey = Cy[:, :nx]
+            out["gx"] = ry @ Ey + ryp @ Ey @ red.A
+            out["gs"], out["gsp"] = [], []
+            for ex, ez, *_ in swp:
+                ey = np.zeros(n)
+                ey[red.alg] = ez
+                out["gs"].append(ryp @ (Ey @ ex) + ry @ ey)
+                out["gsp"].append(ryp @ ey)
+            out["gx_e"] = [out["gx"] @ ex for ex, *_ in swp]
+            out["gx_ae"] = [out["gx"] @ (red.A @ ex) for ex, *_ in swp]
         return out
 
     # -- closed form ------------------------------------------------------------------
     def _sweep(self, tau):
         """Sweep parts at local times ``tau``: x_sw, and sigma, sigma', sigma'' per sweep."""
         tau = np.atleast_1d(np.asarray(tau, float))
-        xs = np.zeros((tau.size, self.nx))
+        xs = self._sweep_x(tau)
         sig = []
-        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
-            both = _faddeeva_erf_diff(np.concatenate([lam, lam]), tau,
-                                      np.repeat([al, -al], lam.size),
-                                      np.repeat([be, -be], lam.size),
-                                      np.repeat([ph, -ph], lam.size))
-            jp, jm = both[:, :lam.size], both[:, lam.size:]
-            xs += (((jp - jm) / 2j * coef[None, :]) @ V.T).real
+        for ex, ez, al, be, ph, *_ in self.sweeps:
             th = al * tau * tau + be * tau + ph
             dth = 2 * al * tau + be
             s, c = np.sin(th), np.cos(th)
             sig.append((s, dth * c, 2 * al * c - dth * dth * s))
         return xs, sig
+
+    def _sweep_x(self, tau):
+        """The sweeps' response ``x_sw`` at local times ``tau`` (points by nx): the
+        Faddeeva closed form in modal coordinates, or (repeated eigenvalues) the
+        Taylor series from the stored grid (:meth:`_chain_x`)."""
+        if self.chain or (self.fsw and self.history):
+            return self._chain_x(tau)
+        return self._faddeeva_x(tau)
+
+    def _faddeeva_x(self, tau):
+        """``x_sw`` at ``tau`` by the Faddeeva closed form: with ``sin theta =
+        Im exp(i theta)`` and the modes closed under conjugation (``A`` and ``e_x``
+        real), ``x_sw = Im(V (J(lambda) coef))``, ``J`` the integral of
+        :func:`_faddeeva_erf_diff`."""
+        xs = np.zeros((tau.size, self.nx))
+        for ex, ez, al, be, ph, lam, V, coef in self.sweeps:
+            J = _faddeeva_erf_diff(lam, tau, al, be, ph)
+            xs += ((J * coef[None, :]) @ V.T).imag
+        return xs
 
     def _states(self, tau, W):
         """``y, y', y''`` (points by unknowns) from augmented states ``W`` at ``tau``."""
@@ -480,6 +574,13 @@ class ExactSolver(Integrator):
 
     def _ys(self, tau, W):
         """``y, y'`` (points by unknowns) from augmented states ``W`` at ``tau``."""
+        if self.sweeps and self.fsw:
+            parts = [W, self._sweep_x(tau)]
+            for ex, ez, al, be, ph, *_ in self.sweeps:
+                th = al * tau * tau + be * tau + ph
+                parts += [np.sin(th)[:, None], ((2 * al * tau + be) * np.cos(th))[:, None]]
+            Z = np.hstack(parts) @ self.Mys
+            return Z[:, :self.n], Z[:, self.n:]
         if self.sweeps:
             Y, YP, _ = self._states(tau, W)
             return Y, YP
@@ -629,6 +730,10 @@ class ExactSolver(Integrator):
             h = 1.0 / self.red.slow
         else:
             h = max(tau_end - (self.tcur - self.t0), 1e-300) / 4
+        if self.chain:
+            # repeated eigenvalues under a sweep: only the Taylor path applies, so
+            # the grid is short enough for it (a real decay faster than the sweep)
+            h = min(h, 1.0 / self.aug_norm) if self.aug_norm > 0 else h
         return 2.0 ** math.floor(math.log2(h))
 
     # -- guards -------------------------------------------------------------------------
@@ -680,7 +785,8 @@ class ExactSolver(Integrator):
                 tau_r, w_r, flags = self._root
                 self._root = None
                 self.tcur = self.t0 + tau_r
-                Y, YP = self._ys(np.array([tau_r]), w_r[None, :])
+                Y, YP = (self._ys_taylor(np.array([tau_r])) if self.history[-1][4] is not None
+                         else self._ys(np.array([tau_r]), w_r[None, :]))
                 return StepResult(self.tcur, Y[0], YP[0], ROOT_RETURN, roots=flags)
             if self._root is not None or self._front >= tau_target:
                 ys, yps = self.interpolate_many([target])
@@ -738,20 +844,321 @@ class ExactSolver(Integrator):
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
-        self.history.append((taus, W, h, ladder))
+        sd = self._sweep_data(h) if self.fsw else None
+        if self.chain and sd is None:
+            raise SimulationError(
+                f"solver='exact': {self.mode.model.mode_label(self.mode.key)}: a swept "
+                "sine drives a mode with repeated eigenvalues and the Taylor propagator "
+                f"does not apply at the grid step {h:.3g} s (a real decay faster than the "
+                "grid); use solver='ida'")
+        XS = None
+        if sd is not None:
+            XS, SIG = self._grid_sweeps(taus, h, sd)
+        entry = (taus, W, h, ladder, XS, {})
+        self.history.append(entry)
         found = None
         if self.m:
-            tay = self._taylor(h) if self.fast else None
-            found = (self._scan_fast(taus, W, h, tay) if tay is not None
-                     else self._scan(taus, W, h, ladder))
+            if sd is not None:
+                Z = np.hstack([W, XS] + SIG)
+                found = self._scan_fast(
+                    taus, W, h, None, GR=Z @ sd["GR"],
+                    coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
+                                                         self._window_sig(entry, rows), sd))
+            else:
+                tay = self._taylor(h) if self.fast else None
+                found = (self._scan_fast(taus, W, h, tay) if tay is not None
+                         else self._scan(taus, W, h, ladder))
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
+            self._xfront = None         # at the root: from the window if asked for
         else:
             self._front, self._wfront = float(taus[-1]), W[-1]
+            if XS is not None:
+                self._xfront = XS[-1]
+
+    # -- sweeps on the Taylor polynomials -----------------------------------------------
+    def _sweep_data(self, h):
+        """Taylor data of the sweeps on a grid interval of length ``h`` (cached per
+        ``h`` with the mode's matrices), or ``None`` where :meth:`_taylor` does not
+        apply.
+
+        With ``s = (tau - tau_i) / h`` in [0, 1] and ``sigma(s) = sum_l sigma_l s^l``
+        (:meth:`_sigma_coefs`), the response ``x_sw(s) = sum_j s^j X_j`` obeys
+        ``dx_sw/ds = h (A x_sw + e_x sigma)``, so ``X_(j+1) = h (A X_j + e_x
+        sigma_j) / (j + 1)``: ``X_j = P_j X_0 + R_j sigma`` with ``P_j = (A h)^j / j!``
+        and ``R_j[:, l] = h^(j-l) A^(j-1-l) e_x l! / j!`` (``l < j``).  ``K`` terms,
+        where the remainder bound of :meth:`_taylor` holds for the 1-norm of ``Aug h``
+        plus the sweep's phase advance over the interval (at most ``2 pi / 16``, the
+        grid rule, and ``2 |alpha| h^2``).  ``C``: the guards' coefficients from
+        ``z = [w, x_sw, sigma of each sweep]``, ``C[z, j, k]`` (:meth:`_sweep_coefs`).
+        """
+        got = self.swtay.get(h, False)
+        if got is not False:
+            return got
+        tay = self._taylor(h)
+        got = None
+        if tay is not None:
+            Qf, K1, _ = tay
+            nx, N, m = self.nx, self.N, self.m
+            B = matrix_balance(self.aug, permute=False, separate=True)[0]
+            theta = float(np.abs(B).sum(axis=0).max()) * h
+            theta += (2 * math.pi / GRID_PER_PERIOD
+                      + 2 * max(abs(sw[2]) for sw in self.sweeps) * h * h)
+            bound, j = theta * math.exp(theta), 0
+            while bound > TAYLOR_TOL or j < 2:
+                j += 1
+                bound *= theta / (j + 1)
+            K = max(j + 1, K1)
+            Ah = self.red.A * h
+            P = [np.eye(nx)]
+            for j in range(1, K):
+                P.append(P[-1] @ Ah / j)
+            P = np.array(P)
+            R = []
+            for ex, *_ in self.sweeps:
+                Rq = np.zeros((K, nx, K + 1))
+                for l in range(K - 1):
+                    v = h * ex / (l + 1)
+                    Rq[l + 1, :, l] = v
+                    for j in range(l + 1, K - 1):
+                        v = Ah @ v / (j + 1)
+                        Rq[j + 1, :, l] = v
+                R.append(Rq)
+            PhiA = P.sum(axis=0)
+            # Gauss-Legendre on [0, 1]: error ~ (n!)^4 / ((2n+1) (2n)!^3) theta^(2n)
+            nq = 4
+            while (math.factorial(nq) ** 4 / ((2 * nq + 1) * math.factorial(2 * nq) ** 3)
+                   * max(theta, 1.0) ** (2 * nq) > TAYLOR_TOL):
+                nq += 1
+            x, wq = np.polynomial.legendre.leggauss(nq)
+            nodes, wq = (x + 1) / 2, wq / 2
+            # expm(A h (1 - r)) = sum_j (1 - r)^j P_j
+            Er = np.einsum("qj,jab->qab", (1 - nodes)[:, None] ** _POW[:K], P)
+            V = [(wq[:, None] * h) * (Er @ ex) for ex, *_ in self.sweeps]   # (nq, nx)
+            PA = np.empty((WINDOW + 1, nx, nx))
+            PA[0] = np.eye(nx)
+            for i in range(1, WINDOW + 1):
+                PA[i] = PA[i - 1] @ PhiA
+            # T[i, l] = Phi_A^(i - l) for l <= i (X_(i+1) gets b_l through it), else 0
+            idx = np.arange(WINDOW)[:, None] - np.arange(WINDOW)[None, :]
+            T = np.where((idx >= 0)[:, :, None, None], PA[np.maximum(idx, 0)], 0.0)
+            T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
+            M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
+            got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
+                       PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
+            # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
+            # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
+            n = self.n
+            Q = Qf.reshape(K1, N, N)
+            Ey = self.Cy[:, :nx]
+            EA = Ey @ self.red.A
+            Yw = np.zeros((N, K, 2 * n))
+            Yw[:, :K1, :n] = np.einsum("ar,jrc->cja", self.Cy, Q)
+            Yw[:, :K1, n:] = np.einsum("ar,jrc->cja", self.Cyp, Q)
+            Yx = np.concatenate([np.einsum("ar,jrc->cja", Ey, P),
+                                 np.einsum("ar,jrc->cja", EA, P)], axis=2)
+            blocks = [Yw, Yx]
+            for (ex, ez, *_), Rq in zip(self.sweeps, R):
+                ey = np.zeros(n)
+                ey[self.red.alg] = ez
+                Ys = np.concatenate([np.einsum("ar,jrl->lja", Ey, Rq),
+                                     np.einsum("ar,jrl->lja", EA, Rq)], axis=2)
+                for j in range(K):
+                    Ys[j, j, :n] += ey
+                    Ys[j, j, n:] += Ey @ ex
+                    Ys[j + 1, j, n:] += ey * (j + 1) / h
+                blocks.append(Ys)
+            Yt = np.concatenate(blocks, axis=0)
+            got["Y"] = Yt.reshape(Yt.shape[0], K * 2 * n)
+            if m:
+                # guards and rates (times their directions) at the grid points from
+                # [w, x_sw, (sigma, sigma', sigma'') per sweep]
+                d = self.dirs
+                rowsx = np.hstack([d * self.gx.T, d * (self.gx @ self.red.A).T])
+                blocks = [self.gwd_both, rowsx]
+                for (ex, *_), gs, gsp in zip(self.sweeps, self.gs, self.gsp):
+                    z = np.zeros(m)
+                    blocks += [np.concatenate([d * gs, d * (self.gx @ ex)])[None, :],
+                               np.concatenate([d * gsp, d * gs])[None, :],
+                               np.concatenate([z, d * gsp])[None, :]]
+                got["GR"] = np.vstack(blocks)
+                Q = Qf.reshape(K1, N, N)
+                blocks = [np.zeros((N, K, m)), np.einsum("jrc,kr->cjk", P, self.gx)]
+                blocks[0][:, :K1] = np.einsum("jrc,kr->cjk", Q, self.gw)
+                for Rq, gs, gsp in zip(R, self.gs, self.gsp):
+                    Cs = np.einsum("jrl,kr->ljk", Rq, self.gx)
+                    for j in range(K):
+                        Cs[j, j] += gs                  # sigma itself
+                        Cs[j + 1, j] += gsp * (j + 1) / h   # sigma' = (d/ds) sigma / h
+                    blocks.append(Cs)
+                C = np.concatenate(blocks, axis=0)
+                got["C"] = C.reshape(C.shape[0], K * m)
+        self.swtay[h] = got
+        return got
+
+    def _sigma_coefs(self, taus, h, sd):
+        """Per sweep, the Taylor coefficients in ``s`` (points, K + 1) of
+        ``sin theta(tau_i + s h)`` at each ``tau_i``: ``exp(i theta) = exp(i theta_i)
+        c(b)``, ``b = theta'(tau_i) h``, where ``c_j(b) = sum_m M[j, m] b^m`` are the
+        coefficients of ``exp(i (b s + a s^2))`` (``a = alpha h^2``, ``M`` from
+        :meth:`_sweep_data`)."""
+        taus = np.asarray(taus, float)
+        K1 = sd["K"] + 1
+        n = _POW[:K1]
+        out = []
+        for (ex, ez, al, be, ph, *_), M in zip(self.sweeps, sd["M"]):
+            th = al * taus * taus + be * taus + ph
+            b = (2 * al * taus + be) * h
+            c = (b[:, None] ** n) @ M.view(float).reshape(K1, 2 * K1)   # [Re, Im] interleaved
+            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c
+            out.append(np.sin(th)[:, None] * c[:, 0::2] + np.cos(th)[:, None] * c[:, 1::2])
+        return out
+
+    def _window_sig(self, entry, idx):
+        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window, each
+        computed once (the scan, the root's guards and state, the outputs ask for the
+        same intervals)."""
+        taus, h, memo = entry[0], entry[2], entry[5]
+        idx = np.asarray(idx, dtype=np.intp)
+        if "sig" not in memo:
+            memo["sig"] = [np.empty((taus.size, self._sweep_data(h)["K"] + 1))
+                           for _ in self.sweeps]
+            memo["have"] = np.zeros(taus.size, bool)
+        have = memo["have"]
+        miss = idx[~have[idx]]
+        if miss.size:
+            miss = np.unique(miss)
+            for S, new in zip(memo["sig"], self._sigma_coefs(taus[miss], h,
+                                                             self._sweep_data(h))):
+                S[miss] = new
+            have[miss] = True
+        return [S[idx] for S in memo["sig"]]
+
+    def _grid_sweeps(self, taus, h, sd):
+        """The sweeps' response on the window's grid (points, nx) and, per sweep,
+        ``sigma, sigma', sigma''`` there (points, 3).
+
+        Over a full step ``X_(i+1) = Phi_A X_i + b_i`` with ``b_i = int_0^h
+        expm(A (h - r)) e_x sigma(tau_i + r) dr`` by Gauss-Legendre quadrature
+        (:meth:`_sweep_data`: an entire integrand of bounded rate, the rule's error
+        far below rounding), summed from the frontier's value as the augmented
+        state's powers are: ``X_i = Phi_A^i X_0 + sum_(l < i) Phi_A^(i-1-l) b_l``.
+        Intervals shorter than ``h`` (the stop, the first window's extra points)
+        use the Taylor series (:meth:`_chain_step`)."""
+        n = taus.size - 1
+        L = np.diff(taus)
+        full = np.abs(L - h) <= 1e-12 * h
+        sig3 = []
+        b = np.zeros((n, self.nx))
+        r = sd["nodes"] * h
+        for (ex, ez, al, be, ph, *_), Vq in zip(self.sweeps, sd["V"]):
+            th = al * taus * taus + be * taus + ph
+            dth = 2 * al * taus + be
+            sn, cs = np.sin(th), np.cos(th)
+            sig3 += [sn[:, None], (dth * cs)[:, None], (2 * al * cs - dth * dth * sn)[:, None]]
+            tq = taus[:-1, None] + r[None, :]
+            b += np.sin(al * tq * tq + be * tq + ph) @ Vq
+        X = np.empty((n + 1, self.nx))
+        if self._xfront is None:
+            self._xfront = self._chain_x(np.array([taus[0]]))[0]
+        X[0] = self._xfront
+        lead = n if full.all() else int(np.argmin(full))
+        if lead:
+            k = lead * self.nx
+            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, self.nx)
+                             + sd["PA"][1:lead + 1] @ X[0])
+        for i in range(lead, n):
+            if full[i]:
+                X[i + 1] = sd["PhiA"] @ X[i] + b[i]
+            else:
+                X[i + 1] = self._chain_step(X[i:i + 1],
+                                            self._sigma_coefs(taus[i:i + 1], h, sd),
+                                            L[i:i + 1] / h, sd)[0]
+        return X, sig3
+
+    def _chain_step(self, X0, sig, s, sd):
+        """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
+        with the sweeps' coefficients ``sig`` there."""
+        S = np.asarray(s, float)[:, None] ** _POW[:sd["K"]]
+        z = np.hstack([X0] + sig)
+        p = S.shape[0]
+        return np.matmul((S @ sd["PRf"]).reshape(p, self.nx, -1), z[:, :, None])[:, :, 0]
+
+    def _chain_x(self, tau):
+        """``x_sw`` at local times ``tau`` of this segment: the Taylor series from the
+        stored grid point at or before each instant (the Faddeeva closed form in
+        windows scanned without the Taylor data)."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        out = np.zeros((tau.size, self.nx))
+        hist = self.history
+        if not hist:
+            return out
+        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
+            which, groups = None, [len(hist) - 1]
+        else:
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+            groups = sorted(set(which.tolist()))
+        for j in groups:
+            sel = slice(None) if which is None else np.flatnonzero(which == j)
+            entry = hist[j]
+            tg, _, hj, _, XS = entry[:5]
+            if XS is None:
+                out[sel] = self._faddeeva_x(tau[sel])
+                continue
+            i = np.maximum(np.searchsorted(tg, tau[sel], side="right") - 1, 0)
+            s = np.maximum(tau[sel] - tg[i], 0.0) / hj
+            out[sel] = self._chain_step(XS[i], self._window_sig(entry, i), s,
+                                        self._sweep_data(hj))
+        return out
+
+    def _ys_taylor(self, tau):
+        """``(y, y')`` at local times ``tau`` of this segment (windows scanned on the
+        Taylor path): ``[y, y'] = sum_j s^j z Y_j`` from the grid point at or before
+        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`)."""
+        tau = np.atleast_1d(np.asarray(tau, float))
+        hist = self.history
+        n2 = 2 * self.n
+        out = np.empty((tau.size, n2))
+        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
+            which, groups = None, [len(hist) - 1]
+        else:
+            starts = np.array([w[0][0] for w in hist])
+            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+            groups = sorted(set(which.tolist()))
+        for j in groups:
+            sel = slice(None) if which is None else np.flatnonzero(which == j)
+            entry = hist[j]
+            tg, W, hj, _, XS = entry[:5]
+            t_sel = tau[sel]
+            if XS is None:      # scanned on the ladder path
+                Y, YP = self._ys(t_sel, self._from_grid_at(entry, t_sel))
+                out[sel] = np.hstack([Y, YP])
+                continue
+            sd = self._sweep_data(hj)
+            i = np.maximum(np.searchsorted(tg, t_sel, side="right") - 1, 0)
+            S = (np.maximum(t_sel - tg[i], 0.0) / hj)[:, None] ** _POW[:sd["K"]]
+            z = np.hstack([W[i], XS[i]] + self._window_sig(entry, i))
+            Zc = (z @ sd["Y"]).reshape(z.shape[0], sd["K"], n2)
+            out[sel] = np.einsum("pj,pjo->po", S, Zc)
+        return out[:, :self.n], out[:, self.n:]
+
+    def _from_grid_at(self, entry, tau):
+        tg, W, hj, ladder = entry[:4]
+        i = np.maximum(np.searchsorted(tg, tau, side="right") - 1, 0)
+        return self._from_grid(W[i], np.maximum(tau - tg[i], 0.0), hj, ladder)
+
+    def _sweep_coefs(self, W, XS, sig, sd):
+        """The guards' polynomials on the intervals from each grid point (points, K,
+        m), constant parts included, from ``z = [w, x_sw, sigma]`` (one product)."""
+        Z = np.hstack([W, XS] + sig)
+        C = (Z @ sd["C"]).reshape(W.shape[0], sd["K"], self.m)
+        C[:, 0, :] += self.gc
+        return C
 
     # -- affine guards on the Taylor polynomials ----------------------------------------
-    def _scan_fast(self, taus, W, h, tay):
+    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None):
         """:meth:`_scan` for affine guards: on each grid interval a guard is the
         polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
         the Taylor propagators), so crossings and maxima are refined on a scalar
@@ -764,11 +1171,17 @@ class ExactSolver(Integrator):
         crossing between grid points is found whatever its depth).  A restart
         offset is dropped from the first grid instant where the guard is beyond
         its band on the non-firing side (``direction * g < -|offset|``, the loop's
-        rule), and the scan goes on with the unshifted guard."""
+        rule), and the scan goes on with the unshifted guard.
+
+        ``GR`` (guards and rates at the grid points, times their directions) and
+        ``coefs(rows)`` (the polynomials' coefficients (rows, K, m) on the intervals
+        from those grid points, constant parts included): given when the guards
+        carry more than the augmented state (the sweeps, :meth:`_scan_window`)."""
         m = self.m
-        GR = W @ self.gwd_both          # guards and rates, times their directions
-        self.nres += taus.size
         d = self.dirs
+        if GR is None:
+            GR = W @ self.gwd_both          # guards and rates, times their directions
+        self.nres += taus.size
         raw = GR[:, :m]
         rs = GR[:, m:]
         offsets = self.offsets
@@ -793,7 +1206,10 @@ class ExactSolver(Integrator):
         best = None
         cand = cross | peak
         rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
-        if len(rows):
+        if len(rows) and coefs is not None:
+            C = coefs(rows)
+            K1 = C.shape[1]
+        elif len(rows):
             Qf, K1, _ = tay
             gq = self.gq.get(h)
             if gq is None:
@@ -803,6 +1219,7 @@ class ExactSolver(Integrator):
                                             self.gw).reshape(self.N, K1 * m)
             C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
             C[:, 0, :] += self.gc
+        if len(rows):
             if peak[rows].any():
                 # a maximum is looked at only if the polynomial can reach the firing
                 # side: its largest value on 17 points, plus what a maximum between
@@ -824,7 +1241,7 @@ class ExactSolver(Integrator):
                 hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
                                       ends)
                 if hit is not None and (best is None or hit < best[0]):
-                    best = (hit, k, i, tau_i)
+                    best = (hit, k, i, tau_i, r)
             if best is not None:
                 break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
@@ -833,9 +1250,12 @@ class ExactSolver(Integrator):
                 offsets[k] = 0.0
         if best is None:
             return None
-        tau_r, k_first, i, tau_i = best
+        tau_r, k_first, i, tau_i, r = best
         w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
-        g_r = self.gw @ w_r + self.gc
+        if coefs is None:
+            g_r = self.gw @ w_r + self.gc
+        else:
+            g_r = ((tau_r - tau_i) / h) ** _POW[:K1] @ C[r]
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
@@ -943,6 +1363,21 @@ class ExactSolver(Integrator):
         self._eps = 1e-4 * h
         if self.fast:
             return self._leaving_zero_fast(h)
+        if self.fsw and self.m and self.affine is not None:
+            # value, rate and acceleration at tau = 0 (x_sw(0) = 0, x_sw' = e_x sigma,
+            # x_sw'' = A e_x sigma + e_x sigma'), with sigma's derivatives there
+            v = self.gw_three @ self.w0
+            v[:self.m] += self.gc
+            for (ex, ez, al, be, ph, *_), gs, gsp, gxe, gxae in zip(
+                    self.sweeps, self.gs, self.gsp, self.gx_e, self.gx_ae):
+                sn, cs = math.sin(ph), math.cos(ph)
+                s0, s1 = sn, be * cs
+                s2 = 2 * al * cs - be * be * sn
+                s3 = -be ** 3 * cs - 6 * al * be * sn
+                v += np.concatenate([gs * s0 + gsp * s1,
+                                     gxe * s0 + gs * s1 + gsp * s2,
+                                     gxae * s0 + gxe * s1 + gs * s2 + gsp * s3])
+            return self._leaving_zero_fast(h, v.tolist())
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -957,12 +1392,17 @@ class ExactSolver(Integrator):
             return None
         return np.where(now, self.dirs, 0.0)
 
-    def _leaving_zero_fast(self, h):
+    def _leaving_zero_fast(self, h, v=None):
         """:meth:`_leaving_zero` for affine guards (value, rate and acceleration are
-        dot products with the augmented state; scalar, a few guards)."""
+        dot products with the augmented state; scalar, a few guards).  ``v``: values,
+        rates and accelerations given (sweeps, constant parts included)."""
         m = self.m
-        v = (self.gw_three @ self.w0).tolist()
-        gc, dirs, offsets = self.gc.tolist(), self.dirs.tolist(), self.offsets.tolist()
+        gc = self.gc.tolist()
+        if v is None:
+            v = (self.gw_three @ self.w0).tolist()
+        else:
+            gc = [0.0] * m
+        dirs, offsets = self.dirs.tolist(), self.offsets.tolist()
         flags = None
         for k in range(m):
             off = abs(offsets[k])
@@ -1245,6 +1685,8 @@ class ExactSolver(Integrator):
         each from the grid point at or before it, all at once per grid step."""
         taus = np.asarray(times, float) - self.t0
         hist = self.history
+        if hist[-1][4] is not None:
+            return self._ys_taylor(taus)
         h = hist[-1][2]
         if len(hist) == 1:
             tg, W = hist[0][0], hist[0][1]
@@ -1257,7 +1699,7 @@ class ExactSolver(Integrator):
             which = np.maximum(np.searchsorted(starts, taus, side="right") - 1, 0)
             for j in set(which.tolist()):
                 sel = np.flatnonzero(which == j)
-                tg, W, hj, ladder = hist[j]
+                tg, W, hj, ladder = hist[j][:4]
                 i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
                 out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
                                              ladder)
