@@ -28,12 +28,79 @@ def _gradient_index(mode):
     return idx
 
 
+class _ModeGuards:
+    """What the guard questions of one mode need that depends on the mode and the
+    run's tolerances only (built once per mode and run, not at every event)."""
+
+    __slots__ = ("m", "gk", "gj", "dirs", "dirs_list", "atol_gj", "slots_gj", "movable",
+                 "rows", "grads")
+
+    def __init__(self, mode, tol):
+        self.m = len(mode.guards)
+        self.gk, self.gj = _gradient_index(mode)
+        self.dirs = np.array(mode.directions, dtype=float)
+        self.dirs_list = list(mode.directions)
+        self.atol_gj = tol.atol_vector(mode)[self.gj]
+        self.slots_gj = tol.slots(mode)[self.gj]
+        self.movable = mode.differential & ~mode.pinned
+        # per guard: which gradient entries move which unknowns in a projection
+        # (differential, not pinned); a guard names an unknown once, so a plain
+        # indexed store builds its gradient row
+        self.rows = {}
+        for k in range(self.m):
+            sel = np.flatnonzero((self.gk == k) & self.movable[self.gj])
+            self.rows[k] = (sel, self.gj[sel])
+        self.grads = np.zeros(self.gk.size)
+
+
+class GuardState:
+    """Values, rates and bands of one mode's guards at one state ``(t, y, y')``,
+    each computed once when first asked for (several decisions at an event ask
+    the same questions of the same state)."""
+
+    __slots__ = ("tools", "mode", "t", "y", "yp", "_g", "_band", "_rates")
+
+    def __init__(self, tools, mode, t, y, yp):
+        self.tools, self.mode, self.t, self.y, self.yp = tools, mode, t, y, yp
+        self._g = self._band = self._rates = None
+
+    @property
+    def g(self) -> np.ndarray:
+        if self._g is None:
+            self._g = self.tools.values(self.mode, self.t, self.y, self.yp)
+        return self._g
+
+    @property
+    def band(self) -> np.ndarray:
+        if self._band is None:
+            self._band = self.tools.bands(self.mode, self.t, self.y, self.yp)
+        return self._band
+
+    @property
+    def rates(self) -> dict:
+        if self._rates is None:
+            self._rates = self.tools.rates(self.mode, self.t, self.y, self.yp)
+        return self._rates
+
+
 class GuardTools:
     """Guard values, rates, tolerance bands and the projection onto a surface."""
 
     def __init__(self, p, tolerances):
         self.p = p
         self.tol = tolerances
+        self._modes: dict = {}          # mode key -> _ModeGuards
+
+    def plan(self, mode) -> _ModeGuards:
+        """The per-mode constants of the guard questions (once per mode)."""
+        mg = self._modes.get(mode.key)
+        if mg is None:
+            mg = self._modes[mode.key] = _ModeGuards(mode, self.tol)
+        return mg
+
+    def at(self, mode, t, y, yp) -> GuardState:
+        """The guards of ``mode`` at ``(t, y, y')``, computed on demand, once each."""
+        return GuardState(self, mode, t, y, yp)
 
     def values(self, mode, t, y, yp) -> np.ndarray:
         g = np.zeros(len(mode.guards))
@@ -56,15 +123,14 @@ class GuardTools:
         ``|y|`` the largest magnitude seen so far in the run (a velocity found
         at a root is off by the tolerance of the velocity's scale, not of zero).
         """
-        ng = len(mode.guards)
-        if not ng:
+        mg = self.plan(mode)
+        if not mg.m:
             return np.zeros(0)
-        gk, gj = _gradient_index(mode)
-        grads = np.zeros(gk.size)
+        grads = mg.grads
         mode.guard_grad_fn(t, y, yp, self.p, grads)
-        scale = np.maximum(np.abs(np.asarray(y, float)[gj]), self.tol.scale_of(mode)[gj])
-        contrib = np.abs(grads) * (self.tol.rtol * scale + self.tol.atol_vector(mode)[gj])
-        band = np.bincount(gk, weights=contrib, minlength=ng)
+        scale = np.maximum(np.abs(np.asarray(y, float)[mg.gj]), self.tol._mag[mg.slots_gj])
+        contrib = np.abs(grads) * (self.tol.rtol * scale + mg.atol_gj)
+        band = np.bincount(mg.gk, weights=contrib, minlength=mg.m)
         return 10.0 * band
 
     def project(self, mode, t, y, yp, fired):
@@ -73,24 +139,33 @@ class GuardTools:
         Root location leaves a guard off zero by about the tolerance (a sticking
         velocity of 1e-10 m/s instead of 0).  The differential variables are moved
         by the least change, weighted by their tolerances, that makes each fired
-        guard zero; algebraic variables are re-solved afterwards anyway.
+        guard zero; algebraic variables are re-solved afterwards anyway.  (Two
+        passes, for curved guards; the second is skipped when the first moved
+        nothing, as it would find the same.)
         """
-        dif = mode.differential & ~mode.pinned
+        mg = self.plan(mode)
         weights = self.tol.weights(mode, y)
-        gk, gj = _gradient_index(mode)
+        w2 = weights ** 2
+        limit = 100 * weights
+        grads = np.zeros(mg.gk.size)
         for _ in range(2):
             g = self.values(mode, t, y, yp)
-            grads = np.zeros(gk.size)
             mode.guard_grad_fn(t, y, yp, self.p, grads)
+            moved = False
             for gi in fired:
+                sel, cols = mg.rows[gi.index]
+                if not sel.size:
+                    continue            # nothing it may move (denominator 0)
                 row = np.zeros(mode.n)
-                mine = (gk == gi.index) & dif[gj]
-                np.add.at(row, gj[mine], grads[mine])
-                w2 = (weights * row) ** 2
-                denom = float(np.sum(w2))
-                if denom > 0 and np.all(np.abs(g[gi.index] * weights ** 2 * row / denom)
-                                        <= 100 * weights):
-                    y = y - g[gi.index] * weights ** 2 * row / denom
+                row[cols] += grads[sel]
+                denom = float(np.sum((weights * row) ** 2))
+                if denom > 0:
+                    shift = g[gi.index] * w2 * row / denom
+                    if np.all(np.abs(shift) <= limit):
+                        y = y - shift
+                        moved = True
+            if not moved:
+                break
         return y
 
     def restart_offsets(self, mode, g, band) -> np.ndarray:
@@ -98,11 +173,12 @@ class GuardTools:
         each is moved one band to the other side, so that it fires as soon as it
         really moves on and never for the instant it was born at (SUNDIALS masks
         roots that are exactly zero at a restart, which would lose the crossing)."""
-        side = np.array(mode.directions) * g
+        dirs = self.plan(mode).dirs
+        side = dirs * g
         offsets = np.zeros(len(mode.guards))
         near = (side >= 0) & (side <= band)
-        dirs = np.array(mode.directions, dtype=float)
-        offsets[near] = g[near] + dirs[near] * np.maximum(band[near], 1e-300)
+        if near.any():
+            offsets[near] = g[near] + dirs[near] * np.maximum(band[near], 1e-300)
         return offsets
 
     def missed_crossing(self, mode, offsets, before, after, candidates):
@@ -183,7 +259,7 @@ class RestartGuards:
         that follow it are not an accumulation of the previous ones."""
         self.within_band.clear()
 
-    def leaving_now(self, mode, t, y, yp, side, band):
+    def leaving_now(self, mode, t, y, yp, side, band, at=None):
         """Guards within their band that cross it to the firing side at once.
 
         A state resting on a switching surface when an impulse or a time event
@@ -194,7 +270,7 @@ class RestartGuards:
         """
         if not mode.rate_index:
             return []
-        rates = self.tools.rates(mode, t, y, yp)
+        rates = at.rates if at is not None else self.tools.rates(mode, t, y, yp)
         dt = self.negligible(t)
         out = []
         for k, rate in rates.items():
@@ -204,7 +280,7 @@ class RestartGuards:
                 out.append(mode.guards[k])
         return out
 
-    def creeping(self, mode, solver, t, y, yp, fired):
+    def creeping(self, mode, solver, t, y, yp, fired, at=None):
         """Fired guards that crossed zero creeping: at a rate so small that crossing
         their tolerance band takes longer than the system's fastest time scale.
 
@@ -221,15 +297,15 @@ class RestartGuards:
             # (at a restart a guard on its surface is the settling's business: an
             # integrator that isolates roots itself fires it at once, correctly)
             return []
-        rates = self.tools.rates(mode, t, y, yp)
-        band = self.tools.bands(mode, t, y, yp)
-        g = self.tools.values(mode, t, y, yp)
+        if at is None:
+            at = self.tools.at(mode, t, y, yp)
+        rates = at.rates
         out = []
         for gi in fired:
             k = gi.index
             # a tenth of the band: the integration's own tolerance (a shallow contact
             # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
-            tol = 0.1 * band[k]
+            tol = 0.1 * at.band[k]
             if (mode.key, k) in self.rearmed:
                 # it fired again after moving that much further: a slow but real
                 # crossing (a preload spring compressed by a force ramped over 100 s)
@@ -237,11 +313,11 @@ class RestartGuards:
             if k in rates and abs(rates[k]) * fastest < tol:
                 self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
-                solver.offsets[k] = g[k] + d * tol
+                solver.offsets[k] = at.g[k] + d * tol
                 out.append(gi)
         return out
 
-    def check_zeno(self, t, fired, solver, y, yp):
+    def check_zeno(self, t, fired, solver, y, yp, at=None):
         """A guard firing again, a negligible time after the last restart and before it
         ever left its tolerance band, switches within tolerance: three times in a row
         is Zeno behaviour (a bouncing mass coming to rest) or sliding along the
@@ -249,8 +325,9 @@ class RestartGuards:
         finite pace, such as a bit at rest on the medium pushed by a pulse, crosses
         once, later than negligible: that is a real switch.)"""
         mode = solver.mode
-        rates = self.tools.rates(mode, t, y, yp)
-        band = self.tools.bands(mode, t, y, yp)
+        if at is None:
+            at = self.tools.at(mode, t, y, yp)
+        rates = at.rates
         for gi in fired:
             # negligible: within 1e-6 of the system's fastest time scale, or within ten
             # times what the guard needs to cross its own band at its present rate
@@ -258,7 +335,7 @@ class RestartGuards:
             limit = self.negligible(t)
             k = gi.index
             if rates.get(k):
-                limit = max(limit, 10.0 * band[k] / abs(rates[k]))
+                limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
             quick = t - self.t_restart <= limit
             if solver.offsets[gi.index] != 0.0 and quick:
                 n = self.within_band.get(gi.label, 0) + 1

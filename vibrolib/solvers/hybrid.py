@@ -96,6 +96,7 @@ class _Run:
         self.select = ModeSelection(self)
         self.solvers: dict = {}
         self.aux_solvers: dict = {}     # for output instants behind a root
+        self._impulses: dict = {}       # (time event, p) -> {input: impulse}
 
     # -- integrators ------------------------------------------------------------------
     def new_solver(self, mode, first_step=0.0):
@@ -185,14 +186,14 @@ class _Run:
         stall = deque()
         self.scales.enter(mode, t, y, yp, self.p)
         self.diag.check_time_scale(mode, self.scales.fastest, self.t_end - self.t_start, res)
-        offsets_live = bool(np.any(solver.offsets))
+        offsets_live = bool(solver.offsets.any())
         forced = math.inf           # a stop imposed to resolve a shallow crossing
         retries = 0
         steps_since_start = 0
         pending_start = due_events(self.schedules, t)
         if pending_start:
             mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], pending_start)
-            offsets_live = bool(np.any(solver.offsets))
+            offsets_live = bool(solver.offsets.any())
         while True:
             t_next = next_stop(self.schedules, self.t_end)
             if self.t_eval is not None:       # output instants already passed
@@ -249,18 +250,19 @@ class _Run:
                 if not (seg.t and seg.t[-1] == t_new and r.status != IDA_ROOT_RETURN):
                     seg.add(t_new, y, yp)
             else:
-                pending = []
-                while eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
-                    pending.append(self.t_eval[eval_k])
-                    eval_k += 1
-                inside = [te for te in pending if te < t_new]
-                if inside:
-                    for te, yo, ypo in self._outputs_inside(
-                            mode, solver, (t_before, y_before, yp_before), inside):
-                        seg.add(te, yo, ypo)
+                # the output instants passed (t_eval is strictly increasing)
+                k_new = eval_k
+                if eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
+                    k_new = int(np.searchsorted(self.t_eval, t_new, side="right"))
+                pending = self.t_eval[eval_k:k_new]
+                eval_k = k_new
+                at_new = pending.size > 0 and pending[-1] == t_new
+                inside = pending[:-1] if at_new else pending
+                if inside.size:
+                    seg.add_many(*self._outputs_inside(
+                        mode, solver, (t_before, y_before, yp_before), inside))
                 # the grid, plus the instants of events (stored below) and of t_end
-                if (pending and pending[-1] == t_new or t_new >= t_stop) and \
-                        r.status != IDA_ROOT_RETURN:
+                if (at_new or t_new >= t_stop) and r.status != IDA_ROOT_RETURN:
                     if not (seg.t and seg.t[-1] == t_new):
                         seg.add(t_new, y, yp)
             if t_new >= forced:
@@ -320,7 +322,8 @@ class _Run:
                         break
                     continue
                 retries = 0
-                creeping = self.restart.creeping(mode, solver, t, y, yp, fired)
+                at = self.guards.at(mode, t, y, yp)     # (asked by both checks below)
+                creeping = self.restart.creeping(mode, solver, t, y, yp, fired, at)
                 if creeping:
                     fired = [gi for gi in fired if gi not in creeping]
                     if not fired:
@@ -329,14 +332,14 @@ class _Run:
                         offsets_live = True
                         steps_since_start = 0
                         continue
-                self.restart.check_zeno(t, fired, solver, y, yp)
+                self.restart.check_zeno(t, fired, solver, y, yp, at)
                 if not (seg.t and seg.t[-1] == t):
                     seg.add(t, y, yp)               # the instant of the event, before it
                 if self.t_end - t <= rounding(self.t_end):
                     break
                 due = due_events(self.schedules, t)
                 mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
-                offsets_live = bool(np.any(solver.offsets))
+                offsets_live = bool(solver.offsets.any())
                 steps_since_start = 0
                 forced = math.inf
                 continue
@@ -346,13 +349,14 @@ class _Run:
                 due = due_events(self.schedules, t)
                 if due:
                     mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], due)
-                    offsets_live = bool(np.any(solver.offsets))
+                    offsets_live = bool(solver.offsets.any())
                     steps_since_start = 0
         if self.progress is not None:
             self.call_progress(self.t_end)
 
     def _outputs_inside(self, mode, solver, before, times):
-        """Output instants inside the last advance of ``solver`` (before its return).
+        """Output instants inside the last advance of ``solver`` (before its return),
+        as ``(times, ys, yps)`` (rows by instant).
 
         Taken from the integrator's interpolant where it has one that is valid
         anywhere in the last step (IDA through IDAGetDky, the exact solver): the
@@ -362,17 +366,19 @@ class _Run:
         """
         if getattr(solver, "interpolates_behind_root", False):
             ys, yps = solver.interpolate_many(times)
-            return list(zip(times, ys, yps))
+            return times, ys, yps
         if getattr(solver, "dense_output", False):
             out = []
             for te in times:
                 ri = solver.interpolate(te)
                 if ri is None:
-                    return out + self._outputs_by_integration(mode, solver, before,
-                                                              times[len(out):])
+                    out += self._outputs_by_integration(mode, solver, before,
+                                                        times[len(out):])
+                    break
                 out.append((te, ri.y, ri.yp))
-            return out
-        return self._outputs_by_integration(mode, solver, before, times)
+        else:
+            out = self._outputs_by_integration(mode, solver, before, times)
+        return [o[0] for o in out], [o[1] for o in out], [o[2] for o in out]
 
     def _outputs_by_integration(self, mode, solver, before, times):
         """Output instants by a fresh integration from the step's start (``before``),
@@ -442,6 +448,17 @@ class _Run:
             seg.add(tt, np.zeros(0), np.zeros(0))
 
     # -- events ---------------------------------------------------------------------
+    def _impulses_of(self, index):
+        """``{input: impulse}`` of time event ``index`` at the present parameters
+        (inputs set by time events are parameters: keyed by the whole vector)."""
+        key = (index, self.p.tobytes())
+        out = self._impulses.get(key)
+        if out is None:
+            if len(self._impulses) > 256:      # inputs that never repeat: keep it small
+                self._impulses.clear()
+            out = self._impulses[key] = self.model.time_event_numbers(index, self.p)[2]
+        return out
+
     def _event(self, mode, t, y, yp, seg, fired, due):
         self.tol.remember(seg)
         if due:
@@ -455,7 +472,7 @@ class _Run:
             ev = s.event
             for u, value in ev.set_inputs.items():
                 self.p[self.input_k[u]] = float(value)
-            for u, mag in self.model.time_event_numbers(s.index, self.p)[2].items():
+            for u, mag in self._impulses_of(s.index).items():
                 impulses[u] = impulses.get(u, 0.0) + mag
             if ev.target is not None:
                 targets[s.comp] = ev.target

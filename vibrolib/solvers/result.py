@@ -44,6 +44,13 @@ class Segment:
         self.y.append(y)
         self.yp.append(yp)
 
+    def add_many(self, times, ys, yps):
+        """Store several instants at once: ``ys``, ``yps`` one row per instant (rows
+        of a fresh 2-D array are kept as views, not copied)."""
+        self.t.extend([float(t) for t in times])
+        self.y.extend(ys)
+        self.yp.extend(yps)
+
     def arrays(self):
         n = self.mode.n
         t = np.asarray(self.t, dtype=float)
@@ -216,8 +223,9 @@ class Result:
 
 def state_dict(mode, y) -> dict:
     """Names and values of the differential variables of ``mode``."""
-    named = mode.__dict__.get("_state_names")
+    named = mode.__dict__.get("_state_index")
     if named is None:       # (once per mode: names are built from the component tree)
-        named = mode._state_names = [(path_of(s), i) for i, s in enumerate(mode.y_syms)
-                                     if mode.differential[i]]
-    return {name: float(y[i]) for name, i in named}
+        idx = np.flatnonzero(mode.differential)
+        named = mode._state_index = ([path_of(mode.y_syms[i]) for i in idx], idx)
+    names, idx = named
+    return dict(zip(names, np.asarray(y, dtype=float)[idx].tolist()))

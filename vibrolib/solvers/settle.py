@@ -55,7 +55,7 @@ class ModeSelection:
         yp_new = np.zeros(new.n)
         for target, where, source in plan:
             out = y_new if target == "y" else yp_new
-            if isinstance(source, list):        # unknowns of the old mode: copied
+            if isinstance(source, np.ndarray):  # unknowns of the old mode: copied
                 out[where] = y[source]
             else:                               # expressions: evaluated
                 out[where] = source(t, y, yp, self.p).ravel()
@@ -77,8 +77,11 @@ class ModeSelection:
                 continue
             # (derivatives always from the old mode's expressions: der(s) = v of the
             # projected state, not the integrator's y' from before the projection)
+            # (index arrays, not lists or masks: numpy converts those at every use)
+            where = np.flatnonzero(where) if target == "y" else np.array(where, dtype=np.intp)
             if target == "y" and all(s in old.y_index for s in syms):
-                plan.append((target, where, [old.y_index[s] for s in syms]))
+                plan.append((target, where,
+                             np.array([old.y_index[s] for s in syms], dtype=np.intp)))
             else:
                 plan.append((target, where, old.evaluator(syms, missing=missing)))
         return plan
@@ -159,11 +162,12 @@ class ModeSelection:
             first = False
             cur, y_cur, yp_cur = new, y_new, yp_new
             self.scales.enter(cur, t, y_cur, yp_cur, self.p)
-            g = self.guards.values(cur, t, y_cur, yp_cur)
-            band = self.guards.bands(cur, t, y_cur, yp_cur)
-            side = np.array(cur.directions) * g
-            pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
-            pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band)
+            at = self.guards.at(cur, t, y_cur, yp_cur)
+            g, band = at.g, at.band
+            side = self.guards.plan(cur).dirs * g
+            pending = [gi for gi, s, b in zip(cur.guards, side.tolist(), band.tolist())
+                       if s > b]
+            pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band, at)
             if not pending:
                 return cur, y_cur, yp_cur, self.guards.restart_offsets(cur, g, band), log
             iteration += 1

@@ -26,8 +26,31 @@ class Tolerances:
         self.atol_map = atol_map
         # the scalar: Newton's iterations use the smallest of all
         self.atol = min([atol_default, *atol_map.values()])
-        self.magnitude: dict = {}
+        # the largest magnitudes, one slot per unknown seen in any mode (a state
+        # keeps its slot across modes); per mode the slots of its unknowns, so
+        # that the loop's per-event questions are one indexing each
+        self._slot: dict = {}
+        self._mag = np.zeros(16)
+        self._slots: dict = {}
         self._vectors: dict = {}
+
+    def slots(self, mode) -> np.ndarray:
+        """Indices of ``mode``'s unknowns in the magnitude store (once per mode)."""
+        idx = self._slots.get(mode.key)
+        if idx is None:
+            for s in mode.y_syms:
+                if s not in self._slot:
+                    self._slot[s] = len(self._slot)
+            if len(self._slot) > self._mag.size:
+                self._mag = np.concatenate([self._mag, np.zeros(2 * len(self._slot))])
+            idx = self._slots[mode.key] = np.array([self._slot[s] for s in mode.y_syms],
+                                                   dtype=np.intp)
+        return idx
+
+    @property
+    def magnitude(self) -> dict:
+        """``{symbol: largest |value| seen}`` (for diagnostics; built on demand)."""
+        return {s: float(self._mag[k]) for s, k in self._slot.items()}
 
     def atol_vector(self, mode) -> np.ndarray:
         """The absolute tolerance of each unknown of ``mode``."""
@@ -38,8 +61,8 @@ class Tolerances:
         return vec
 
     def scale_of(self, mode) -> np.ndarray:
-        """The largest |value| seen so far of each unknown of ``mode``."""
-        return np.array([self.magnitude.get(s, 0.0) for s in mode.y_syms])
+        """The largest |value| seen so far of each unknown of ``mode`` (a new array)."""
+        return self._mag[self.slots(mode)]
 
     def weights(self, mode, y) -> np.ndarray:
         """``rtol * max(|y|, largest |y| seen) + atol`` per unknown of ``mode``."""
@@ -51,9 +74,10 @@ class Tolerances:
         if not seg.y:
             return
         peak = np.max(np.abs(np.array(seg.y)), axis=0)
-        for sym, value in zip(seg.mode.y_syms, peak):
-            if value > self.magnitude.get(sym, 0.0):
-                self.magnitude[sym] = float(value)
+        idx = self.slots(seg.mode)
+        old = self._mag[idx]
+        # (a NaN peak leaves the magnitude as it was)
+        self._mag[idx] = np.where(peak > old, peak, old)
 
     # -- what the user is told at the end of a run --------------------------------------
     def report_unresolved_motion(self, result) -> None:
@@ -63,12 +87,13 @@ class Tolerances:
         if result.segments:
             self.remember(result.segments[-1])
         seen = {}
+        magnitude = self.magnitude
         for seg_mode in {id(s.mode): s.mode for s in result.segments}.values():
             atol = self.atol_vector(seg_mode)
             for j, sym in enumerate(seg_mode.y_syms):
                 if not seg_mode.differential[j]:
                     continue
-                peak = self.magnitude.get(sym, 0.0)
+                peak = magnitude.get(sym, 0.0)
                 # (below 1e-6 atol it is rounding noise of a state at rest)
                 if 1e-6 * atol[j] < peak < 100.0 * atol[j]:
                     seen[seg_mode.names[j]] = (peak, atol[j])
