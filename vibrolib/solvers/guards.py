@@ -18,6 +18,10 @@ import numpy as np
 
 from ..errors import ChatteringError
 
+SCALAR_MAX = 32
+"""Up to this many guard-gradient entries (or guards) the per-event guard arithmetic
+runs on Python floats instead of numpy calls on tiny arrays."""
+
 
 def _gradient_index(mode):
     """``mode.guard_grad_index`` as two index arrays (guard, unknown), once per mode."""
@@ -33,7 +37,8 @@ class _ModeGuards:
     run's tolerances only (built once per mode and run, not at every event)."""
 
     __slots__ = ("m", "gk", "gj", "dirs", "dirs_list", "atol_gj", "slots_gj", "movable",
-                 "rows", "grads")
+                 "rows", "grads", "small", "entries", "atol", "slots", "rows_list",
+                 "scalar_projection")
 
     def __init__(self, mode, tol):
         self.m = len(mode.guards)
@@ -51,6 +56,21 @@ class _ModeGuards:
             sel = np.flatnonzero((self.gk == k) & self.movable[self.gj])
             self.rows[k] = (sel, self.gj[sel])
         self.grads = np.zeros(self.gk.size)
+        # the same numbers as Python lists, for the scalar paths below: for a few
+        # entries, Python floats take a fraction of the time of numpy calls on tiny
+        # arrays, with the same IEEE operations in the same order (so the same bits)
+        self.small = self.gk.size <= SCALAR_MAX
+        self.entries = list(zip(self.gk.tolist(), self.gj.tolist(), self.atol_gj.tolist(),
+                                self.slots_gj.tolist()))
+        self.atol = tol.atol_vector(mode).tolist()
+        self.slots = tol.slots(mode)
+        self.rows_list = {k: list(zip(sel.tolist(), cols.tolist()))
+                          for k, (sel, cols) in self.rows.items()}
+        # numpy sums fewer than 8 numbers one after the other from 0 (as a Python
+        # loop does); from 8 on it sums pairwise, so the scalar projection must then
+        # have at most two nonzero terms per guard (their sum has no order)
+        self.scalar_projection = mode.n < 8 or all(len(r) <= 2
+                                                   for r in self.rows_list.values())
 
 
 class GuardState:
@@ -128,10 +148,25 @@ class GuardTools:
             return np.zeros(0)
         grads = mg.grads
         mode.guard_grad_fn(t, y, yp, self.p, grads)
+        if mg.small:
+            return self._bands_scalar(mg, y, grads)
         scale = np.maximum(np.abs(np.asarray(y, float)[mg.gj]), self.tol._mag[mg.slots_gj])
         contrib = np.abs(grads) * (self.tol.rtol * scale + mg.atol_gj)
         band = np.bincount(mg.gk, weights=contrib, minlength=mg.m)
         return 10.0 * band
+
+    def _bands_scalar(self, mg, y, grads):
+        """:meth:`bands` in Python floats (the same operations in the same order as
+        numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in order)."""
+        yl = np.asarray(y, float).tolist()
+        mag = self.tol._mag
+        rtol = self.tol.rtol
+        band = [0.0] * mg.m
+        for (k, j, atol, slot), gr in zip(mg.entries, grads.tolist()):
+            a, b = abs(yl[j]), float(mag[slot])
+            scale = a if (a > b or a != a) else b
+            band[k] += abs(gr) * (rtol * scale + atol)
+        return 10.0 * np.array(band)
 
     def project(self, mode, t, y, yp, fired):
         """Put the state exactly on the switching surfaces of the guards that fired.
@@ -144,6 +179,8 @@ class GuardTools:
         nothing, as it would find the same.)
         """
         mg = self.plan(mode)
+        if mg.scalar_projection:
+            return self._project_scalar(mg, mode, t, y, yp, fired)
         weights = self.tol.weights(mode, y)
         w2 = weights ** 2
         limit = 100 * weights
@@ -158,22 +195,71 @@ class GuardTools:
                     continue            # nothing it may move (denominator 0)
                 row = np.zeros(mode.n)
                 row[cols] += grads[sel]
-                denom = float(np.sum((weights * row) ** 2))
+                denom = float(((weights * row) ** 2).sum())
                 if denom > 0:
                     shift = g[gi.index] * w2 * row / denom
-                    if np.all(np.abs(shift) <= limit):
+                    if (np.abs(shift) <= limit).all():
                         y = y - shift
                         moved = True
             if not moved:
                 break
         return y
 
+    def _project_scalar(self, mg, mode, t, y, yp, fired):
+        """:meth:`project` in Python floats, operation for operation as its numpy
+        form (so with the same result to the bit) at a fraction of its cost."""
+        yl = np.asarray(y, float).tolist()
+        rtol = self.tol.rtol
+        w = []
+        for yj, sj, aj in zip(yl, self.tol._mag[mg.slots].tolist(), mg.atol):
+            a = abs(yj)
+            w.append(rtol * (a if (a > sj or a != a) else sj) + aj)
+        w2 = [wj * wj for wj in w]
+        limit = [100 * wj for wj in w]
+        n = mode.n
+        grads = np.zeros(mg.gk.size)
+        ya = np.array(yl)
+        for _ in range(2):
+            g = self.values(mode, t, ya, yp).tolist()
+            mode.guard_grad_fn(t, ya, yp, self.p, grads)
+            gr = grads.tolist()
+            moved = False
+            for gi in fired:
+                entries = mg.rows_list[gi.index]
+                if not entries:
+                    continue
+                row = [0.0] * n
+                for si, c in entries:
+                    row[c] = 0.0 + gr[si]
+                denom = 0.0
+                for wj, rj in zip(w, row):
+                    q = wj * rj
+                    denom += q * q
+                if denom > 0:
+                    gk = g[gi.index]
+                    shift = [gk * w2j * rj / denom for w2j, rj in zip(w2, row)]
+                    if all(abs(sj) <= lj for sj, lj in zip(shift, limit)):
+                        yl = [yj - sj for yj, sj in zip(yl, shift)]
+                        moved = True
+            if not moved:
+                break
+            ya = np.array(yl)
+        return ya
+
     def restart_offsets(self, mode, g, band) -> np.ndarray:
         """Shifts of the guards within their band on the firing side at a restart:
         each is moved one band to the other side, so that it fires as soon as it
         really moves on and never for the instant it was born at (SUNDIALS masks
         roots that are exactly zero at a restart, which would lose the crossing)."""
-        dirs = self.plan(mode).dirs
+        mg = self.plan(mode)
+        if mg.m <= SCALAR_MAX:
+            out = [0.0] * mg.m
+            for k, (d, gk, b) in enumerate(zip(mg.dirs_list, g.tolist(), band.tolist())):
+                side = float(d) * gk
+                if side >= 0 and side <= b:
+                    out[k] = gk + d * (b if (b > 1e-300 or b != b) else 1e-300)
+            return np.array(out)
+        dirs = mg.dirs
         side = dirs * g
         offsets = np.zeros(len(mode.guards))
         near = (side >= 0) & (side <= band)

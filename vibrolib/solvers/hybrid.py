@@ -253,7 +253,7 @@ class _Run:
                 # the output instants passed (t_eval is strictly increasing)
                 k_new = eval_k
                 if eval_k < self.t_eval.size and self.t_eval[eval_k] <= t_new:
-                    k_new = int(np.searchsorted(self.t_eval, t_new, side="right"))
+                    k_new = int(self.t_eval.searchsorted(t_new, side="right"))
                 pending = self.t_eval[eval_k:k_new]
                 eval_k = k_new
                 at_new = pending.size > 0 and pending[-1] == t_new

@@ -73,7 +73,7 @@ class Tolerances:
         """Largest |value| of every unknown of a finished segment."""
         if not seg.y:
             return
-        peak = np.max(np.abs(np.array(seg.y)), axis=0)
+        peak = np.abs(np.array(seg.y)).max(axis=0)
         idx = self.slots(seg.mode)
         old = self._mag[idx]
         # (a NaN peak leaves the magnitude as it was)
