@@ -18,9 +18,24 @@ import numpy as np
 
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
                       ParameterError, SimulationError, StructuralError)
+from ..assembly.codegen import _ArrayPrinter, compile_source
 from ..symbols import InputSym, ParamSym, path_of
 from .initialization import initial_values
 from .result import EventRecord, state_dict
+
+
+def _stores(mode, syms, missing, where):
+    """``f(t, y, yp, p, out)`` storing the values of flat symbols ``syms`` in
+    ``mode`` at ``out[where]``: the expressions of ``mode.evaluator(syms, missing)``,
+    printed alike (numpy scalar arithmetic on the entries of ``y``, so the same
+    numbers), without the array evaluator's broadcasting of each value (which costs
+    more than the arithmetic at one instant)."""
+    exprs = [mode.to_mode_expr(s, path_of(s) if hasattr(s, "local") else str(s), missing)
+             for s in syms]
+    printer = _ArrayPrinter(mode.refs)
+    lines = [f"    out[{int(i)}] = {printer.doprint(e)}" for i, e in zip(where, exprs)]
+    return compile_source("def transfer(t, y, yp, p, out):\n" + "\n".join(lines) + "\n",
+                          "transfer")
 
 
 class ModeSelection:
@@ -57,8 +72,8 @@ class ModeSelection:
             out = y_new if target == "y" else yp_new
             if isinstance(source, np.ndarray):  # unknowns of the old mode: copied
                 out[where] = y[source]
-            else:                               # expressions: evaluated
-                out[where] = source(t, y, yp, self.p).ravel()
+            else:                               # expressions: evaluated into place
+                source(t, y, yp, self.p, out)
         return y_new, yp_new
 
     @staticmethod
@@ -83,7 +98,7 @@ class ModeSelection:
                 plan.append((target, where,
                              np.array([old.y_index[s] for s in syms], dtype=np.intp)))
             else:
-                plan.append((target, where, old.evaluator(syms, missing=missing)))
+                plan.append((target, where, _stores(old, syms, missing, where)))
         return plan
 
     def settle(self, mode, t, y, yp, fired, impulses, kind_info):
