@@ -38,10 +38,13 @@ class _ModeGuards:
 
     __slots__ = ("m", "gk", "gj", "dirs", "dirs_list", "atol_gj", "slots_gj", "movable",
                  "rows", "grads", "small", "entries", "atol", "slots", "rows_list",
-                 "scalar_projection")
+                 "scalar_projection", "labels", "paths")
 
     def __init__(self, mode, tol):
         self.m = len(mode.guards)
+        # (a label is built from the component tree at every use)
+        self.labels = [gi.label for gi in mode.guards]
+        self.paths = [gi.component.path for gi in mode.guards]
         self.gk, self.gj = _gradient_index(mode)
         self.dirs = np.array(mode.directions, dtype=float)
         self.dirs_list = list(mode.directions)
@@ -414,6 +417,7 @@ class RestartGuards:
         if at is None:
             at = self.tools.at(mode, t, y, yp)
         rates = at.rates
+        labels = self.tools.plan(mode).labels
         for gi in fired:
             # negligible: within 1e-6 of the system's fastest time scale, or within ten
             # times what the guard needs to cross its own band at its present rate
@@ -424,8 +428,9 @@ class RestartGuards:
                 limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
             quick = t - self.t_restart <= limit
             if solver.offsets[gi.index] != 0.0 and quick:
-                n = self.within_band.get(gi.label, 0) + 1
-                self.within_band[gi.label] = n
+                label = labels[k]
+                n = self.within_band.get(label, 0) + 1
+                self.within_band[label] = n
                 if n >= 3:
                     raise ChatteringError(
                         f"chattering (Zeno behaviour) at t = {t:.12g} s: the guard {gi.label} "
@@ -435,7 +440,7 @@ class RestartGuards:
                         "surface. Model the limit explicitly (e.g. a mode that stays in "
                         "contact) or stop the run before it", self.result)
             else:
-                self.within_band[gi.label] = 0
+                self.within_band[labels[k]] = 0
 
     def release(self, mode, solver, t, y, yp) -> bool:
         """Drop the restart shift of guards that have left their band on the non-firing
@@ -454,5 +459,5 @@ class RestartGuards:
             if mode.directions[k] * g[k] < -abs(solver.offsets[k]):
                 solver.offsets[k] = 0.0
                 # it left its band: the next firing is a new crossing, not Zeno
-                self.within_band[mode.guards[k].label] = 0
+                self.within_band[self.tools.plan(mode).labels[k]] = 0
         return bool(np.any(solver.offsets))

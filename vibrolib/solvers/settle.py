@@ -159,12 +159,13 @@ class ModeSelection:
                 self.result.events.extend(log)
                 raise
             after = state_dict(new, y_new)
+            mg = self.guards.plan(cur)
             for gi in changed:
-                log.append(EventRecord(t, gi.component.path, gi.guard.name,
+                log.append(EventRecord(t, mg.paths[gi.index], gi.guard.name,
                                        cur.assignment[gi.component],
                                        new.assignment[gi.component], before, after))
                 try:
-                    self.chatter.switched(t, gi.label)
+                    self.chatter.switched(t, mg.labels[gi.index])
                 except ChatteringError:
                     self.result.events.extend(log)   # the switch that tripped it is kept
                     raise
