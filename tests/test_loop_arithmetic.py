@@ -1,0 +1,156 @@
+"""The event loop's fast paths give the same numbers, to the bit, as their plain forms.
+
+At every event the loop asks for guard bands, restart shifts and the projection
+onto a switching surface, and copies the state into the next mode.  For small
+modes these run on Python floats (``guards.SCALAR_MAX``) and the transfer stores
+its expressions in place; both must repeat the numpy forms operation for
+operation (same IEEE operations, same summation order), so that a run's event
+sequence and values do not depend on which path ran.  Checked here on the modes
+of scene A at random states (magnitudes from 1e-12 to 1e3, signed zeros, NaN).
+"""
+
+import numpy as np
+import pytest
+
+from vibrolib.scenes import penetration, run
+from vibrolib.solvers import guards as guards_module
+from vibrolib.solvers import hybrid
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """A short scene-A run that compiles its modes; the run object is kept."""
+    model = penetration("impulse", I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5)
+    runs = []
+    original = hybrid._Run.run
+
+    def keep(self):
+        runs.append(self)
+        return original(self)
+
+    hybrid._Run.run = keep
+    try:
+        res = run(model, 0.3, solver="exact", rtol=1e-8)
+    finally:
+        hybrid._Run.run = original
+    assert res.success and len(res.events) > 10
+    modes = [m for m in model._modes.values() if m.guards]
+    assert len(modes) >= 3
+    return runs[-1], modes
+
+
+def _states(mode, rng, count=200):
+    out = []
+    for i in range(count):
+        y = rng.standard_normal(mode.n) * 10.0 ** rng.uniform(-12, 3, mode.n)
+        yp = rng.standard_normal(mode.n) * 10.0 ** rng.uniform(-6, 3, mode.n)
+        if i % 7 == 0:
+            y[rng.integers(mode.n)] = -0.0
+        if i % 11 == 0:
+            y[rng.integers(mode.n)] = 0.0
+        out.append((float(rng.uniform(0, 2)), y, yp))
+    return out
+
+
+def _near_surfaces(r, mode, rng, count=200):
+    """States of the run at its events (on a switching surface), perturbed by 1e-9
+    relative and 1e-15 absolute: where the projection really moves the state."""
+    ends = [(s.t[k], s.y[k], s.yp[k]) for s in r.result.segments if s.mode is mode and s.t
+            for k in (0, -1)]
+    assert ends
+    out = []
+    for i in range(count):
+        t, y, yp = ends[i % len(ends)]
+        y = np.asarray(y) * (1 + 1e-9 * rng.standard_normal(mode.n)) \
+            + 1e-15 * rng.standard_normal(mode.n)
+        out.append((t, y, np.asarray(yp)))
+    return out
+
+
+def _same(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and np.array_equal(a, b, equal_nan=True) and \
+        np.array_equal(np.signbit(a), np.signbit(b))
+
+
+def test_bands_offsets_and_projection_match_numpy_forms(scene, monkeypatch):
+    r, modes = scene
+    tools = r.guards
+    rng = np.random.default_rng(7)
+    checked = moved = 0
+    for mode in modes:
+        mg = tools.plan(mode)
+        assert mg.small and mg.scalar_projection
+        for t, y, yp in _states(mode, rng) + _near_surfaces(r, mode, rng):
+            # the magnitudes seen so far enter the bands and the weights
+            # (large ones widen the projection's limit: shifts as large as the state,
+            # where every rounding of the shift shows in the result)
+            r.tol._mag[mg.slots] = 10.0 ** rng.uniform(-1, 9, mode.n) * np.abs(y)
+            fast_band = tools.bands(mode, t, y, yp)
+            g = tools.values(mode, t, y, yp)
+            fast_off = tools.restart_offsets(mode, g, fast_band)
+            fired = [gi for gi in mode.guards]
+            fast_y = tools.project(mode, t, y.copy(), yp, fired)
+            mg.small, mg.scalar_projection = False, False
+            monkeypatch.setattr(guards_module, "SCALAR_MAX", -1)
+            try:
+                band = tools.bands(mode, t, y, yp)
+                off = tools.restart_offsets(mode, g, band)
+                y_np = tools.project(mode, t, y.copy(), yp, fired)
+            finally:
+                mg.small, mg.scalar_projection = True, True
+                monkeypatch.setattr(guards_module, "SCALAR_MAX", 32)
+            assert _same(fast_band, band), (mode.key, y)
+            assert _same(fast_off, off), (mode.key, y)
+            assert _same(fast_y, y_np), (mode.key, y)
+            checked += 1
+            moved += not np.array_equal(y_np, y)
+    assert checked == 400 * len(modes)
+    assert moved > 300          # the projection really moved most states
+
+
+def test_bands_with_nan_state_match(scene, monkeypatch):
+    r, modes = scene
+    tools = r.guards
+    for mode in modes:
+        y = np.full(mode.n, np.nan)
+        yp = np.zeros(mode.n)
+        mg = tools.plan(mode)
+        fast = tools.bands(mode, 0.1, y, yp)
+        mg.small = False
+        try:
+            slow = tools.bands(mode, 0.1, y, yp)
+        finally:
+            mg.small = True
+        assert _same(fast, slow)
+
+
+def test_transfer_stores_match_the_array_evaluator(scene):
+    r, modes = scene
+    select = r.select
+    rng = np.random.default_rng(3)
+    pairs = 0
+    for old in modes:
+        for new in modes:
+            if old is new:
+                continue
+            plan = select._transfer_plan(old, new)
+            for t, y, yp in _states(old, rng, 50):
+                y_new, yp_new = select.transfer(old, new, t, y, yp)
+                # the same values through the mode's array evaluators
+                want_y, want_yp = np.zeros(new.n), np.zeros(new.n)
+                dif = [s for i, s in enumerate(new.y_syms) if new.differential[i]]
+                alg = [s for i, s in enumerate(new.y_syms) if not new.differential[i]]
+                dsyms = list(new.yp_role)
+                for target, syms, where, missing in (
+                        ("y", dif, new.differential, None),
+                        ("y", alg, ~new.differential, 0.0),
+                        ("yp", dsyms, [new.yp_role[d] for d in dsyms], 0.0)):
+                    if not syms:
+                        continue
+                    out = want_y if target == "y" else want_yp
+                    out[where] = old.evaluator(syms, missing=missing)(t, y, yp, r.p).ravel()
+                assert _same(y_new, want_y) and _same(yp_new, want_yp), (old.key, new.key)
+            pairs += 1
+            assert plan
+    assert pairs >= 4
