@@ -47,7 +47,8 @@ class Segment:
     def add_many(self, times, ys, yps):
         """Store several instants at once: ``ys``, ``yps`` one row per instant (rows
         of a fresh 2-D array are kept as views, not copied)."""
-        self.t.extend([float(t) for t in times])
+        self.t.extend(times.tolist() if isinstance(times, np.ndarray) else
+                      [float(t) for t in times])
         self.y.extend(ys)
         self.yp.extend(yps)
 

@@ -71,9 +71,11 @@ class Tolerances:
 
     def remember(self, seg) -> None:
         """Largest |value| of every unknown of a finished segment."""
-        if not seg.y:
+        n = seg.mode.n
+        if not seg.y or n == 0:
             return
-        peak = np.abs(np.array(seg.y)).max(axis=0)
+        # (one concatenation of the rows: cheaper than np.array's shape discovery)
+        peak = np.abs(np.concatenate(seg.y)).reshape(-1, n).max(axis=0)
         idx = self.slots(seg.mode)
         old = self._mag[idx]
         # (a NaN peak leaves the magnitude as it was)
