@@ -154,3 +154,29 @@ def test_transfer_stores_match_the_array_evaluator(scene):
             pairs += 1
             assert plan
     assert pairs >= 4
+
+
+def test_projection_only_for_integrators_whose_roots_are_off_the_surface(monkeypatch):
+    """IDA's roots leave the state off the guard surface by its tolerance, so the
+    loop projects them (``needs_projection``); the exact solver's roots are the
+    closed form at the root instant, so the loop leaves them alone."""
+    from vibrolib.solvers.exact import ExactSolver
+    from vibrolib.solvers.ida import IDASolver
+    assert IDASolver.needs_projection and not ExactSolver.needs_projection
+    model = penetration("impulse", I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5)
+    calls = []
+    original = guards_module.GuardTools.project
+
+    def counted(self, *args):
+        calls.append(1)
+        return original(self, *args)
+
+    monkeypatch.setattr(guards_module.GuardTools, "project", counted)
+    exact = run(model, 0.4, solver="exact", rtol=1e-8)
+    assert exact.success and sum(e.kind == "guard" for e in exact.events) >= 10
+    assert not calls
+    ida = run(model, 0.4, solver="ida", rtol=1e-8)
+    assert ida.success
+    # once per event with guards that fired (a cascade of switches that follows in
+    # the same settling starts from the projected state; time events are not)
+    assert 10 <= len(calls) <= sum(e.kind == "guard" for e in ida.events)

@@ -246,6 +246,8 @@ class ExactSolver(Integrator):
     name = "exact"
     label = "the exact solver"
     needs_extremum_check = False
+    #: roots are exact: the loop does not project the state onto the guard surface
+    needs_projection = False
     interpolates_behind_root = True
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,

@@ -73,6 +73,9 @@ class Integrator:
     #: whether the loop must look for crossings that return within one step
     #: (IDA checks guard signs only at step ends; an exact solver does not need it)
     needs_extremum_check = True
+    #: whether a root's state is off the guard's surface by the integration error,
+    #: so that the loop projects it onto the surface (IDA: yes; exact roots: no)
+    needs_projection = True
     #: whether ``interpolate`` is valid behind a root just returned (IDA's is not:
     #: the loop then recomputes those output instants with a second instance)
     interpolates_behind_root = False

@@ -53,6 +53,11 @@ class ModeSelection:
         self.scales = run.scales
         self.result = run.result
         self._plans: dict = {}      # (old key, new key) -> how transfer() copies
+        # an integrator whose roots are exact (the closed form at the root instant,
+        # to adjacent floating-point instants) returns the true state there: moving
+        # it onto the surface would only add an error, up to a guard's band where a
+        # root is found on a shifted guard (scene A: 3e-13 with, 3e-14 without)
+        self.project_roots = getattr(run.integrator, "needs_projection", True)
 
     def transfer(self, old, new, t, y, yp):
         """Values of the new mode's unknowns from the state of the old mode.
@@ -112,7 +117,7 @@ class ModeSelection:
         pending = list(fired)   # (GuardInfo) of the current mode
         y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
         at_root = state_dict(cur, y_cur)
-        if fired:
+        if fired and self.project_roots:
             y_cur = self.guards.project(cur, t, y_cur, yp_cur, fired)
         reset_values = {}   # filled by the guards that fire (their reset maps)
         iteration = 0
