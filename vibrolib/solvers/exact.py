@@ -293,6 +293,8 @@ class ExactSolver(Integrator):
     name = "exact"
     label = "the exact solver"
     needs_extremum_check = False
+    #: roots are exact: the loop does not project the state onto the guard surface
+    needs_projection = False
     interpolates_behind_root = True
     _sweep_fast = True
     """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);

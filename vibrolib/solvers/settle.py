@@ -18,9 +18,24 @@ import numpy as np
 
 from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
                       ParameterError, SimulationError, StructuralError)
+from ..assembly.codegen import _ArrayPrinter, compile_source
 from ..symbols import InputSym, ParamSym, path_of
 from .initialization import initial_values
 from .result import EventRecord, state_dict
+
+
+def _stores(mode, syms, missing, where):
+    """``f(t, y, yp, p, out)`` storing the values of flat symbols ``syms`` in
+    ``mode`` at ``out[where]``: the expressions of ``mode.evaluator(syms, missing)``,
+    printed alike (numpy scalar arithmetic on the entries of ``y``, so the same
+    numbers), without the array evaluator's broadcasting of each value (which costs
+    more than the arithmetic at one instant)."""
+    exprs = [mode.to_mode_expr(s, path_of(s) if hasattr(s, "local") else str(s), missing)
+             for s in syms]
+    printer = _ArrayPrinter(mode.refs)
+    lines = [f"    out[{int(i)}] = {printer.doprint(e)}" for i, e in zip(where, exprs)]
+    return compile_source("def transfer(t, y, yp, p, out):\n" + "\n".join(lines) + "\n",
+                          "transfer")
 
 
 class ModeSelection:
@@ -38,6 +53,11 @@ class ModeSelection:
         self.scales = run.scales
         self.result = run.result
         self._plans: dict = {}      # (old key, new key) -> how transfer() copies
+        # an integrator whose roots are exact (the closed form at the root instant,
+        # to adjacent floating-point instants) returns the true state there: moving
+        # it onto the surface would only add an error, up to a guard's band where a
+        # root is found on a shifted guard (scene A: 3e-13 with, 3e-14 without)
+        self.project_roots = getattr(run.integrator, "needs_projection", True)
 
     def transfer(self, old, new, t, y, yp):
         """Values of the new mode's unknowns from the state of the old mode.
@@ -55,10 +75,10 @@ class ModeSelection:
         yp_new = np.zeros(new.n)
         for target, where, source in plan:
             out = y_new if target == "y" else yp_new
-            if isinstance(source, list):        # unknowns of the old mode: copied
+            if isinstance(source, np.ndarray):  # unknowns of the old mode: copied
                 out[where] = y[source]
-            else:                               # expressions: evaluated
-                out[where] = source(t, y, yp, self.p).ravel()
+            else:                               # expressions: evaluated into place
+                source(t, y, yp, self.p, out)
         return y_new, yp_new
 
     @staticmethod
@@ -77,10 +97,13 @@ class ModeSelection:
                 continue
             # (derivatives always from the old mode's expressions: der(s) = v of the
             # projected state, not the integrator's y' from before the projection)
+            # (index arrays, not lists or masks: numpy converts those at every use)
+            where = np.flatnonzero(where) if target == "y" else np.array(where, dtype=np.intp)
             if target == "y" and all(s in old.y_index for s in syms):
-                plan.append((target, where, [old.y_index[s] for s in syms]))
+                plan.append((target, where,
+                             np.array([old.y_index[s] for s in syms], dtype=np.intp)))
             else:
-                plan.append((target, where, old.evaluator(syms, missing=missing)))
+                plan.append((target, where, _stores(old, syms, missing, where)))
         return plan
 
     def settle(self, mode, t, y, yp, fired, impulses, kind_info):
@@ -94,7 +117,7 @@ class ModeSelection:
         pending = list(fired)   # (GuardInfo) of the current mode
         y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
         at_root = state_dict(cur, y_cur)
-        if fired:
+        if fired and self.project_roots:
             y_cur = self.guards.project(cur, t, y_cur, yp_cur, fired)
         reset_values = {}   # filled by the guards that fire (their reset maps)
         iteration = 0
@@ -141,12 +164,13 @@ class ModeSelection:
                 self.result.events.extend(log)
                 raise
             after = state_dict(new, y_new)
+            mg = self.guards.plan(cur)
             for gi in changed:
-                log.append(EventRecord(t, gi.component.path, gi.guard.name,
+                log.append(EventRecord(t, mg.paths[gi.index], gi.guard.name,
                                        cur.assignment[gi.component],
                                        new.assignment[gi.component], before, after))
                 try:
-                    self.chatter.switched(t, gi.label)
+                    self.chatter.switched(t, mg.labels[gi.index])
                 except ChatteringError:
                     self.result.events.extend(log)   # the switch that tripped it is kept
                     raise
@@ -159,11 +183,12 @@ class ModeSelection:
             first = False
             cur, y_cur, yp_cur = new, y_new, yp_new
             self.scales.enter(cur, t, y_cur, yp_cur, self.p)
-            g = self.guards.values(cur, t, y_cur, yp_cur)
-            band = self.guards.bands(cur, t, y_cur, yp_cur)
-            side = np.array(cur.directions) * g
-            pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
-            pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band)
+            at = self.guards.at(cur, t, y_cur, yp_cur)
+            g, band = at.g, at.band
+            side = self.guards.plan(cur).dirs * g
+            pending = [gi for gi, s, b in zip(cur.guards, side.tolist(), band.tolist())
+                       if s > b]
+            pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band, at)
             if not pending:
                 return cur, y_cur, yp_cur, self.guards.restart_offsets(cur, g, band), log
             iteration += 1
