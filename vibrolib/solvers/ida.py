@@ -126,24 +126,25 @@ class IDASolver(Integrator):
                 self.nres += 1
                 residual(t, y, yp, p, res)
 
-        if self.linear and self.linsolver == "sparse":
-            def jacfn(t, y, yp, res, cj, JJ):
+        # the Jacobian's values on the pattern (rows, cols), in CSC order
+        if self.linear:
+            def jacvals(t, y, yp, cj, vals):
                 self.njac += 1
-                JJ[:] = self._jy + cj * self._jyp
-        elif self.linear:
-            def jacfn(t, y, yp, res, cj, JJ):
-                self.njac += 1
-                JJ[rows, cols] = self._jy + cj * self._jyp
-        elif self.linsolver == "sparse":
-            def jacfn(t, y, yp, res, cj, JJ):
-                self.njac += 1
-                jacobian(t, y, yp, p, cj, JJ)
+                np.multiply(self._jyp, cj, out=vals)
+                vals += self._jy
         else:
-            buf = np.zeros(mode.nnz)
-
-            def jacfn(t, y, yp, res, cj, JJ):
+            def jacvals(t, y, yp, cj, vals):
                 self.njac += 1
-                jacobian(t, y, yp, p, cj, buf)
+                jacobian(t, y, yp, p, cj, vals)
+        # scikit-sundae's form (the fallback): a dense matrix, or the values
+        buf = np.zeros(mode.nnz)
+        if self.linsolver == "sparse":
+            def jacfn(t, y, yp, res, cj, JJ):
+                jacvals(t, y, yp, cj, buf)
+                JJ[:] = buf
+        else:
+            def jacfn(t, y, yp, res, cj, JJ):
+                jacvals(t, y, yp, cj, buf)
                 JJ[rows, cols] = buf
 
         options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
@@ -172,7 +173,7 @@ class IDASolver(Integrator):
                 # guards (shifted by their restart offsets), then the guards' rates
                 events_fn(t, y, yp, p, events)
                 events -= shift
-                if not math.isfinite(events.sum()):
+                if not math.isfinite(sum(events.tolist())):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
 
@@ -184,16 +185,26 @@ class IDASolver(Integrator):
         else:
             self.eventsfn = None
         self._nroots = len(self.eventsfn.direction) if self.eventsfn is not None else 0
-        with warnings.catch_warnings():
-            # scikit-sundae notes that our analytic Jacobian replaces its sparse
-            # finite differences: that is the intent
-            warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
-            self.ida = IDA(resfn, **options)
         self.t = None
-        self.native = None            # sundials.NativeIDA once the memory exists
-        self._native_failed = not sundials.available()
         self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
         self._steps_fallback = 0
+        self.native = None            # sundials.NativeIDA: our own IDA memory
+        self.ida = None               # sksundae.ida.IDA where the native calls fail
+        if sundials.available():
+            try:
+                self.native = sundials.NativeIDA(
+                    self.n, resfn, jacvals, rows, cols, self.linsolver, mode.lband,
+                    mode.uband, rtol, self.atol * np.ones(self.n), ~mode.differential,
+                    max_step=max_step, first_step=first_step, events=self.eventsfn,
+                    directions=self.eventsfn.direction if self.eventsfn is not None else ())
+            except OSError:
+                self.native = None
+        if self.native is None:
+            with warnings.catch_warnings():
+                # scikit-sundae notes that our analytic Jacobian replaces its sparse
+                # finite differences: that is the intent
+                warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
+                self.ida = IDA(resfn, **options)
 
     @property
     def dense_output(self) -> bool:
@@ -222,16 +233,11 @@ class IDASolver(Integrator):
                 m.offset_fn(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p, self._c)
         if self.native is not None:
             self._steps_before += self.native.num_steps()
-        self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
-        if self.native is not None:
-            self.native.restarted()
-        if self.native is None and not self._native_failed:
-            try:
-                native = sundials.NativeIDA(self.ida, self.n)
-                native.verify(t0)
-                self.native = native
-            except OSError:
-                self._native_failed = True
+            self.native.reinit(float(t0), np.asarray(y0, dtype=float),
+                               np.asarray(yp0, dtype=float))
+        else:
+            self.ida.init_step(float(t0), np.asarray(y0, dtype=float),
+                               np.asarray(yp0, dtype=float))
         if self.native is not None and self.n:
             size = np.abs(np.asarray(y0, float))
             if scale is not None:

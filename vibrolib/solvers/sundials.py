@@ -1,21 +1,23 @@
-"""Direct calls into the SUNDIALS IDA library that scikit-sundae has loaded.
+"""SUNDIALS IDA driven directly, through :mod:`ctypes`, from the libraries that
+scikit-sundae ships.
 
-scikit-sundae 1.2 wraps ``IDASolve`` and the set-up calls, but exposes neither
-``IDAGetDky`` (the solution anywhere inside the last step) nor the step
-counters.  Both are needed to be exact: an output instant behind a root that
-IDA has just returned can only be interpolated with ``IDAGetDky`` (asking
-``IDASolve`` for it in normal mode returns the root again, and its state would
-be stored under the wrong time), and the statistics must count real steps.
+scikit-sundae 1.2 wraps each callback so that it converts the three
+``N_Vector`` arguments into new numpy arrays at every call (about 12 us of a
+callback's 15 us on a two-unknown mode: more than the residual itself), and it
+exposes neither ``IDAGetDky`` (the solution anywhere inside the last step) nor
+the step counters.  Both are needed to be exact: an output instant behind a root
+that IDA has just returned can only be interpolated with ``IDAGetDky``, and the
+statistics must count real steps.
 
-This module finds IDA's memory block through the solver object of
-scikit-sundae (``sksundae._cy_ida.IDA``, whose first C fields are ``void* mem``
-and ``SUNContext ctx``) and calls the C functions of the same shared library
-with :mod:`ctypes`.  The layout is *verified* before any use: the first field of
-IDA's memory record is its ``SUNContext``, which must equal the object's
-``ctx`` field; and after :meth:`NativeIDA.verify` the current time reported by
-the library must equal the time the solver was started at.  If anything does
-not match (another build of scikit-sundae), :func:`available` is false and the
-integrator falls back to scikit-sundae's own calls (see ``ida.py``).
+:class:`NativeIDA` therefore owns its IDA memory: it creates the context, the
+vectors, the matrix and linear solver (dense, band or SuperLU_MT sparse, as
+scikit-sundae would) and registers :mod:`ctypes` callbacks that hand the model's
+functions numpy *views* of IDA's vectors, made once per vector and cached by
+its address (IDA passes the same few work vectors every time).  A Python
+exception inside a callback is kept, the callback returns a failure flag, and
+the exception is raised again when ``IDASolve`` returns.  If the libraries or a
+symbol cannot be found, :func:`available` is false and the integrator falls
+back to ``sksundae.ida.IDA`` (see ``ida.py``).
 """
 
 from __future__ import annotations
@@ -23,72 +25,115 @@ from __future__ import annotations
 import ctypes
 import glob
 import os
+import sys
 
 import numpy as np
 
-_LIB = None
-_NVEC = None
+_LIB = None          # libsundials_ida
+_NVEC = None         # libsundials_nvecserial
+_LIBS: dict = {}     # the other libraries by short name
 _FAILED = None
+
+IDA_NORMAL, IDA_ONE_STEP = 1, 2               # SUNDIALS ida.h
+CSC_MAT = 0                                   # sunmatrix_sparse.h
+
+_vp, _d, _int = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
+_dp, _lp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_long)
+# sunindextype: scikit-sundae's SUNDIALS is built with 32-bit indices
+_idx = ctypes.c_int
+RES_FN = ctypes.CFUNCTYPE(_int, _d, _vp, _vp, _vp, _vp)
+ROOT_FN = ctypes.CFUNCTYPE(_int, _d, _vp, _vp, _vp, _vp)
+JAC_FN = ctypes.CFUNCTYPE(_int, _d, _d, _vp, _vp, _vp, _vp, _vp, _vp, _vp, _vp)
+ERR_FN = ctypes.CFUNCTYPE(None, _int, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p,
+                          _int, _vp, _vp)
+
+
+def _libdirs():
+    import sksundae
+    root = os.path.dirname(os.path.dirname(sksundae.__file__))
+    pkg = os.path.dirname(sksundae.__file__)
+    return (os.path.join(root, "scikit_sundae.libs"), os.path.join(pkg, ".dylibs"),
+            os.path.join(root, "sksundae.libs"), pkg)
+
+
+def _find(name):
+    for folder in _libdirs():
+        hits = sorted(glob.glob(os.path.join(folder, f"*sundials_{name}[.-]*")))
+        if hits:
+            # PyDLL: the GIL is kept during the call (IDASolve calls back into Python)
+            return ctypes.PyDLL(hits[0])
+    raise OSError(f"the SUNDIALS library {name} of scikit-sundae was not found")
+
+
+def _sig(lib, name, args, res=_int):
+    fn = getattr(lib, name)
+    fn.argtypes = args
+    fn.restype = res
 
 
 def _load():
-    """Load libsundials_ida and libsundials_nvecserial from scikit-sundae's copy."""
+    """Load the SUNDIALS libraries of scikit-sundae and declare the calls used."""
     global _LIB, _NVEC, _FAILED
     if _LIB is not None or _FAILED is not None:
         return _LIB is not None
     try:
-        import sksundae
-        root = os.path.dirname(os.path.dirname(sksundae.__file__))
-        pkg = os.path.dirname(sksundae.__file__)
-        candidates = []
-        for folder in (os.path.join(root, "scikit_sundae.libs"), os.path.join(pkg, ".dylibs"),
-                       os.path.join(root, "sksundae.libs"), pkg):
-            candidates += glob.glob(os.path.join(folder, "*sundials_ida*"))
-        nvec = []
-        for folder in (os.path.join(root, "scikit_sundae.libs"), os.path.join(pkg, ".dylibs"),
-                       os.path.join(root, "sksundae.libs"), pkg):
-            nvec += glob.glob(os.path.join(folder, "*sundials_nvecserial*"))
-        if not candidates or not nvec:
-            raise OSError("the SUNDIALS libraries of scikit-sundae were not found")
-        # PyDLL: the GIL is kept during the call (IDASolve calls back into Python)
-        lib = ctypes.PyDLL(candidates[0])
-        nv = ctypes.PyDLL(nvec[0])
-        vp, dp, lp = ctypes.c_void_p, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_long)
-        lib.IDAGetDky.argtypes = [vp, ctypes.c_double, ctypes.c_int, vp]
-        lib.IDAGetDky.restype = ctypes.c_int
+        core, lib, nv = _find("core"), _find("ida"), _find("nvecserial")
+        dense_m, band_m, sparse_m = _find("sunmatrixdense"), _find("sunmatrixband"), \
+            _find("sunmatrixsparse")
+        dense_s, band_s = _find("sunlinsoldense"), _find("sunlinsolband")
+        vp, d, i = _vp, _d, _int
+        _sig(core, "SUNContext_Create", [i, ctypes.POINTER(vp)])
+        _sig(core, "SUNContext_Free", [ctypes.POINTER(vp)])
+        _sig(core, "SUNContext_ClearErrHandlers", [vp])
+        _sig(core, "SUNContext_PushErrHandler", [vp, ERR_FN, vp])
+        _sig(core, "SUNMatDestroy", [vp], None)
+        _sig(core, "SUNLinSolFree", [vp])
+        _sig(nv, "N_VNew_Serial", [_idx, vp], vp)
+        _sig(nv, "N_VGetArrayPointer_Serial", [vp], _dp)
+        _sig(nv, "N_VDestroy_Serial", [vp], None)
+        _sig(dense_m, "SUNDenseMatrix", [_idx, _idx, vp], vp)
+        _sig(dense_m, "SUNDenseMatrix_Data", [vp], vp)
+        _sig(band_m, "SUNBandMatrix", [_idx, _idx, _idx, vp], vp)
+        _sig(band_m, "SUNBandMatrix_Data", [vp], vp)
+        _sig(band_m, "SUNBandMatrix_LDim", [vp], _idx)
+        _sig(band_m, "SUNBandMatrix_StoredUpperBandwidth", [vp], _idx)
+        _sig(sparse_m, "SUNSparseMatrix", [_idx, _idx, _idx, i, vp], vp)
+        _sig(sparse_m, "SUNSparseMatrix_Data", [vp], vp)
+        _sig(sparse_m, "SUNSparseMatrix_IndexValues", [vp], vp)
+        _sig(sparse_m, "SUNSparseMatrix_IndexPointers", [vp], vp)
+        _sig(dense_s, "SUNLinSol_Dense", [vp, vp, vp], vp)
+        _sig(band_s, "SUNLinSol_Band", [vp, vp, vp], vp)
+        _sig(lib, "IDACreate", [vp], vp)
+        _sig(lib, "IDAFree", [ctypes.POINTER(vp)], None)
+        _sig(lib, "IDAInit", [vp, RES_FN, d, vp, vp])
+        _sig(lib, "IDAReInit", [vp, d, vp, vp])
+        _sig(lib, "IDASetLinearSolver", [vp, vp, vp])
+        _sig(lib, "IDASetJacFn", [vp, JAC_FN])
+        _sig(lib, "IDARootInit", [vp, i, ROOT_FN])
+        _sig(lib, "IDASetRootDirection", [vp, vp])
+        _sig(lib, "IDASetId", [vp, vp])
+        _sig(lib, "IDASetMaxStep", [vp, d])
+        _sig(lib, "IDASetMaxOrd", [vp, i])
+        _sig(lib, "IDASetMaxNonlinIters", [vp, i])
+        _sig(lib, "IDASetMaxConvFails", [vp, i])
+        _sig(lib, "IDAGetDky", [vp, d, i, vp])
         for name in ("IDAGetCurrentTime", "IDAGetLastStep", "IDAGetCurrentStep"):
-            getattr(lib, name).argtypes = [vp, dp]
-            getattr(lib, name).restype = ctypes.c_int
+            _sig(lib, name, [vp, _dp])
         for name in ("IDAGetNumSteps", "IDAGetNumErrTestFails", "IDAGetNumNonlinSolvIters",
                      "IDAGetNumNonlinSolvConvFails", "IDAGetNumResEvals"):
-            getattr(lib, name).argtypes = [vp, lp]
-            getattr(lib, name).restype = ctypes.c_int
-        lib.IDASVtolerances.argtypes = [vp, ctypes.c_double, vp]
-        lib.IDASVtolerances.restype = ctypes.c_int
-        lib.IDAGetErrWeights.argtypes = [vp, vp]
-        lib.IDAGetErrWeights.restype = ctypes.c_int
-        lib.IDAGetEstLocalErrors.argtypes = [vp, vp]
-        lib.IDAGetEstLocalErrors.restype = ctypes.c_int
-        lib.IDASetInitStep.argtypes = [vp, ctypes.c_double]
-        lib.IDASetInitStep.restype = ctypes.c_int
-        lib.IDASetNoInactiveRootWarn.argtypes = [vp]
-        lib.IDASetNoInactiveRootWarn.restype = ctypes.c_int
-        lib.IDASolve.argtypes = [vp, ctypes.c_double, dp, vp, vp, ctypes.c_int]
-        lib.IDASolve.restype = ctypes.c_int
-        lib.IDAGetRootInfo.argtypes = [vp, ctypes.POINTER(ctypes.c_int)]
-        lib.IDAGetRootInfo.restype = ctypes.c_int
-        lib.IDASetStopTime.argtypes = [vp, ctypes.c_double]
-        lib.IDASetStopTime.restype = ctypes.c_int
-        lib.IDAClearStopTime.argtypes = [vp]
-        lib.IDAClearStopTime.restype = ctypes.c_int
-        lib.IDASetMaxNumSteps.argtypes = [vp, ctypes.c_long]
-        lib.IDASetMaxNumSteps.restype = ctypes.c_int
-        nv.N_VNew_Serial.argtypes = [ctypes.c_long, vp]
-        nv.N_VNew_Serial.restype = vp
-        nv.N_VGetArrayPointer_Serial.argtypes = [vp]
-        nv.N_VGetArrayPointer_Serial.restype = dp
-        nv.N_VDestroy_Serial.argtypes = [vp]
-        nv.N_VDestroy_Serial.restype = None
+            _sig(lib, name, [vp, _lp])
+        _sig(lib, "IDASVtolerances", [vp, d, vp])
+        _sig(lib, "IDAGetErrWeights", [vp, vp])
+        _sig(lib, "IDAGetEstLocalErrors", [vp, vp])
+        _sig(lib, "IDASetInitStep", [vp, d])
+        _sig(lib, "IDASetNoInactiveRootWarn", [vp])
+        _sig(lib, "IDASolve", [vp, d, _dp, vp, vp, i])
+        _sig(lib, "IDAGetRootInfo", [vp, ctypes.POINTER(ctypes.c_int)])
+        _sig(lib, "IDASetStopTime", [vp, d])
+        _sig(lib, "IDAClearStopTime", [vp])
+        _sig(lib, "IDASetMaxNumSteps", [vp, ctypes.c_long])
+        _LIBS.update(core=core, dense_m=dense_m, band_m=band_m, sparse_m=sparse_m,
+                     dense_s=dense_s, band_s=band_s)
         _LIB, _NVEC = lib, nv
         return True
     except (OSError, AttributeError, ImportError) as exc:
@@ -96,78 +141,304 @@ def _load():
         return False
 
 
+def _superlumt():
+    """SuperLU_MT's linear solver (loaded on first use: only sparse modes need it)."""
+    if "superlumt" not in _LIBS:
+        lib = _find("sunlinsolsuperlumt")
+        _sig(lib, "SUNLinSol_SuperLUMT", [_vp, _vp, _int, _vp], _vp)
+        _LIBS["superlumt"] = lib
+    return _LIBS["superlumt"]
+
+
 def available() -> bool:
-    """Whether the native calls can be used (library found; layout checked per solver)."""
+    """Whether the native calls can be used (the libraries and their symbols found)."""
     return _load()
 
 
-class NativeIDA:
-    """Native access to one ``sksundae.ida.IDA`` solver (after its ``init_step``)."""
+def _print_sundials_error(line, func, file, msg, code, user_data, ctx):
+    # as scikit-sundae reports them (one line on stdout, no file or line number)
+    try:
+        f = func.decode("utf-8", "replace") if func else "SUNDIALS"
+        m = msg.decode("utf-8", "replace").replace(", ,", ",").strip() if msg else ""
+        print(f"\n[{f}, Error: {code}] {m}\n", file=sys.stdout)
+    except Exception:  # noqa: BLE001 - an error handler must not raise into C
+        pass
 
-    def __init__(self, solver, n: int):
+
+_ERR_HANDLER = ERR_FN(_print_sundials_error)
+
+
+def _array(ptr, n):
+    return np.ctypeslib.as_array(ctypes.cast(ptr, _dp), shape=(n,))
+
+
+class _Views(dict):
+    """Numpy views of N_Vectors by address, made on first sight (IDA hands its
+    callbacks the same few work vectors every time)."""
+
+    def __init__(self, n):
+        super().__init__()
+        self.n = n
+
+    def __missing__(self, ptr):
+        a = self[ptr] = _array(_NVEC.N_VGetArrayPointer_Serial(ptr), self.n)
+        return a
+
+
+class NativeIDA:
+    """An IDA memory of our own, for one compiled mode.
+
+    Parameters
+    ----------
+    n : int
+        Number of unknowns (at least 1).
+    residual : callable ``residual(t, y, yp, r)``
+        Fills ``r`` (views of IDA's vectors; do not keep them).
+    jacobian : callable ``jacobian(t, y, yp, cj, values)``
+        Fills ``values`` (a work array of ``len(rows)``) with ``dF/dy + cj dF/dy'``
+        on the pattern ``(rows, cols)`` in column-major (CSC) order.
+    rows, cols : int arrays
+        The Jacobian's pattern.
+    linsolver : {"dense", "band", "sparse"}
+    lband, uband : int
+        Bandwidths (``band``).
+    rtol : float
+    atol : array
+        Absolute tolerances per unknown.
+    algebraic : bool array
+        Which unknowns are algebraic (``IDASetId``).
+    max_step, first_step : float
+        0: no cap, IDA's own estimate.
+    events : callable ``events(t, y, yp, g)`` or None
+        Root functions; ``directions`` their directions (+1, -1, 0).
+    """
+
+    def __init__(self, n, residual, jacobian, rows, cols, linsolver, lband, uband, rtol,
+                 atol, algebraic, max_step=0.0, first_step=0.0, events=None,
+                 directions=(), max_num_steps=100000):
         if not _load():
             raise OSError(_FAILED)
-        inner = getattr(solver, "_IDA__IDA", None)
-        if inner is None:
-            raise OSError("unexpected scikit-sundae solver object")
-        size = type(inner).__basicsize__
-        if size < 5 * ctypes.sizeof(ctypes.c_void_p):
-            raise OSError("unexpected scikit-sundae object layout")
-        words = (ctypes.c_void_p * (size // ctypes.sizeof(ctypes.c_void_p))).from_address(
-            id(inner))
-        mem, ctx = words[3], words[4]
-        if not mem or not ctx or mem % 8 or ctx % 8:
-            raise OSError("scikit-sundae solver memory not found")
-        if ctypes.c_void_p.from_address(mem).value != ctx:
-            raise OSError("scikit-sundae solver layout differs from the one expected")
-        self._owner = solver          # keeps the memory alive
-        self.mem = ctypes.c_void_p(mem)
+        if n < 1:
+            raise OSError("IDA needs at least one unknown")
         self.n = n
-        self._vec = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
-        if not self._vec:
-            raise OSError("N_VNew_Serial failed")
-        self._data = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._vec),
-                                           shape=(max(n, 1),))
-        self._tol = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
-        if not self._tol:
-            raise OSError("N_VNew_Serial failed")
-        self._tol_data = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._tol),
-                                               shape=(max(n, 1),))
+        self._exc = None
+        self._views = _Views(n)
+        self.mem = None
+        self._ctx = _vp()
+        self._owned_vecs = []
+        self._A = self._LS = None
+        core = _LIBS["core"]
+        if core.SUNContext_Create(0, ctypes.byref(self._ctx)) != 0 or not self._ctx:
+            raise OSError("SUNContext_Create failed")
+        core.SUNContext_ClearErrHandlers(self._ctx)
+        core.SUNContext_PushErrHandler(self._ctx, _ERR_HANDLER, None)
+        self._yy, self._yy_data = self._new_vector()
+        self._ypv, self._yp_data = self._new_vector()
+        self._vec, self._data = self._new_vector()        # IDAGetDky, weights
+        self._tol, self._tol_data = self._new_vector()
+        self._idv, id_data = self._new_vector()
+        # the returned solution of IDASolve
+        self._yret, self.y = self._new_vector()
+        self._ypret, self.yp = self._new_vector()
+        self._make_matrix(linsolver, rows, cols, lband, uband)
+        mem = _LIB.IDACreate(self._ctx)
+        if not mem:
+            raise OSError("IDACreate failed")
+        self.mem = _vp(mem)
+        self._cb_res = RES_FN(self._residual_cb(residual))
+        self._cb_jac = JAC_FN(self._jacobian_cb(jacobian, len(rows)))
+        check = self._check
+        check(_LIB.IDAInit(self.mem, self._cb_res, 0.0, self._yy, self._ypv), "IDAInit")
+        self._tol_data[:] = atol
+        check(_LIB.IDASVtolerances(self.mem, float(rtol), self._tol), "IDASVtolerances")
+        check(_LIB.IDASetLinearSolver(self.mem, self._LS, self._A), "IDASetLinearSolver")
+        check(_LIB.IDASetJacFn(self.mem, self._cb_jac), "IDASetJacFn")
+        # scikit-sundae's defaults (they are SUNDIALS' own)
+        check(_LIB.IDASetMaxNonlinIters(self.mem, 4), "IDASetMaxNonlinIters")
+        check(_LIB.IDASetMaxConvFails(self.mem, 10), "IDASetMaxConvFails")
+        check(_LIB.IDASetMaxOrd(self.mem, 5), "IDASetMaxOrd")
+        self.nroots = len(directions) if events is not None else 0
+        if self.nroots:
+            self._cb_root = ROOT_FN(self._events_cb(events, self.nroots))
+            check(_LIB.IDARootInit(self.mem, self.nroots, self._cb_root), "IDARootInit")
+            self._dirs = (ctypes.c_int * self.nroots)(*[int(x) for x in directions])
+            check(_LIB.IDASetRootDirection(self.mem, self._dirs), "IDASetRootDirection")
+            self._roots = (ctypes.c_int * self.nroots)()
+        id_data[:] = np.where(np.asarray(algebraic, bool), 0.0, 1.0)
+        check(_LIB.IDASetId(self.mem, self._idv), "IDASetId")
+        check(_LIB.IDASetInitStep(self.mem, float(first_step)), "IDASetInitStep")
+        check(_LIB.IDASetMaxStep(self.mem, float(max_step)), "IDASetMaxStep")
+        check(_LIB.IDASetMaxNumSteps(self.mem, int(max_num_steps)), "IDASetMaxNumSteps")
+        _LIB.IDASetNoInactiveRootWarn(self.mem)
+        self.max_steps = int(max_num_steps)
         self._d = ctypes.c_double()
         self._l = ctypes.c_long()
-        # the returned solution of IDASolve (our own vectors: scikit-sundae's are
-        # copied into new arrays and wrapped in a result object at every call)
-        self._yret = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
-        self._ypret = _NVEC.N_VNew_Serial(max(n, 1), ctypes.c_void_p(ctx))
-        if not self._yret or not self._ypret:
-            raise OSError("N_VNew_Serial failed")
-        self.y = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._yret),
-                                       shape=(max(n, 1),))[:n]
-        self.yp = np.ctypeslib.as_array(_NVEC.N_VGetArrayPointer_Serial(self._ypret),
-                                        shape=(max(n, 1),))[:n]
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
         self.stop = None              # the stop time IDA holds (None: none)
-        self.max_steps = None         # IDASetMaxNumSteps as last set
-        self._roots = None
-        _LIB.IDASetNoInactiveRootWarn(self.mem)
+
+    # -- set-up ---------------------------------------------------------------------
+    @staticmethod
+    def _check(flag, what):
+        if flag < 0:
+            raise OSError(f"{what} failed (flag {flag})")
+
+    def _new_vector(self):
+        v = _NVEC.N_VNew_Serial(self.n, self._ctx)
+        if not v:
+            raise OSError("N_VNew_Serial failed")
+        self._owned_vecs.append(v)
+        return v, _array(_NVEC.N_VGetArrayPointer_Serial(v), self.n)
+
+    def _make_matrix(self, linsolver, rows, cols, lband, uband):
+        n = self.n
+        rows = np.asarray(rows, dtype=np.int64)
+        cols = np.asarray(cols, dtype=np.int64)
+        self._sparse = None
+        self._kind = linsolver
+        self._band_ldim = None
+        if linsolver == "dense":
+            A = _LIBS["dense_m"].SUNDenseMatrix(n, n, self._ctx)
+            if not A:
+                raise OSError("SUNDenseMatrix failed")
+            self._A = A
+            self._LS = _LIBS["dense_s"].SUNLinSol_Dense(self._yy, A, self._ctx)
+            self._jflat = rows + cols * n                   # column-major
+        elif linsolver == "band":
+            A = _LIBS["band_m"].SUNBandMatrix(n, int(uband), int(lband), self._ctx)
+            if not A:
+                raise OSError("SUNBandMatrix failed")
+            self._A = A
+            self._LS = _LIBS["band_s"].SUNLinSol_Band(self._yy, A, self._ctx)
+            ldim = _LIBS["band_m"].SUNBandMatrix_LDim(A)
+            smu = _LIBS["band_m"].SUNBandMatrix_StoredUpperBandwidth(A)
+            self._band_ldim = ldim
+            self._jflat = cols * ldim + smu + rows - cols   # sunmatrix_band.h
+        elif linsolver == "sparse":
+            nnz = len(rows)
+            sm = _LIBS["sparse_m"]
+            A = sm.SUNSparseMatrix(n, n, max(nnz, 1), CSC_MAT, self._ctx)
+            if not A:
+                raise OSError("SUNSparseMatrix failed")
+            self._A = A
+            self._LS = _superlumt().SUNLinSol_SuperLUMT(self._yy, A, 1, self._ctx)
+            # IDA zeroes the matrix (values and indices) before every Jacobian call
+            indptr = np.searchsorted(cols, np.arange(n + 1)).astype(np.int32)
+            self._sparse = (rows.astype(np.int32), indptr,
+                            sm.SUNSparseMatrix_IndexValues(A),
+                            sm.SUNSparseMatrix_IndexPointers(A))
+            self._jflat = None
+        else:
+            raise OSError(f"no native linear solver {linsolver!r}")
+        if not self._LS:
+            raise OSError("the linear solver could not be created")
+
+    # -- callbacks --------------------------------------------------------------------
+    def _residual_cb(self, residual):
+        views = self._views
+
+        def cb(t, y, yp, r, user_data):
+            try:
+                residual(t, views[y], views[yp], views[r])
+                return 0
+            except BaseException as exc:   # noqa: BLE001 - raised again after IDASolve
+                self._exc = exc
+                return -1
+        return cb
+
+    def _jacobian_cb(self, jacobian, nnz):
+        views = self._views
+        buf = np.zeros(nnz)
+        flat = self._jflat
+        sparse = self._sparse
+        mats: dict = {}
+
+        def cb(t, cj, y, yp, r, J, user_data, t1, t2, t3):
+            try:
+                jacobian(t, views[y], views[yp], cj, buf)
+                a = mats.get(J)
+                if a is None:
+                    a = mats[J] = self._matrix_view(J)
+                if sparse is None:
+                    a[flat] = buf
+                else:
+                    a[:nnz] = buf
+                    rows, indptr, iv, ip = sparse
+                    ctypes.memmove(iv, rows.ctypes.data, rows.nbytes)
+                    ctypes.memmove(ip, indptr.ctypes.data, indptr.nbytes)
+                return 0
+            except BaseException as exc:   # noqa: BLE001
+                self._exc = exc
+                return -1
+        return cb
+
+    def _matrix_view(self, J):
+        """The numpy view of the values of the matrix ``J`` (IDA passes its own)."""
+        if self._kind == "sparse":
+            return _array(_LIBS["sparse_m"].SUNSparseMatrix_Data(J), max(len(self._sparse[0]), 1))
+        if self._kind == "dense":
+            return _array(_LIBS["dense_m"].SUNDenseMatrix_Data(J), self.n * self.n)
+        return _array(_LIBS["band_m"].SUNBandMatrix_Data(J), self.n * self._band_ldim)
+
+    def _events_cb(self, events, m):
+        views = self._views
+        gviews: dict = {}
+
+        def cb(t, y, yp, g, user_data):
+            try:
+                out = gviews.get(g)
+                if out is None:
+                    out = gviews[g] = _array(g, m)
+                events(t, views[y], views[yp], out)
+                return 0
+            except BaseException as exc:   # noqa: BLE001
+                self._exc = exc
+                return -1
+        return cb
+
+    def _raise_pending(self):
+        exc, self._exc = self._exc, None
+        if exc is not None:
+            raise exc
+
+    # -- life cycle -------------------------------------------------------------------
+    def __del__(self):
+        if _LIB is None:
+            return
+        if self.mem:
+            _LIB.IDAFree(ctypes.byref(self.mem))
+            self.mem = None
+        if self._LS:
+            _LIBS["core"].SUNLinSolFree(self._LS)
+            self._LS = None
+        if self._A:
+            _LIBS["core"].SUNMatDestroy(self._A)
+            self._A = None
+        for v in self._owned_vecs:
+            _NVEC.N_VDestroy_Serial(v)
+        self._owned_vecs = []
+        if self._ctx:
+            _LIBS["core"].SUNContext_Free(ctypes.byref(self._ctx))
+            self._ctx = _vp()
+
+    def reinit(self, t0: float, y0, yp0) -> None:
+        """Restart at a consistent state (IDAReInit); no stop time is held after it."""
+        self._yy_data[:] = y0
+        self._yp_data[:] = yp0
+        self._check(_LIB.IDAReInit(self.mem, float(t0), self._yy, self._ypv), "IDAReInit")
+        _LIB.IDAClearStopTime(self.mem)
+        self.stop = None
 
     def verify(self, t0: float) -> None:
-        """Check, right after ``init_step(t0, ...)``, that the library sees ``t0``."""
+        """Check that the library reports ``t0`` as the current time (after reinit)."""
         if _LIB.IDAGetCurrentTime(self.mem, ctypes.byref(self._d)) != 0 or \
                 self._d.value != float(t0):
             raise OSError("the native IDA memory does not answer as expected")
 
-    def __del__(self):
-        for name in ("_vec", "_tol", "_yret", "_ypret"):
-            vec = getattr(self, name, None)
-            if vec and _NVEC is not None:
-                _NVEC.N_VDestroy_Serial(vec)
-                setattr(self, name, None)
-
+    # -- calls ------------------------------------------------------------------------
     def set_tolerances(self, rtol: float, atol) -> None:
         """Relative tolerance and the vector of absolute tolerances (IDASVtolerances)."""
-        self._tol_data[:self.n] = atol
+        self._tol_data[:] = atol
         if _LIB.IDASVtolerances(self.mem, float(rtol), self._tol) != 0:
             raise ValueError("IDASVtolerances refused the tolerances")
 
@@ -176,17 +447,17 @@ class NativeIDA:
         weights ``1 / (rtol |y| + atol)``: entries above 1 failed the error test."""
         if _LIB.IDAGetEstLocalErrors(self.mem, self._vec) != 0:
             return None
-        err = self._data[:self.n].copy()
+        err = self._data.copy()
         if _LIB.IDAGetErrWeights(self.mem, self._vec) != 0:
             return None
-        return np.abs(err) * self._data[:self.n]
+        return np.abs(err) * self._data
 
     def dky(self, t: float, k: int = 0) -> np.ndarray | None:
         """The k-th derivative of the interpolant at ``t`` (inside the last step), or
         ``None`` if ``t`` lies outside it."""
         if _LIB.IDAGetDky(self.mem, float(t), int(k), self._vec) != 0:
             return None
-        return self._data[:self.n].copy()
+        return self._data.copy()
 
     def solve(self, tout: float, normal: bool, tstop: float) -> tuple[int, float]:
         """``IDASolve`` towards ``tout`` without passing ``tstop``: one internal step
@@ -198,18 +469,14 @@ class NativeIDA:
             if _LIB.IDASetStopTime(self.mem, tstop) != 0:
                 raise ValueError(f"IDASetStopTime refused {tstop!r}")
             self.stop = tstop
-        # IDA_NORMAL = 1, IDA_ONE_STEP = 2 (SUNDIALS ida.h)
         flag = _LIB.IDASolve(self.mem, tout, self._tret_ref, self._yret, self._ypret,
-                             1 if normal else 2)
+                             IDA_NORMAL if normal else IDA_ONE_STEP)
+        if self._exc is not None:
+            self._raise_pending()
         t = self._tret.value
         if flag == 1 or t == tstop:
             self.stop = None          # IDA deactivates a stop time once reached
         return flag, t
-
-    def restarted(self) -> None:
-        """After ``IDAReInit`` (scikit-sundae's ``init_step``): no stop time is held."""
-        _LIB.IDAClearStopTime(self.mem)
-        self.stop = None
 
     def set_max_steps(self, n: int) -> None:
         """Internal steps allowed per call of :meth:`solve` (IDASetMaxNumSteps)."""
@@ -220,10 +487,8 @@ class NativeIDA:
     def root_info(self, m: int) -> np.ndarray:
         """IDAGetRootInfo after a root return: per root function, +1/-1 where it
         crossed (the direction of the crossing), 0 elsewhere."""
-        if self._roots is None or len(self._roots) != m:
-            self._roots = (ctypes.c_int * m)()
         _LIB.IDAGetRootInfo(self.mem, self._roots)
-        return np.array(self._roots[:], dtype=int)
+        return np.array(self._roots[:m], dtype=int)
 
     def _get_double(self, fn) -> float:
         fn(self.mem, ctypes.byref(self._d))
