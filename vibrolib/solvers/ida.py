@@ -19,7 +19,9 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
+from ..errors import ParameterError, SimulationError
 from . import sundials
+from .exact import ExactSolver
 from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
                          StepResult, register)
 
@@ -205,6 +207,34 @@ class IDASolver(Integrator):
                 # finite differences: that is the intent
                 warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
                 self.ida = IDA(resfn, **options)
+
+    @staticmethod
+    def reinitialize(mode, t, y, yp, p, rtol, atol):
+        """Consistent ``(y, y')`` after an event, the differential variables held.
+
+        A linear mode with constant coefficients is solved in closed form with its
+        cached ``M^-1`` (:meth:`ExactSolver.reinitialize`: one product instead of
+        Newton's method, two LU factorisations and their condition estimates, about
+        1 ms per event); a mode that this form does not cover (derivatives of
+        algebraic unknowns, a singular ``M``) goes to Newton's method, which reports
+        what is wrong."""
+        if mode.linear and mode.n:
+            try:
+                return ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
+            except (ParameterError, SimulationError):
+                pass
+        return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
+
+    @staticmethod
+    def impulse_jump(mode, t, y, yp, p, impulses):
+        """Jump of the differential variables under impulses (as :meth:`reinitialize`:
+        the cached ``M^-1`` of a linear mode, else a linear solve)."""
+        if mode.linear and mode.n:
+            try:
+                return ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
+            except (ParameterError, SimulationError):
+                pass
+        return Integrator.impulse_jump(mode, t, y, yp, p, impulses)
 
     @property
     def dense_output(self) -> bool:

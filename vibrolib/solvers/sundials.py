@@ -36,6 +36,8 @@ _FAILED = None
 
 IDA_NORMAL, IDA_ONE_STEP = 1, 2               # SUNDIALS ida.h
 CSC_MAT = 0                                   # sunmatrix_sparse.h
+MAX_NUM_STEPS = 100000
+"""IDA's step limit per call of IDASolve outside an advance."""
 
 _vp, _d, _int = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
 _dp, _lp = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_long)
@@ -155,19 +157,6 @@ def available() -> bool:
     return _load()
 
 
-def _print_sundials_error(line, func, file, msg, code, user_data, ctx):
-    # as scikit-sundae reports them (one line on stdout, no file or line number)
-    try:
-        f = func.decode("utf-8", "replace") if func else "SUNDIALS"
-        m = msg.decode("utf-8", "replace").replace(", ,", ",").strip() if msg else ""
-        print(f"\n[{f}, Error: {code}] {m}\n", file=sys.stdout)
-    except Exception:  # noqa: BLE001 - an error handler must not raise into C
-        pass
-
-
-_ERR_HANDLER = ERR_FN(_print_sundials_error)
-
-
 def _array(ptr, n):
     return np.ctypeslib.as_array(ctypes.cast(ptr, _dp), shape=(n,))
 
@@ -215,12 +204,13 @@ class NativeIDA:
 
     def __init__(self, n, residual, jacobian, rows, cols, linsolver, lband, uband, rtol,
                  atol, algebraic, max_step=0.0, first_step=0.0, events=None,
-                 directions=(), max_num_steps=100000):
+                 directions=(), max_num_steps=None):
         if not _load():
             raise OSError(_FAILED)
         if n < 1:
             raise OSError("IDA needs at least one unknown")
         self.n = n
+        self.max_steps = MAX_NUM_STEPS   # IDASetMaxNumSteps as last set
         self._exc = None
         self._views = _Views(n)
         self.mem = None
@@ -231,7 +221,8 @@ class NativeIDA:
         if core.SUNContext_Create(0, ctypes.byref(self._ctx)) != 0 or not self._ctx:
             raise OSError("SUNContext_Create failed")
         core.SUNContext_ClearErrHandlers(self._ctx)
-        core.SUNContext_PushErrHandler(self._ctx, _ERR_HANDLER, None)
+        self._cb_err = ERR_FN(self._error_cb)
+        core.SUNContext_PushErrHandler(self._ctx, self._cb_err, None)
         self._yy, self._yy_data = self._new_vector()
         self._ypv, self._yp_data = self._new_vector()
         self._vec, self._data = self._new_vector()        # IDAGetDky, weights
@@ -268,9 +259,10 @@ class NativeIDA:
         check(_LIB.IDASetId(self.mem, self._idv), "IDASetId")
         check(_LIB.IDASetInitStep(self.mem, float(first_step)), "IDASetInitStep")
         check(_LIB.IDASetMaxStep(self.mem, float(max_step)), "IDASetMaxStep")
-        check(_LIB.IDASetMaxNumSteps(self.mem, int(max_num_steps)), "IDASetMaxNumSteps")
+        max_num_steps = MAX_NUM_STEPS if max_num_steps is None else int(max_num_steps)
+        check(_LIB.IDASetMaxNumSteps(self.mem, max_num_steps), "IDASetMaxNumSteps")
         _LIB.IDASetNoInactiveRootWarn(self.mem)
-        self.max_steps = int(max_num_steps)
+        self.max_steps = max_num_steps
         self._d = ctypes.c_double()
         self._l = ctypes.c_long()
         self._tret = ctypes.c_double()
@@ -395,6 +387,19 @@ class NativeIDA:
                 self._exc = exc
                 return -1
         return cb
+
+    def _error_cb(self, line, func, file, msg, code, user_data, ctx):
+        """SUNDIALS' messages, printed as scikit-sundae prints them (one line on stdout,
+        no file or line number), except the step limit of an advance that
+        :meth:`set_max_steps` lowered on purpose (the caller continues)."""
+        try:
+            m = msg.decode("utf-8", "replace").replace(", ,", ",").strip() if msg else ""
+            if self.max_steps < MAX_NUM_STEPS and "mxstep" in m:
+                return
+            f = func.decode("utf-8", "replace") if func else "SUNDIALS"
+            print(f"\n[{f}, Error: {code}] {m}\n", file=sys.stdout)
+        except Exception:  # noqa: BLE001 - an error handler must not raise into C
+            pass
 
     def _raise_pending(self):
         exc, self._exc = self._exc, None
