@@ -100,6 +100,14 @@ class IDASolver(Integrator):
         self.atol_now = self.atol.copy()
         self.raised: dict = {}        # index -> (user atol, floor) where the floor won
         self.linsolver = choose_linear_solver(mode, linear_solver)
+        # IDA's error norm is the root mean square over all unknowns; a state held by
+        # der(x) = 0 in this mode (a stuck plug's position) has no local error, and
+        # counted in the mean it would loosen the test on the others by
+        # sqrt(n / n_moving) (scene A at rtol 1e-8: 5.5 times the error of the same
+        # model without the held state).  The tolerances given to IDA are scaled
+        # so that the norm is the one over the moving unknowns.
+        moving = int(np.count_nonzero(~mode.pinned))
+        self.wscale = math.sqrt(moving / mode.n) if moving else 1.0
         residual, jacobian = mode.residual, mode.jacobian
         rows, cols = mode.jac_rows, mode.jac_cols
         # large linear modes: residual A y + B y' + c(t) by sparse products, with A
@@ -196,7 +204,8 @@ class IDASolver(Integrator):
             try:
                 self.native = sundials.NativeIDA(
                     self.n, resfn, jacvals, rows, cols, self.linsolver, mode.lband,
-                    mode.uband, rtol, self.atol * np.ones(self.n), ~mode.differential,
+                    mode.uband, rtol * self.wscale, self.atol * self.wscale * np.ones(self.n),
+                    ~mode.differential,
                     max_step=max_step, first_step=first_step, events=self.eventsfn,
                     directions=self.eventsfn.direction if self.eventsfn is not None else ())
             except OSError:
@@ -275,7 +284,7 @@ class IDASolver(Integrator):
             floor = ROUNDING_FLOOR * np.finfo(float).eps * size
             atol = np.maximum(self.atol, floor)
             if np.any(atol != self.atol_now):
-                self.native.set_tolerances(self.rtol, atol)
+                self.native.set_tolerances(self.rtol * self.wscale, atol * self.wscale)
                 self.atol_now = atol
                 for i in np.flatnonzero(floor > self.atol):
                     self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
