@@ -205,9 +205,10 @@ class _Run:
             # With an output grid, IDA integrates in its normal mode up to the next
             # output instant or stop (no return to Python per step); right after a
             # restart, while guards are shifted off their surfaces, step by step so
-            # that each shift is released as soon as the guard leaves its band.
-            advancing = self.t_eval is not None and not offsets_live and \
-                solver.advances
+            # that each shift is released as soon as the guard leaves its band,
+            # unless the integrator returns at that exit itself (reports_release).
+            advancing = self.t_eval is not None and solver.advances and \
+                (not offsets_live or solver.reports_release)
             try:
                 if advancing:
                     tout = t_stop if eval_k >= self.t_eval.size else \

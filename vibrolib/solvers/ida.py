@@ -35,6 +35,10 @@ ulps of the largest value the variable had; below that the test can never pass
 slip failed with IDA_ERR_FAIL; the floor 1.3e-12 lets it pass).  Where the floor
 raises a user's atol, the run says so in ``result.warnings``."""
 
+RELEASE_MARGIN = 1e-9
+"""A band-exit root fires where ``d g`` is this much (relative) beyond the band, so
+that the loop's strict test ``d g < -|offset|`` holds at the returned state."""
+
 LINEAR_FAST_PATH_MIN_SIZE = 64
 """Linear modes with at least this many unknowns evaluate their residual as sparse
 products (below it the generated Python function is as fast)."""
@@ -178,22 +182,37 @@ class IDASolver(Integrator):
             # itself needs no report)
             shift = np.concatenate([self.offsets, [dirs[k] * 1e-300 for k in mode.rate_index]])
             self.offsets = shift[:m]
+            nr = len(shift)
+            buf = np.zeros(nr)
+            d_list = [float(d) for d in dirs]
+            released = [1.0] * m
+            margin = 1.0 + RELEASE_MARGIN
 
             def eventsfn(t, y, yp, events):
-                # guards (shifted by their restart offsets), then the guards' rates
-                events_fn(t, y, yp, p, events)
-                events -= shift
-                if not math.isfinite(sum(events.tolist())):
+                # guards (shifted by their restart offsets), the guards' rates, then
+                # per guard the exit from its restart band while it is shifted
+                # (d g + |offset| falling through zero; +1 while not shifted)
+                events_fn(t, y, yp, p, buf)
+                g = buf.tolist()
+                sh = shift.tolist()
+                vals = [a - b for a, b in zip(g, sh)]
+                if not math.isfinite(sum(vals)):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
+                for k in range(m):
+                    o = sh[k]
+                    vals.append(d_list[k] * g[k] + abs(o) * margin if o != 0.0 else 1.0)
+                events[:] = vals
 
-            eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index]
+            eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index] + [-1] * m
             eventsfn.terminal = [True] * len(eventsfn.direction)
+            self._reported = nr
             options["eventsfn"] = eventsfn
             options["num_events"] = len(eventsfn.direction)
             self.eventsfn = eventsfn
         else:
             self.eventsfn = None
+            self._reported = 0
         self._nroots = len(self.eventsfn.direction) if self.eventsfn is not None else 0
         self.t = None
         self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
@@ -346,11 +365,18 @@ class IDASolver(Integrator):
             return None
         return StepResult(float(t), y, self.native.dky(t, 1), SUCCESS)
 
+    #: a root return where a shifted guard leaves its restart band (all flags zero in
+    #: :meth:`root_flags`): the loop may advance while shifts are live, releasing
+    #: them at these returns instead of after every step
+    reports_release = True
+
     def root_flags(self, r):
-        """Root flags of the last root return (and the event lists emptied: they
-        would otherwise grow with every root of a long run)."""
+        """Root flags of the last root return: the guards', then the extremum roots
+        (the band-exit roots are not reported: they only return to the loop).  The
+        event lists of scikit-sundae's path are emptied (they would otherwise grow
+        with every root of a long run)."""
         if r.roots is not None:
-            return np.asarray(r.roots)
+            return np.asarray(r.roots)[:self._reported]
         fn = self.eventsfn
         info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
         if fn is not None:
@@ -358,7 +384,7 @@ class IDASolver(Integrator):
                 lst.clear()
         if info is None:
             return np.zeros(len(self.mode.guards))
-        return np.asarray(info)
+        return np.asarray(info)[:self._reported]
 
     @staticmethod
     def describe_status(status, message=""):

@@ -109,6 +109,10 @@ class Integrator:
     #: whether :meth:`advance` integrates up to an output instant in one call (the
     #: loop then calls it instead of :meth:`step` on an output grid)
     advances = False
+    #: whether the integrator returns (a root return with no guard flagged) where a
+    #: guard shifted by ``offsets`` leaves its band on the non-firing side; the loop
+    #: then advances while shifts are live instead of stepping
+    reports_release = False
 
     @property
     def steps(self) -> int:
