@@ -170,6 +170,39 @@ class Program:
         return compile_source(src, name)
 
 
+    def root_function(self, guards, rates, directions, margin, name="roots"):
+        """The integrator's root functions in one call (see ``solvers/ida.py``)::
+
+            name(t, y, yp, p, s, out) -> float
+
+        ``out`` gets, for the guards ``g`` and their ``rates``, ``g_k - s_k`` and
+        ``rate_j - s_(m+j)`` (``s``: the shifts), then per guard
+        ``d_k g_k + |s_k| (1 + margin)`` while it is shifted (``s_k != 0``; it
+        falls through zero where the guard leaves its shift's band on the
+        non-firing side) and ``1.0`` otherwise.  Returns the sum of the shifted
+        guards and rates (not finite if one of them is not).
+        """
+        head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()",
+                "    s = s.tolist()"]
+        exprs = list(guards) + list(rates)
+        if not exprs:
+            return compile_source(f"def {name}(t, y, yp, p, s, out):\n    return 0.0", name)
+        replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_c"),
+                                       order="none")
+        lines = [f"def {name}(t, y, yp, p, s, out):"] + head + self._body(replacements, reduced)
+        for i, e in enumerate(reduced):
+            lines.append(f"    _r{i} = {self.printer.doprint(e)}")
+        for i in range(len(reduced)):
+            lines.append(f"    out[{i}] = _r{i} - s[{i}]")
+        scale = repr(1.0 + float(margin))
+        for k, d in enumerate(directions):
+            lines.append(f"    out[{len(reduced) + k}] = {float(d)!r} * _r{k} + abs(s[{k}]) * "
+                         f"{scale} if s[{k}] != 0.0 else 1.0")
+        total = " + ".join(f"(_r{i} - s[{i}])" for i in range(len(reduced)))
+        lines.append(f"    return {total}")
+        return compile_source("\n".join(lines), name)
+
+
 def array_function(refs: dict, exprs, name="evaluate"):
     """Vectorised ``f(t, y, yp, p) -> array (len(exprs), ...)``.
 

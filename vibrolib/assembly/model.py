@@ -214,6 +214,7 @@ class CompiledMode:
                 continue
             rates.append(rate)
             self.rate_index.append(k)
+        self.rate_exprs = rates
         self.rate_fn = prog.vector_function("guard_rates", rates)
         # both at once, with shared subexpressions: the integrator's root functions,
         # evaluated at every step

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
+from ..assembly.codegen import Program
 from ..errors import ParameterError, SimulationError
 from . import sundials
 from .exact import ExactSolver
@@ -70,6 +71,17 @@ def _flag_messages() -> dict:
 
 IDA_FLAGS = _flag_messages()
 """IDA's negative return flags -> message (scikit-sundae's text, SUNDIALS' name)."""
+
+
+def _root_function(mode):
+    """The mode's root functions for IDA in one generated function (once per mode):
+    guards and rates less their shifts, then the band-exit roots
+    (:meth:`vibrolib.assembly.codegen.Program.root_function`)."""
+    fn = mode.__dict__.get("_ida_roots")
+    if fn is None:
+        fn = mode._ida_roots = Program(mode.refs).root_function(
+            mode.guard_exprs, mode.rate_exprs, mode.directions, RELEASE_MARGIN)
+    return fn
 
 
 def choose_linear_solver(mode, requested: str = "auto") -> str:
@@ -173,7 +185,6 @@ class IDASolver(Integrator):
                                              shape=(self.n, self.n))
         if mode.guards:
             m = len(mode.guards)
-            events_fn = mode.events_fn
             dirs = list(mode.directions)
             # subtracted from the root functions: the guards' restart offsets (a view:
             # the loop writes ``self.offsets`` in place), then a shift of each rate off
@@ -183,26 +194,14 @@ class IDASolver(Integrator):
             shift = np.concatenate([self.offsets, [dirs[k] * 1e-300 for k in mode.rate_index]])
             self.offsets = shift[:m]
             nr = len(shift)
-            buf = np.zeros(nr)
-            d_list = [float(d) for d in dirs]
-            released = [1.0] * m
-            margin = 1.0 + RELEASE_MARGIN
+            roots = _root_function(mode)
 
             def eventsfn(t, y, yp, events):
                 # guards (shifted by their restart offsets), the guards' rates, then
                 # per guard the exit from its restart band while it is shifted
-                # (d g + |offset| falling through zero; +1 while not shifted)
-                events_fn(t, y, yp, p, buf)
-                g = buf.tolist()
-                sh = shift.tolist()
-                vals = [a - b for a, b in zip(g, sh)]
-                if not math.isfinite(sum(vals)):
+                if not math.isfinite(roots(t, y, yp, p, shift, events)):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
-                for k in range(m):
-                    o = sh[k]
-                    vals.append(d_list[k] * g[k] + abs(o) * margin if o != 0.0 else 1.0)
-                events[:] = vals
 
             eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index] + [-1] * m
             eventsfn.terminal = [True] * len(eventsfn.direction)
