@@ -467,7 +467,9 @@ def test_nan_guard_square_root_is_named():
         vl.simulate(model, 3.0, init={"bit.s": 1.0, "bit.v": -1.0})
     res = info.value.result
     assert_partial(res)
-    assert res.t[-1] == pytest.approx(1.0, abs=0.1)
+    # the partial run ends at the last step before s = 0 (t = 1 s): IDA at most doubles
+    # its step in this free motion, so that step ends in (0.5 s, 1 s)
+    assert 0.5 < res.t[-1] < 1.0
 
 
 def test_nan_guard_logarithm_is_named():
