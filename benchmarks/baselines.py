@@ -39,7 +39,8 @@ Reference: :mod:`scene_a_exact` (closed form, event-driven; no vibrolib).  Error
 when the event sequences differ).
 
 Run time: CPU time of this process (``time.process_time``), median of
-``--repeat`` runs (>= 3), integration only.  Steps: the hand-written IDA
+``--repeat`` runs (>= 3), integration only; the runs are interleaved (each round
+runs every contestant once), so that the ratios hold on a loaded machine.  Steps: the hand-written IDA
 script runs IDA in normal mode, which reports no step count: its steps are
 counted in a separate, untimed run in one-step mode with the same stops (the
 same step sequence).  Ratios: vibrolib's time over the sksundae script's at
@@ -340,31 +341,52 @@ def errors(out, ref):
     return err_x, max(abs(a[0] - b[0]) for a, b in zip(lib, rf))
 
 
-def measure(name, rtol, repeat, ref):
+def contestant(name, rtol):
+    """``(go, count)``: a timed run of contestant ``name`` at ``rtol``, and a run that
+    counts its steps (the same one where the run reports them)."""
     phys = Physics(**CASE)
     atol = rtol * 1e-2
     if name == "sksundae":
         script = SundaeScript(phys, rtol, atol)
-        go, count = (lambda: script.run(T_END)), (lambda: script.run(T_END, True))
-    elif name.startswith("scipy-"):
+        return (lambda: script.run(T_END)), (lambda: script.run(T_END, True))
+    if name.startswith("scipy-"):
         script = ScipyScript(phys, rtol, atol, name.split("-", 1)[1])
-        go = count = lambda: script.run(T_END)
-    else:
-        solver, _, output = name.split("-", 1)[1].partition("/")
-        go = count = lambda: run_vibrolib(rtol, solver, every_step=output == "steps")
-    times = []
+        go = lambda: script.run(T_END)  # noqa: E731
+        return go, go
+    solver, _, output = name.split("-", 1)[1].partition("/")
+    go = lambda: run_vibrolib(rtol, solver, every_step=output == "steps")  # noqa: E731
+    return go, go
+
+
+def measure_all(cases, repeat, ref):
+    """Time every ``(name, rtol)`` case ``repeat`` times, interleaved: round k runs
+    each case once, so that a change of the machine's load during the benchmark
+    falls on all contestants alike (the ratios are taken between medians)."""
+    runs = {case: contestant(*case) for case in cases}
+    times = {case: [] for case in cases}
+    outs = {}
     with c_stdout_to_stderr(), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        go()                                             # warm-up (compilation, caches)
-        for _ in range(repeat):
-            c0 = time.process_time()
-            out = go()
-            times.append(time.process_time() - c0)
-        steps = count()["steps"] if count is not go else out["steps"]
-    err_x, err_t = errors(out, ref)
-    return dict(solver=name, rtol=rtol, cpu_s=float(np.median(times)), cpu_min=min(times),
-                cpu_max=max(times), steps=steps, err_x=err_x, err_t=err_t,
-                us_per_step=1e6 * float(np.median(times)) / steps if steps else math.nan)
+        for case, (go, _) in runs.items():
+            go()                                         # warm-up (compilation, caches)
+        for k in range(repeat):
+            for case, (go, _) in runs.items():
+                c0 = time.process_time()
+                outs[case] = go()
+                times[case].append(time.process_time() - c0)
+            print(f"  round {k + 1} of {repeat} done", file=sys.stderr, flush=True)
+        steps = {case: (count()["steps"] if count is not go else outs[case]["steps"])
+                 for case, (go, count) in runs.items()}
+    rows = []
+    for case in cases:
+        name, rtol = case
+        err_x, err_t = errors(outs[case], ref)
+        ts = times[case]
+        med = float(np.median(ts))
+        rows.append(dict(solver=name, rtol=rtol, cpu_s=med, cpu_min=min(ts), cpu_max=max(ts),
+                         steps=steps[case], err_x=err_x, err_t=err_t,
+                         us_per_step=1e6 * med / steps[case] if steps[case] else math.nan))
+    return rows
 
 
 def time_at_error(points, err):
@@ -405,12 +427,7 @@ def main(argv=None):
           f"{len(ref.times())} yield/arrest events")
     if "exact" not in vibrolib_solvers():
         print("# vibrolib solver 'exact' not available: skipped (hook: run_vibrolib)")
-    rows = []
-    for name in names:
-        for rtol in rtols:
-            row = measure(name, rtol, args.repeat, ref)
-            rows.append(row)
-            print(f"  {name} rtol {rtol:g}: {row['cpu_s']:.3f} s", file=sys.stderr, flush=True)
+    rows = measure_all([(name, rtol) for name in names for rtol in rtols], args.repeat, ref)
     base = {r["rtol"]: r for r in rows if r["solver"] == "sksundae"}
     base_pts = [(r["cpu_s"], r["err_x"]) for r in base.values()]
     for r in rows:

@@ -1,13 +1,25 @@
-"""Wrapper of SUNDIALS IDA (``sksundae.ida.IDA``) for one compiled DAE.
+"""SUNDIALS IDA for one compiled DAE.
 
 It knows nothing of components: it takes the residual, Jacobian and guard
 functions of a compiled mode, a parameter vector and tolerances, chooses the
 linear solver from the Jacobian's structure, counts residual and Jacobian
 evaluations and steps.  It advances one internal step at a time (``step``) or, in
 IDA's normal mode, up to the next output instant (``advance``); outputs, events
-and stop times are all handled by the caller.  ``IDASolve`` is called through
-:mod:`~vibrolib.solvers.sundials` where the library allows it (no result object
-per call), through scikit-sundae's ``step`` otherwise.
+and stop times are all handled by the caller.  IDA's memory is our own
+(:class:`~vibrolib.solvers.sundials.NativeIDA`, through ctypes: the callbacks get
+numpy views of IDA's vectors, no conversion per call); ``sksundae.ida.IDA`` is
+the fallback where the libraries cannot be driven directly.
+
+Three choices that make the runs cheaper or more accurate than a direct port:
+
+* The root functions are generated per mode in one function
+  (:func:`_root_function`): guards and their rates less the loop's restart
+  shifts, and per shifted guard a root where it leaves its band, so that the
+  loop need not step one step at a time until the shift is released.
+* Tolerances are scaled by ``sqrt(n_moving / n)``: states held by ``der(x) = 0``
+  in a mode have no local error and would otherwise loosen IDA's RMS error norm.
+* A linear mode is re-initialised after an event with its cached ``M^-1``
+  (:meth:`IDASolver.reinitialize`).
 """
 
 from __future__ import annotations
@@ -173,7 +185,8 @@ class IDASolver(Integrator):
                 jacvals(t, y, yp, cj, buf)
                 JJ[rows, cols] = buf
 
-        options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
+        options = dict(rtol=rtol * self.wscale, atol=self.atol * self.wscale,
+                       linsolver=self.linsolver, jacfn=jacfn,
                        max_step=max_step, max_num_steps=100000, first_step=first_step)
         alg = np.flatnonzero(~mode.differential)
         if alg.size:
@@ -374,8 +387,9 @@ class IDASolver(Integrator):
         (the band-exit roots are not reported: they only return to the loop).  The
         event lists of scikit-sundae's path are emptied (they would otherwise grow
         with every root of a long run)."""
-        if r.roots is not None:
-            return np.asarray(r.roots)[:self._reported]
+        roots = getattr(r, "roots", None)     # scikit-sundae's result has none
+        if roots is not None:
+            return np.asarray(roots)[:self._reported]
         fn = self.eventsfn
         info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
         if fn is not None:
