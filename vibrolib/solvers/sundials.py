@@ -408,22 +408,25 @@ class NativeIDA:
 
     # -- life cycle -------------------------------------------------------------------
     def __del__(self):
+        # also for an instance whose __init__ failed part of the way
         if _LIB is None:
             return
-        if self.mem:
-            _LIB.IDAFree(ctypes.byref(self.mem))
+        mem = getattr(self, "mem", None)
+        if mem:
+            _LIB.IDAFree(ctypes.byref(mem))
             self.mem = None
-        if self._LS:
+        if getattr(self, "_LS", None):
             _LIBS["core"].SUNLinSolFree(self._LS)
             self._LS = None
-        if self._A:
+        if getattr(self, "_A", None):
             _LIBS["core"].SUNMatDestroy(self._A)
             self._A = None
-        for v in self._owned_vecs:
+        for v in getattr(self, "_owned_vecs", ()):
             _NVEC.N_VDestroy_Serial(v)
         self._owned_vecs = []
-        if self._ctx:
-            _LIBS["core"].SUNContext_Free(ctypes.byref(self._ctx))
+        ctx = getattr(self, "_ctx", None)
+        if ctx:
+            _LIBS["core"].SUNContext_Free(ctypes.byref(ctx))
             self._ctx = _vp()
 
     def reinit(self, t0: float, y0, yp0) -> None:
