@@ -34,7 +34,6 @@ from sksundae.ida import IDA
 from ..assembly.codegen import Program
 from ..errors import ParameterError, SimulationError
 from . import sundials
-from .exact import ExactSolver
 from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
                          StepResult, register)
 
@@ -227,6 +226,7 @@ class IDASolver(Integrator):
             self._reported = 0
         self._nroots = len(self.eventsfn.direction) if self.eventsfn is not None else 0
         self.t = None
+        self._start = None            # (t, y, y') of the last restart
         self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
         self._steps_fallback = 0
         self.native = None            # sundials.NativeIDA: our own IDA memory
@@ -259,6 +259,7 @@ class IDASolver(Integrator):
         algebraic unknowns, a singular ``M``) goes to Newton's method, which reports
         what is wrong."""
         if mode.linear and mode.n:
+            from .exact import ExactSolver     # here: "ida" registers first
             try:
                 return ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
             except (ParameterError, SimulationError):
@@ -270,6 +271,7 @@ class IDASolver(Integrator):
         """Jump of the differential variables under impulses (as :meth:`reinitialize`:
         the cached ``M^-1`` of a linear mode, else a linear solve)."""
         if mode.linear and mode.n:
+            from .exact import ExactSolver
             try:
                 return ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
             except (ParameterError, SimulationError):
@@ -320,6 +322,7 @@ class IDASolver(Integrator):
                 for i in np.flatnonzero(floor > self.atol):
                     self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
         self.t = float(t0)
+        self._start = (self.t, np.array(y0, dtype=float), np.array(yp0, dtype=float))
 
     @property
     def advances(self) -> bool:
@@ -327,9 +330,24 @@ class IDASolver(Integrator):
         through the native calls)."""
         return self.native is not None
 
+    def _at_stop(self, tstop):
+        """Right after a restart at ``tstop`` itself (a guard re-armed at the instant
+        of a time event), IDA refuses to start ("tout too close to t0"): the stop is
+        reached already, a TSTOP return at the start state."""
+        nat = self.native
+        if nat is None or self._start is None or nat.num_steps() != 0:
+            return None
+        t0, y0, yp0 = self._start
+        if tstop - t0 > 4 * np.finfo(float).eps * max(abs(t0), abs(tstop)):
+            return None
+        return StepResult(t0, y0.copy(), yp0.copy(), TSTOP_RETURN)
+
     def step(self, tstop):
         """One internal step towards ``tstop`` (never past it)."""
         if self.native is not None:
+            at = self._at_stop(float(tstop))
+            if at is not None:
+                return at
             self.native.set_max_steps(100000)
             return self._result(*self.native.solve(float(tstop), False, float(tstop)))
         r = self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
@@ -342,6 +360,9 @@ class IDASolver(Integrator):
         solution at ``tout`` from IDA's interpolant, or at an earlier root or stop.
         After ``max_steps`` internal steps it returns early, at the end of the last
         step, with status :data:`ADVANCE_LIMIT` (not a failure: call again)."""
+        at = self._at_stop(float(tstop))
+        if at is not None:
+            return at
         self.native.set_max_steps(max_steps)
         return self._result(*self.native.solve(float(tout), True, float(tstop)))
 
