@@ -1,13 +1,25 @@
-"""Wrapper of SUNDIALS IDA (``sksundae.ida.IDA``) for one compiled DAE.
+"""SUNDIALS IDA for one compiled DAE.
 
 It knows nothing of components: it takes the residual, Jacobian and guard
 functions of a compiled mode, a parameter vector and tolerances, chooses the
 linear solver from the Jacobian's structure, counts residual and Jacobian
 evaluations and steps.  It advances one internal step at a time (``step``) or, in
 IDA's normal mode, up to the next output instant (``advance``); outputs, events
-and stop times are all handled by the caller.  ``IDASolve`` is called through
-:mod:`~vibrolib.solvers.sundials` where the library allows it (no result object
-per call), through scikit-sundae's ``step`` otherwise.
+and stop times are all handled by the caller.  IDA's memory is our own
+(:class:`~vibrolib.solvers.sundials.NativeIDA`, through ctypes: the callbacks get
+numpy views of IDA's vectors, no conversion per call); ``sksundae.ida.IDA`` is
+the fallback where the libraries cannot be driven directly.
+
+Three choices that make the runs cheaper or more accurate than a direct port:
+
+* The root functions are generated per mode in one function
+  (:func:`_root_function`): guards and their rates less the loop's restart
+  shifts, and per shifted guard a root where it leaves its band, so that the
+  loop need not step one step at a time until the shift is released.
+* Tolerances are scaled by ``sqrt(n_moving / n)``: states held by ``der(x) = 0``
+  in a mode have no local error and would otherwise loosen IDA's RMS error norm.
+* A linear mode is re-initialised after an event with its cached ``M^-1``
+  (:meth:`IDASolver.reinitialize`).
 """
 
 from __future__ import annotations
@@ -19,6 +31,8 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
+from ..assembly.codegen import Program
+from ..errors import ParameterError, SimulationError
 from . import sundials
 from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
                          StepResult, register)
@@ -32,6 +46,10 @@ ulps of the largest value the variable had; below that the test can never pass
 (zeta = 0.01, rtol 1e-11, atol 1e-13: a velocity of 58 m/s falling to 0 during a
 slip failed with IDA_ERR_FAIL; the floor 1.3e-12 lets it pass).  Where the floor
 raises a user's atol, the run says so in ``result.warnings``."""
+
+RELEASE_MARGIN = 1e-9
+"""A band-exit root fires where ``d g`` is this much (relative) beyond the band, so
+that the loop's strict test ``d g < -|offset|`` holds at the returned state."""
 
 LINEAR_FAST_PATH_MIN_SIZE = 64
 """Linear modes with at least this many unknowns evaluate their residual as sparse
@@ -66,6 +84,17 @@ IDA_FLAGS = _flag_messages()
 """IDA's negative return flags -> message (scikit-sundae's text, SUNDIALS' name)."""
 
 
+def _root_function(mode):
+    """The mode's root functions for IDA in one generated function (once per mode):
+    guards and rates less their shifts, then the band-exit roots
+    (:meth:`vibrolib.assembly.codegen.Program.root_function`)."""
+    fn = mode.__dict__.get("_ida_roots")
+    if fn is None:
+        fn = mode._ida_roots = Program(mode.refs).root_function(
+            mode.guard_exprs, mode.rate_exprs, mode.directions, RELEASE_MARGIN)
+    return fn
+
+
 def choose_linear_solver(mode, requested: str = "auto") -> str:
     """``dense`` for small systems, ``band`` for narrow bands, ``sparse`` otherwise."""
     if requested != "auto":
@@ -98,6 +127,14 @@ class IDASolver(Integrator):
         self.atol_now = self.atol.copy()
         self.raised: dict = {}        # index -> (user atol, floor) where the floor won
         self.linsolver = choose_linear_solver(mode, linear_solver)
+        # IDA's error norm is the root mean square over all unknowns; a state held by
+        # der(x) = 0 in this mode (a stuck plug's position) has no local error, and
+        # counted in the mean it would loosen the test on the others by
+        # sqrt(n / n_moving) (scene A at rtol 1e-8: 5.5 times the error of the same
+        # model without the held state).  The tolerances given to IDA are scaled
+        # so that the norm is the one over the moving unknowns.
+        moving = int(np.count_nonzero(~mode.pinned))
+        self.wscale = math.sqrt(moving / mode.n) if moving else 1.0
         residual, jacobian = mode.residual, mode.jacobian
         rows, cols = mode.jac_rows, mode.jac_cols
         # large linear modes: residual A y + B y' + c(t) by sparse products, with A
@@ -126,27 +163,29 @@ class IDASolver(Integrator):
                 self.nres += 1
                 residual(t, y, yp, p, res)
 
-        if self.linear and self.linsolver == "sparse":
-            def jacfn(t, y, yp, res, cj, JJ):
+        # the Jacobian's values on the pattern (rows, cols), in CSC order
+        if self.linear:
+            def jacvals(t, y, yp, cj, vals):
                 self.njac += 1
-                JJ[:] = self._jy + cj * self._jyp
-        elif self.linear:
-            def jacfn(t, y, yp, res, cj, JJ):
-                self.njac += 1
-                JJ[rows, cols] = self._jy + cj * self._jyp
-        elif self.linsolver == "sparse":
-            def jacfn(t, y, yp, res, cj, JJ):
-                self.njac += 1
-                jacobian(t, y, yp, p, cj, JJ)
+                np.multiply(self._jyp, cj, out=vals)
+                vals += self._jy
         else:
-            buf = np.zeros(mode.nnz)
-
-            def jacfn(t, y, yp, res, cj, JJ):
+            def jacvals(t, y, yp, cj, vals):
                 self.njac += 1
-                jacobian(t, y, yp, p, cj, buf)
+                jacobian(t, y, yp, p, cj, vals)
+        # scikit-sundae's form (the fallback): a dense matrix, or the values
+        buf = np.zeros(mode.nnz)
+        if self.linsolver == "sparse":
+            def jacfn(t, y, yp, res, cj, JJ):
+                jacvals(t, y, yp, cj, buf)
+                JJ[:] = buf
+        else:
+            def jacfn(t, y, yp, res, cj, JJ):
+                jacvals(t, y, yp, cj, buf)
                 JJ[rows, cols] = buf
 
-        options = dict(rtol=rtol, atol=atol, linsolver=self.linsolver, jacfn=jacfn,
+        options = dict(rtol=rtol * self.wscale, atol=self.atol * self.wscale,
+                       linsolver=self.linsolver, jacfn=jacfn,
                        max_step=max_step, max_num_steps=100000, first_step=first_step)
         alg = np.flatnonzero(~mode.differential)
         if alg.size:
@@ -158,7 +197,6 @@ class IDASolver(Integrator):
                                              shape=(self.n, self.n))
         if mode.guards:
             m = len(mode.guards)
-            events_fn = mode.events_fn
             dirs = list(mode.directions)
             # subtracted from the root functions: the guards' restart offsets (a view:
             # the loop writes ``self.offsets`` in place), then a shift of each rate off
@@ -167,33 +205,78 @@ class IDASolver(Integrator):
             # itself needs no report)
             shift = np.concatenate([self.offsets, [dirs[k] * 1e-300 for k in mode.rate_index]])
             self.offsets = shift[:m]
+            nr = len(shift)
+            roots = _root_function(mode)
 
             def eventsfn(t, y, yp, events):
-                # guards (shifted by their restart offsets), then the guards' rates
-                events_fn(t, y, yp, p, events)
-                events -= shift
-                if not math.isfinite(events.sum()):
+                # guards (shifted by their restart offsets), the guards' rates, then
+                # per guard the exit from its restart band while it is shifted
+                if not math.isfinite(roots(t, y, yp, p, shift, events)):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
 
-            eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index]
+            eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index] + [-1] * m
             eventsfn.terminal = [True] * len(eventsfn.direction)
+            self._reported = nr
             options["eventsfn"] = eventsfn
             options["num_events"] = len(eventsfn.direction)
             self.eventsfn = eventsfn
         else:
             self.eventsfn = None
+            self._reported = 0
         self._nroots = len(self.eventsfn.direction) if self.eventsfn is not None else 0
-        with warnings.catch_warnings():
-            # scikit-sundae notes that our analytic Jacobian replaces its sparse
-            # finite differences: that is the intent
-            warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
-            self.ida = IDA(resfn, **options)
         self.t = None
-        self.native = None            # sundials.NativeIDA once the memory exists
-        self._native_failed = not sundials.available()
+        self._start = None            # (t, y, y') of the last restart
         self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
         self._steps_fallback = 0
+        self.native = None            # sundials.NativeIDA: our own IDA memory
+        self.ida = None               # sksundae.ida.IDA where the native calls fail
+        if sundials.available():
+            try:
+                self.native = sundials.NativeIDA(
+                    self.n, resfn, jacvals, rows, cols, self.linsolver, mode.lband,
+                    mode.uband, rtol * self.wscale, self.atol * self.wscale * np.ones(self.n),
+                    ~mode.differential,
+                    max_step=max_step, first_step=first_step, events=self.eventsfn,
+                    directions=self.eventsfn.direction if self.eventsfn is not None else ())
+            except OSError:
+                self.native = None
+        if self.native is None:
+            with warnings.catch_warnings():
+                # scikit-sundae notes that our analytic Jacobian replaces its sparse
+                # finite differences: that is the intent
+                warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
+                self.ida = IDA(resfn, **options)
+
+    @staticmethod
+    def reinitialize(mode, t, y, yp, p, rtol, atol):
+        """Consistent ``(y, y')`` after an event, the differential variables held.
+
+        A linear mode with constant coefficients is solved in closed form with its
+        cached ``M^-1`` (:meth:`ExactSolver.reinitialize`: one product instead of
+        Newton's method, two LU factorisations and their condition estimates, about
+        1 ms per event); a mode that this form does not cover (derivatives of
+        algebraic unknowns, a singular ``M``) goes to Newton's method, which reports
+        what is wrong."""
+        if mode.linear and mode.n:
+            from .exact import ExactSolver     # here: "ida" registers first
+            try:
+                return ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
+            except (ParameterError, SimulationError):
+                pass
+        return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
+
+    @staticmethod
+    def impulse_jump(mode, t, y, yp, p, impulses):
+        """Jump of the differential variables under impulses (as :meth:`reinitialize`:
+        the cached ``M^-1`` of a linear mode, else a linear solve)."""
+        if mode.linear and mode.n:
+            from .exact import ExactSolver
+            try:
+                return ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
+            except (ParameterError, SimulationError):
+                pass
+        return Integrator.impulse_jump(mode, t, y, yp, p, impulses)
 
     @property
     def dense_output(self) -> bool:
@@ -222,16 +305,11 @@ class IDASolver(Integrator):
                 m.offset_fn(t0, np.asarray(y0, float), np.asarray(yp0, float), self.p, self._c)
         if self.native is not None:
             self._steps_before += self.native.num_steps()
-        self.ida.init_step(float(t0), np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float))
-        if self.native is not None:
-            self.native.restarted()
-        if self.native is None and not self._native_failed:
-            try:
-                native = sundials.NativeIDA(self.ida, self.n)
-                native.verify(t0)
-                self.native = native
-            except OSError:
-                self._native_failed = True
+            self.native.reinit(float(t0), np.asarray(y0, dtype=float),
+                               np.asarray(yp0, dtype=float))
+        else:
+            self.ida.init_step(float(t0), np.asarray(y0, dtype=float),
+                               np.asarray(yp0, dtype=float))
         if self.native is not None and self.n:
             size = np.abs(np.asarray(y0, float))
             if scale is not None:
@@ -239,11 +317,12 @@ class IDASolver(Integrator):
             floor = ROUNDING_FLOOR * np.finfo(float).eps * size
             atol = np.maximum(self.atol, floor)
             if np.any(atol != self.atol_now):
-                self.native.set_tolerances(self.rtol, atol)
+                self.native.set_tolerances(self.rtol * self.wscale, atol * self.wscale)
                 self.atol_now = atol
                 for i in np.flatnonzero(floor > self.atol):
                     self.raised[int(i)] = (float(self.atol[i]), float(floor[i]))
         self.t = float(t0)
+        self._start = (self.t, np.array(y0, dtype=float), np.array(yp0, dtype=float))
 
     @property
     def advances(self) -> bool:
@@ -251,9 +330,24 @@ class IDASolver(Integrator):
         through the native calls)."""
         return self.native is not None
 
+    def _at_stop(self, tstop):
+        """Right after a restart at ``tstop`` itself (a guard re-armed at the instant
+        of a time event), IDA refuses to start ("tout too close to t0"): the stop is
+        reached already, a TSTOP return at the start state."""
+        nat = self.native
+        if nat is None or self._start is None or nat.num_steps() != 0:
+            return None
+        t0, y0, yp0 = self._start
+        if tstop - t0 > 4 * np.finfo(float).eps * max(abs(t0), abs(tstop)):
+            return None
+        return StepResult(t0, y0.copy(), yp0.copy(), TSTOP_RETURN)
+
     def step(self, tstop):
         """One internal step towards ``tstop`` (never past it)."""
         if self.native is not None:
+            at = self._at_stop(float(tstop))
+            if at is not None:
+                return at
             self.native.set_max_steps(100000)
             return self._result(*self.native.solve(float(tstop), False, float(tstop)))
         r = self.ida.step(float(tstop), method="onestep", tstop=float(tstop))
@@ -266,6 +360,9 @@ class IDASolver(Integrator):
         solution at ``tout`` from IDA's interpolant, or at an earlier root or stop.
         After ``max_steps`` internal steps it returns early, at the end of the last
         step, with status :data:`ADVANCE_LIMIT` (not a failure: call again)."""
+        at = self._at_stop(float(tstop))
+        if at is not None:
+            return at
         self.native.set_max_steps(max_steps)
         return self._result(*self.native.solve(float(tout), True, float(tstop)))
 
@@ -301,11 +398,19 @@ class IDASolver(Integrator):
             return None
         return StepResult(float(t), y, self.native.dky(t, 1), SUCCESS)
 
+    #: a root return where a shifted guard leaves its restart band (all flags zero in
+    #: :meth:`root_flags`): the loop may advance while shifts are live, releasing
+    #: them at these returns instead of after every step
+    reports_release = True
+
     def root_flags(self, r):
-        """Root flags of the last root return (and the event lists emptied: they
-        would otherwise grow with every root of a long run)."""
-        if r.roots is not None:
-            return np.asarray(r.roots)
+        """Root flags of the last root return: the guards', then the extremum roots
+        (the band-exit roots are not reported: they only return to the loop).  The
+        event lists of scikit-sundae's path are emptied (they would otherwise grow
+        with every root of a long run)."""
+        roots = getattr(r, "roots", None)     # scikit-sundae's result has none
+        if roots is not None:
+            return np.asarray(roots)[:self._reported]
         fn = self.eventsfn
         info = r.i_events[-1] if r.i_events is not None and len(r.i_events) else None
         if fn is not None:
@@ -313,7 +418,7 @@ class IDASolver(Integrator):
                 lst.clear()
         if info is None:
             return np.zeros(len(self.mode.guards))
-        return np.asarray(info)
+        return np.asarray(info)[:self._reported]
 
     @staticmethod
     def describe_status(status, message=""):
