@@ -8,6 +8,7 @@ roots of a contact guard that is never reached, and from real contact events.
 import math
 
 import numpy as np
+import pytest
 
 import vibrolib as vl
 
@@ -71,3 +72,68 @@ def hermite(t, x, v, at):
     s = (at - t[i]) / h
     return ((2 * s**3 - 3 * s**2 + 1) * x[i] + (s**3 - 2 * s**2 + s) * h * v[i]
             + (-2 * s**3 + 3 * s**2) * x[i + 1] + (s**3 - s**2) * h * v[i + 1])
+
+
+def _reintegrating(monkeypatch):
+    """Run IDA through scikit-sundae (the fallback where SUNDIALS cannot be driven
+    directly): it has no interpolation behind a root, so the loop re-integrates
+    from the step's start for such instants."""
+    from vibrolib.solvers import sundials
+    monkeypatch.setattr(sundials, "available", lambda: False)
+
+
+def test_instants_behind_roots_by_re_integration_are_on_sin(monkeypatch):
+    """The re-integration path gives the same exact grid as IDAGetDky."""
+    _reintegrating(monkeypatch)
+    model = oscillator_with_contact(2 * AMP)
+    t_end = 2 * 2 * math.pi / W
+    grid = np.linspace(0.0, t_end, 801)
+    res = vl.simulate(model, t_end, init={"bit.v": AMP * W}, t_eval=grid, rtol=1e-10,
+                      atol=1e-14)
+    np.testing.assert_array_equal(res.t, grid)
+    np.testing.assert_allclose(res["bit.s"], AMP * np.sin(W * grid), rtol=0, atol=5e-8 * AMP)
+    assert res.warnings == []
+
+
+def test_instants_the_re_integration_cannot_reach_are_reported(monkeypatch):
+    """If the re-integration fails, the instants it could not compute are named in a
+    warning (they used to vanish from the result without a word), and no state is
+    stored under an instant it does not belong to."""
+    from vibrolib.solvers import hybrid
+    from vibrolib.solvers.integrator import StepResult
+
+    _reintegrating(monkeypatch)
+
+    class Failing:
+        label = "IDA"
+        offsets = np.zeros(1)
+
+        def start(self, t0, y0, yp0):
+            self.t0, self.y0 = t0, y0
+
+        def step(self, tstop):
+            return StepResult(self.t0, self.y0, self.y0, -3)
+
+    original = hybrid._Run._outputs_by_integration
+
+    def with_failing_aux(self, mode, solver, before, times):
+        self.aux_solvers[mode.key] = Failing()
+        Failing.offsets = np.zeros_like(solver.offsets)
+        return original(self, mode, solver, before, times)
+
+    monkeypatch.setattr(hybrid._Run, "_outputs_by_integration", with_failing_aux)
+    model = oscillator_with_contact(2 * AMP)
+    t_end = 2 * 2 * math.pi / W
+    grid = np.linspace(0.0, t_end, 801)
+    with pytest.warns(RuntimeWarning, match="missing from the result"):
+        res = vl.simulate(model, t_end, init={"bit.v": AMP * W}, t_eval=grid, rtol=1e-10,
+                          atol=1e-14)
+    missing = np.setdiff1d(grid, res.t)
+    assert missing.size > 0, "the test must reach the re-integration path"
+    text = " ".join(res.warnings)
+    assert "output instant(s)" in text and "missing from the result" in text
+    assert "IDA failed there (flag -3)" in text
+    # what is stored is on sin: nothing under a wrong instant
+    on = np.isin(res.t, grid)
+    np.testing.assert_allclose(res["bit.s"][on], AMP * np.sin(W * res.t[on]), rtol=0,
+                               atol=5e-8 * AMP)

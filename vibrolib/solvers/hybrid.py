@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 from collections import deque
 
 import numpy as np
@@ -393,15 +394,32 @@ class _Run:
         aux.offsets[:] = solver.offsets
         aux.start(t0, y0, yp0)
         out = []
-        for te in times:
+        for k, te in enumerate(times):
+            r = None
             for _ in range(100000):
                 r = aux.step(te)
-                if r.status < 0:
-                    return out
-                if float(r.t) >= te:
+                if r.status < 0 or float(r.t) >= te:
                     break
+            if r.status < 0 or float(r.t) < te:
+                # never a state stored under another instant, never a silent gap
+                self._outputs_lost(times[k:], r, aux)
+                return out
             out.append((te, r.y, r.yp))
         return out
+
+    def _outputs_lost(self, times, r, aux):
+        """Report output instants the re-integration could not reach (they are missing
+        from the result; the main run goes on, its own states are right)."""
+        why = (f"{aux.label} failed there (flag {r.status})" if r.status < 0 else
+               f"{aux.label} stopped at t = {float(r.t):.17g} s after 100000 steps")
+        text = (f"{len(times)} output instant(s) from t = {float(times[0]):.17g} s to "
+                f"{float(times[-1]):.17g} s are missing from the result: they lie behind a "
+                f"root the integrator returned, the re-integration that computes them "
+                f"from the step's start did not reach them ({why}). The states at events "
+                "and at the other instants are unaffected; a smaller max_step gives "
+                "shorter steps to re-integrate")
+        self.result.warnings.append(text)
+        warnings.warn(text, RuntimeWarning, stacklevel=4)
 
     def _allowance(self) -> int:
         """Internal steps per advance: a few hundred (interrupts and budgets are
