@@ -182,7 +182,9 @@ def test_wall_clock_budget_returns_the_partial_run(model_a):
     at = np.flatnonzero(full.t == t_fail)
     assert at.size and res.final("bit.s") == pytest.approx(full["bit.s"][at[-1]], rel=1e-6,
                                                            abs=1e-9)
-    if res.events:
+    # the events before the stop (a loaded machine can stop the run at the instant
+    # of its first event, which then has nothing before it to compare)
+    if any(e.t < t_fail for e in res.events):
         same_events(res, full, t_fail, strict=True)
 
 
