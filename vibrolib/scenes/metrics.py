@@ -95,20 +95,60 @@ def cycle_amplitudes(times, values, phase, min_points=8):
     amplitude is ``sqrt(b^2 + c^2)``, exact for a sinusoid whatever its phase
     and whatever the sampling (at least ``min_points`` samples per cycle).
     Returns ``(mid-cycle times, amplitudes)``.
+
+    All cycles at once: the sums of the normal equations per cycle by
+    ``np.add.reduceat`` over the samples ordered by phase (a sweep of 640 s
+    has 77 000 cycles and 1.2 million samples: one mask per cycle over all
+    samples took 9e10 comparisons).  The basis of a whole cycle sampled at
+    ``min_points`` or more phases is close to orthogonal (normal matrix
+    condition below 10 for 8 equally spaced samples), so the normal equations
+    lose no digits worth having; the values are centred per cycle first so
+    that a large mean (psi3 under the static thrust) does not either.
     """
     times, values, phase = (np.asarray(a, float) for a in (times, values, phase))
-    cycle = np.floor(phase).astype(int)
-    mids, amps = [], []
-    for k in np.unique(cycle)[:-1]:           # the last cycle is incomplete
-        sel = cycle == k
-        if np.count_nonzero(sel) < min_points:
-            continue
-        w = 2 * np.pi * phase[sel]
-        basis = np.column_stack([np.ones(w.size), np.cos(w), np.sin(w)])
-        coef = np.linalg.lstsq(basis, values[sel], rcond=None)[0]
-        mids.append(times[sel].mean())
-        amps.append(math.hypot(coef[1], coef[2]))
-    return np.array(mids), np.array(amps)
+    if times.size == 0:
+        return np.zeros(0), np.zeros(0)
+    order = np.argsort(phase, kind="stable")
+    times, values, phase = times[order], values[order], phase[order]
+    cycle = np.floor(phase).astype(np.int64)
+    starts = np.flatnonzero(np.concatenate([[True], np.diff(cycle) != 0]))
+    counts = np.diff(np.append(starts, cycle.size))
+    # the last cycle is incomplete
+    starts, counts = starts[:-1], counts[:-1]
+    keep = counts >= min_points
+    starts, counts = starts[keep], counts[keep]
+    if starts.size == 0:
+        return np.zeros(0), np.zeros(0)
+    seg = np.repeat(np.arange(starts.size), counts)
+    sel = _ranges(starts, counts)
+    w = 2 * np.pi * phase[sel]
+    c, s = np.cos(w), np.sin(w)
+    v = values[sel]
+    v = v - (np.add.reduceat(v, np.r_[0, np.cumsum(counts)[:-1]]) / counts)[seg]
+    at = np.r_[0, np.cumsum(counts)[:-1]]
+
+    def total(x):
+        return np.add.reduceat(x, at)
+
+    n = counts.astype(float)
+    sc, ss = total(c), total(s)
+    N = np.empty((starts.size, 3, 3))
+    N[:, 0, 0] = n
+    N[:, 0, 1] = N[:, 1, 0] = sc
+    N[:, 0, 2] = N[:, 2, 0] = ss
+    N[:, 1, 1] = total(c * c)
+    N[:, 2, 2] = total(s * s)
+    N[:, 1, 2] = N[:, 2, 1] = total(c * s)
+    rhs = np.stack([total(v), total(v * c), total(v * s)], axis=1)
+    coef = np.linalg.solve(N, rhs[:, :, None])[:, :, 0]
+    mids = total(times[sel]) / n
+    return mids, np.hypot(coef[:, 1], coef[:, 2])
+
+
+def _ranges(starts, counts):
+    """``concatenate([arange(a, a + n) for a, n in zip(starts, counts)])``, vectorised."""
+    offsets = np.repeat(starts - np.r_[0, np.cumsum(counts)[:-1]], counts)
+    return np.arange(counts.sum()) + offsets
 
 
 # ----------------------------------------------------------------------------- per scene
