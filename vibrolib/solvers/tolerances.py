@@ -62,7 +62,8 @@ class Tolerances:
 
     def scale_of(self, mode) -> np.ndarray:
         """The largest |value| seen so far of each unknown of ``mode`` (a new array)."""
-        return self._mag[self.slots(mode)]
+        idx = self.slots(mode)          # first: it may grow (replace) the store
+        return self._mag[idx]
 
     def weights(self, mode, y) -> np.ndarray:
         """``rtol * max(|y|, largest |y| seen) + atol`` per unknown of ``mode``."""
