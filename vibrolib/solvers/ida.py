@@ -32,7 +32,7 @@ from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
 from ..assembly.codegen import Program
-from ..errors import ParameterError, SimulationError
+
 from . import sundials
 from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
                          StepResult, register)
@@ -261,9 +261,12 @@ class IDASolver(Integrator):
         if mode.linear and mode.n:
             from .exact import ExactSolver     # here: "ida" registers first
             try:
-                return ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
-            except (ParameterError, SimulationError):
+                y1, yp1 = ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
+            except Exception:   # noqa: BLE001 - Newton's method below names the cause
                 pass
+            else:
+                if np.all(np.isfinite(y1)) and np.all(np.isfinite(yp1)):
+                    return y1, yp1
         return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
 
     @staticmethod
@@ -273,9 +276,12 @@ class IDASolver(Integrator):
         if mode.linear and mode.n:
             from .exact import ExactSolver
             try:
-                return ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
-            except (ParameterError, SimulationError):
+                dy = ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
+            except Exception:   # noqa: BLE001 - the linear solve below names the cause
                 pass
+            else:
+                if np.all(np.isfinite(dy)):
+                    return dy
         return Integrator.impulse_jump(mode, t, y, yp, p, impulses)
 
     @property
@@ -340,7 +346,10 @@ class IDASolver(Integrator):
         t0, y0, yp0 = self._start
         if tstop - t0 > 4 * np.finfo(float).eps * max(abs(t0), abs(tstop)):
             return None
-        return StepResult(t0, y0.copy(), yp0.copy(), TSTOP_RETURN)
+        # stamped tstop (at most 4 rounding units of t later: the state's change over
+        # them is below its own rounding), so that the loop sees the stop reached and
+        # handles what is due there; stamped t0 it asked again, forever
+        return StepResult(max(float(tstop), t0), y0.copy(), yp0.copy(), TSTOP_RETURN)
 
     def step(self, tstop):
         """One internal step towards ``tstop`` (never past it)."""
