@@ -87,3 +87,15 @@ def test_scikit_sundae_fallback_gives_the_same_run(scene_a, monkeypatch):
     assert fallback.final("bit.s") == pytest.approx(native.final("bit.s"), rel=1e-9)
     assert fallback.final("medium.plug.s") == pytest.approx(native.final("medium.plug.s"),
                                                             rel=1e-9)
+
+
+def test_a_sundials_build_with_other_index_types_is_not_driven_natively(monkeypatch):
+    """The ctypes declarations assume 32-bit indices and doubles: a build with
+    64-bit indices would be misread silently, so it falls back to scikit-sundae."""
+    from sksundae import _cy_common
+    config = dict(_cy_common.config, SUNDIALS_INT_TYPE="int64_t")
+    monkeypatch.setattr(_cy_common, "config", config)
+    monkeypatch.setattr(sundials, "_LIB", None)
+    monkeypatch.setattr(sundials, "_FAILED", None)
+    assert sundials.available() is False
+    assert "SUNDIALS_INT_TYPE" in str(sundials._FAILED)

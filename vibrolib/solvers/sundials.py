@@ -73,12 +73,30 @@ def _sig(lib, name, args, res=_int):
     fn.restype = res
 
 
+def _check_build():
+    """The declarations below assume scikit-sundae's SUNDIALS build: double
+    precision, 32-bit indices (``sunindextype`` = int), version 7.  Another build
+    would be misread silently (sizes, sparse patterns), so it is refused here and
+    scikit-sundae's own IDA is used instead."""
+    from sksundae import _cy_common
+    config = getattr(_cy_common, "config", {})
+    want = {"SUNDIALS_FLOAT_TYPE": "double", "SUNDIALS_INT_TYPE": "int"}
+    for key, value in want.items():
+        if config.get(key) != value:
+            raise OSError(f"scikit-sundae's SUNDIALS has {key} = {config.get(key)!r}; "
+                          f"the native layer needs {value!r}")
+    if not str(config.get("SUNDIALS_VERSION", "")).startswith("7."):
+        raise OSError("scikit-sundae's SUNDIALS is version "
+                      f"{config.get('SUNDIALS_VERSION')!r}; the native layer needs 7.x")
+
+
 def _load():
     """Load the SUNDIALS libraries of scikit-sundae and declare the calls used."""
     global _LIB, _NVEC, _FAILED
     if _LIB is not None or _FAILED is not None:
         return _LIB is not None
     try:
+        _check_build()
         core, lib, nv = _find("core"), _find("ida"), _find("nvecserial")
         dense_m, band_m, sparse_m = _find("sunmatrixdense"), _find("sunmatrixband"), \
             _find("sunmatrixsparse")
