@@ -459,14 +459,16 @@ class ExactSolver(Integrator):
         omega = max(omegas)
         h = (2 * math.pi / omega / GRID_PER_PERIOD if omega > 0 else
              1.0 / red.slow if red.slow > 0 else 0.0)
-        if deg and not swp:
+        out["_ramp_norm"] = 0.0
+        if deg:
             # a ramp's response is a polynomial with extrema of its own, at instants no
             # eigenvalue tells: a step where the Taylor propagators apply (balanced
             # 1-norm of Aug h at most 2), so that every interval is a polynomial whose
-            # largest value is bounded (:meth:`_scan_fast`)
+            # largest value is bounded (:meth:`_scan_fast`); with sweeps the cap is
+            # applied in :meth:`_grid_step`
             B = matrix_balance(aug, permute=False, separate=True)[0]
-            norm = float(np.abs(B).sum(axis=0).max())
-            if norm > 0:
+            norm = out["_ramp_norm"] = float(np.abs(B).sum(axis=0).max())
+            if norm > 0 and not swp:
                 h = min(h, 2.0 / norm) if h > 0 else 2.0 / norm
         out["_h_fixed"] = 2.0 ** math.floor(math.log2(h)) if h > 0 and not swp else 0.0
         # affine guards, no sweeps: guard = gw . w + gc, its rate = gw_rate . w
@@ -736,6 +738,10 @@ class ExactSolver(Integrator):
             # repeated eigenvalues under a sweep: only the Taylor path applies, so
             # the grid is short enough for it (a real decay faster than the sweep)
             h = min(h, 1.0 / self.aug_norm) if self.aug_norm > 0 else h
+        if self._degree and self._ramp_norm > 0:
+            # a ramp with a sweep: the same cap as without one (see _matrices), so that
+            # every interval is a bounded polynomial and no rise-and-fall is missed
+            h = min(h, 2.0 / self._ramp_norm)
         return 2.0 ** math.floor(math.log2(h))
 
     # -- guards -------------------------------------------------------------------------
