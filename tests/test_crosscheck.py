@@ -21,6 +21,9 @@ def test_random_scene_a_cases_agree_with_the_references(family):
     rows, failures = crosscheck.collect([family], Args)
     assert [r[1] for r in rows] == ["exact", "ida"]
     assert all(r[2] == 6 for r in rows)
+    # every case passes outright: none counted as "ref?" (a case where exact and IDA
+    # agree with each other and not with the reference could be a fault they share)
+    assert [r[3] for r in rows] == ["6", "6"], rows
     assert failures == [], failures
     exact, ida = rows
     assert exact[4] <= crosscheck.BOUND["exact"] and ida[4] <= crosscheck.BOUND["ida"]

@@ -27,9 +27,11 @@ def test_a_subclass_that_names_its_choice_is_registered():
     class Soft(RigidSelfExcited):
         variant = "soft-test-variant"
 
-    assert find("self-excited").scene_class("soft-test-variant") is Soft
-    assert find("self-excited").scene_class("rigid") is RigidSelfExcited
-    # gone again once nothing refers to it (later tests list the variants)
-    del Soft
-    gc.collect()
+    try:
+        assert find("self-excited").scene_class("soft-test-variant") is Soft
+        assert find("self-excited").scene_class("rigid") is RigidSelfExcited
+    finally:
+        # gone again once nothing refers to it (later tests list the variants)
+        del Soft
+        gc.collect()
     assert "soft-test-variant" not in find("self-excited").classes
