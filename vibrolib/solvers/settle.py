@@ -52,7 +52,6 @@ class ModeSelection:
         self.chatter = run.chatter
         self.scales = run.scales
         self.result = run.result
-        self._plans: dict = {}      # (old key, new key) -> how transfer() copies
         # an integrator whose roots are exact (the closed form at the root instant,
         # to adjacent floating-point instants) returns the true state there: moving
         # it onto the surface would only add an error, up to a guard's band where a
@@ -68,9 +67,12 @@ class ModeSelection:
         if old is new:
             return np.array(y, dtype=float), np.array(yp, dtype=float)
         y, yp = np.asarray(y, dtype=float), np.asarray(yp, dtype=float)
-        plan = self._plans.get((old.key, new.key))
+        # cached on the compiled mode: a plan depends on the two modes only, so the
+        # runs of a sweep compile it once (not once per run)
+        plans = old.__dict__.setdefault("_transfer_plans", {})
+        plan = plans.get(new.key)
         if plan is None:
-            plan = self._plans[(old.key, new.key)] = self._transfer_plan(old, new)
+            plan = plans[new.key] = self._transfer_plan(old, new)
         y_new = np.zeros(new.n)
         yp_new = np.zeros(new.n)
         for target, where, source in plan:
