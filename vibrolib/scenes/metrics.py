@@ -9,8 +9,6 @@ for the striker's contact).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
@@ -121,14 +119,15 @@ def cycle_amplitudes(times, values, phase, min_points=8):
         return np.zeros(0), np.zeros(0)
     seg = np.repeat(np.arange(starts.size), counts)
     sel = _ranges(starts, counts)
-    w = 2 * np.pi * phase[sel]
-    c, s = np.cos(w), np.sin(w)
-    v = values[sel]
-    v = v - (np.add.reduceat(v, np.r_[0, np.cumsum(counts)[:-1]]) / counts)[seg]
-    at = np.r_[0, np.cumsum(counts)[:-1]]
+    at = np.r_[0, np.cumsum(counts)[:-1]]       # each cycle's first sample in ``sel``
 
     def total(x):
         return np.add.reduceat(x, at)
+
+    w = 2 * np.pi * phase[sel]
+    c, s = np.cos(w), np.sin(w)
+    v = values[sel]
+    v = v - (total(v) / counts)[seg]
 
     n = counts.astype(float)
     sc, ss = total(c), total(s)
