@@ -1093,24 +1093,28 @@ class ExactSolver(Integrator):
         p = S.shape[0]
         return np.matmul((S @ sd["PRf"]).reshape(p, self.nx, -1), z[:, :, None])[:, :, 0]
 
+    def _by_window(self, tau):
+        """``(selection, window)`` pairs: which stored window of this segment holds
+        each of the local times ``tau`` (the last one whose first instant is at or
+        before it; all of them at once when every instant is in the last window)."""
+        hist = self.history
+        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
+            yield slice(None), hist[-1]
+            return
+        starts = np.array([w[0][0] for w in hist])
+        which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
+        for j in sorted(set(which.tolist())):
+            yield np.flatnonzero(which == j), hist[j]
+
     def _chain_x(self, tau):
         """``x_sw`` at local times ``tau`` of this segment: the Taylor series from the
         stored grid point at or before each instant (the Faddeeva closed form in
         windows scanned without the Taylor data)."""
         tau = np.atleast_1d(np.asarray(tau, float))
         out = np.zeros((tau.size, self.nx))
-        hist = self.history
-        if not hist:
+        if not self.history:
             return out
-        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
-            which, groups = None, [len(hist) - 1]
-        else:
-            starts = np.array([w[0][0] for w in hist])
-            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
-            groups = sorted(set(which.tolist()))
-        for j in groups:
-            sel = slice(None) if which is None else np.flatnonzero(which == j)
-            entry = hist[j]
+        for sel, entry in self._by_window(tau):
             tg, _, hj, _, XS = entry[:5]
             if XS is None:
                 out[sel] = self._faddeeva_x(tau[sel])
@@ -1126,18 +1130,9 @@ class ExactSolver(Integrator):
         Taylor path): ``[y, y'] = sum_j s^j z Y_j`` from the grid point at or before
         each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`)."""
         tau = np.atleast_1d(np.asarray(tau, float))
-        hist = self.history
         n2 = 2 * self.n
         out = np.empty((tau.size, n2))
-        if len(hist) == 1 or tau.min() >= hist[-1][0][0]:
-            which, groups = None, [len(hist) - 1]
-        else:
-            starts = np.array([w[0][0] for w in hist])
-            which = np.maximum(np.searchsorted(starts, tau, side="right") - 1, 0)
-            groups = sorted(set(which.tolist()))
-        for j in groups:
-            sel = slice(None) if which is None else np.flatnonzero(which == j)
-            entry = hist[j]
+        for sel, entry in self._by_window(tau):
             tg, W, hj, _, XS = entry[:5]
             t_sel = tau[sel]
             if XS is None:      # scanned on the ladder path
@@ -1703,11 +1698,8 @@ class ExactSolver(Integrator):
             W = np.concatenate([w[1] for w in hist])
         else:      # the grid step changed (sweeps): window by window
             out_W = np.empty((taus.size, self.N))
-            starts = np.array([w[0][0] for w in hist])
-            which = np.maximum(np.searchsorted(starts, taus, side="right") - 1, 0)
-            for j in set(which.tolist()):
-                sel = np.flatnonzero(which == j)
-                tg, W, hj, ladder = hist[j][:4]
+            for sel, entry in self._by_window(taus):
+                tg, W, hj, ladder = entry[:4]
                 i = np.maximum(np.searchsorted(tg, taus[sel], side="right") - 1, 0)
                 out_W[sel] = self._from_grid(W[i], np.maximum(taus[sel] - tg[i], 0.0), hj,
                                              ladder)
