@@ -40,39 +40,12 @@ import numpy as np  # noqa: E402
 import vibrolib as vl  # noqa: E402
 from vibrolib.scenes import CoupledSelfExcited, run  # noqa: E402
 
-M, K, V, FS, FK = 2.0, 800.0, 0.05, 10.0, 6.0
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+# the network and its closed form, as the tests check them
+from test_exact_ramp import stick_slip, stick_slip_times  # noqa: E402
+
 CYCLES = 20
-
-
-def stick_slip():
-    drive = vl.ConstantVelocityDrive("drive", v=V)
-    spring = vl.Spring("spring", k=K)
-    block = vl.Mass("block", m=M)
-    pad = vl.DryFriction("pad", Fs=FS, Fk=FK, law="coulomb")
-    ground = vl.Fixed("ground")
-    return vl.assemble(vl.System("stick_slip", components=[drive, spring, block, pad, ground],
-                                 connections=[
-        vl.connect(drive.flange, spring.flange_a),
-        vl.connect(spring.flange_b, block.flange_a, pad.flange_a),
-        vl.connect(pad.flange_b, ground.flange)]))
-
-
-def stick_slip_times():
-    w, dF = math.sqrt(K / M), FS - FK
-    t_slip = (math.pi + 2 * math.atan2(V / w, dF / K)) / w
-    period = 2 * dF / (K * V) + t_slip
-    t_b = FS / (K * V)
-    return np.array([t for n in range(CYCLES)
-                     for t in (t_b + n * period, t_b + n * period + t_slip)]), period
-
-
-class CoulombCoupled(CoupledSelfExcited):
-    """Scene B (coupled) with Coulomb friction: every mode linear."""
-
-    def build(self):
-        comps, conns, extra = super().build()
-        next(c for c in comps if c.name == "friction")._options["law"] = "coulomb"
-        return comps, conns, extra
 
 
 def timed(fn, repeat):
@@ -97,7 +70,7 @@ def main(argv=None):
     rows = []
 
     model = stick_slip()
-    want, period = stick_slip_times()
+    want = np.array([t for _, t in stick_slip_times(CYCLES)])
     t_end = want[-1] + 0.5 * (want[2] - want[1])
     grid = np.linspace(0.0, t_end, 1001)
     init = {"block.s": 0.0, "block.v": 0.0}
@@ -109,7 +82,7 @@ def main(argv=None):
         rows.append(("stick-slip", solver, opts["rtol"], tm, event_error(res, want),
                      float("nan"), len(res.events), res.stats.steps))
 
-    model = vl.assemble(CoulombCoupled("self_excited", f=15))
+    model = vl.assemble(CoupledSelfExcited("self_excited", f=15, friction_law="coulomb"))
     grid = np.linspace(0.0, 1.0, 2001)
     ref = run(model, 1.0, rtol=1e-12, atol=1e-14, solver="ida", t_eval=grid)
     want = np.array([e.t for e in ref.events if e.kind == "guard"])

@@ -182,23 +182,14 @@ def test_scene_b_refused_for_its_friction_law(variant):
         run(model, 0.2, solver="exact")
 
 
-def coulomb(cls):
-    """Scene B with Coulomb friction (every mode linear): a test network, not the paper's
-    (SCENES.md: with Coulomb friction the machine loses its stick-slip in the long run)."""
-    class Coulomb(cls):
-        def build(self):
-            comps, conns, extra = super().build()
-            next(c for c in comps if c.name == "friction")._options["law"] = "coulomb"
-            return comps, conns, extra
-    return Coulomb
-
-
 SCENE_B_STATES = ("bit_x.s", "bit_x.v", "striker.s", "striker.v", "friction.f", "contact.F")
 
 
 @pytest.mark.parametrize("variant", [RigidSelfExcited, CoupledSelfExcited])
 def test_scene_b_coulomb_against_ida(variant):
-    model = vl.assemble(coulomb(variant)("self_excited", f=15))
+    # Coulomb friction makes every mode linear: a test network, not the paper's (SCENES.md:
+    # with Coulomb friction the machine loses its stick-slip in the long run)
+    model = vl.assemble(variant("self_excited", f=15, friction_law="coulomb"))
     grid = np.linspace(0.0, 0.5, 501)
     ex = run(model, 0.5, rtol=1e-12, solver="exact", t_eval=grid)
     ida = run(model, 0.5, rtol=1e-12, atol=1e-14, solver="ida", t_eval=grid)

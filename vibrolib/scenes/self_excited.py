@@ -135,6 +135,10 @@ class SelfExcited(Scene):
                        max=1e12)
     c_c = vl.Parameter(TUNED_10HZ["c_c"], "N s/m", "contact damping", min=0.0, max=1e9)
     f = vl.Option(10.0, "target impact frequency [Hz]: selects the tuned set")
+    friction_law = vl.Option("exponential", "sliding law of the bit's friction (SCENES.md: "
+                             "the falling exponential; 'coulomb' makes every mode linear, "
+                             "a test network for solver='exact', not the paper's machine)",
+                             choices=("exponential", "coulomb"))
 
     scene = "self-excited"
     summary = "scene B: the self-excited percussive-rotary drill (paper Fig. 1, reconstructed)"
@@ -162,7 +166,8 @@ class SelfExcited(Scene):
         drive = vl.ConstantVelocityDrive("drive", v=self.v)
         main_spring = vl.Spring("main_spring", k=self.k1)
         bit_x = vl.Mass("bit_x", m=self.m1)
-        friction = vl.DryFriction("friction", Fs=self.Fs, Fk=self.Fk, v_s=self.v_s)
+        friction = vl.DryFriction("friction", Fs=self.Fs, Fk=self.Fk, v_s=self.v_s,
+                                  law=self.friction_law)
         ground = vl.Fixed("ground")
         # the decoupling mechanism: secondary spring and lever, from x to z
         secondary_spring = vl.Spring("secondary_spring", k=self.k2)
