@@ -249,3 +249,32 @@ def test_long_ramp_keeps_its_accuracy():
     np.testing.assert_allclose(res["mass.s"][late], want, rtol=0, atol=1e-13 * v * T)
     np.testing.assert_allclose(res["drive.flange.s"][late], v * t_late, rtol=0,
                                atol=4 * np.spacing(v * T))
+
+
+def test_ramp_and_sweep_together_against_ida():
+    """A drive's ramp and a swept force on one mass that hits a stop: the generators
+    of both (the ramp's Jordan chain, the sweep's Taylor path) in one mode; every
+    touch and separation as IDA at rtol 1e-12 finds them (its own error ~1e-10 s)."""
+    drive = vl.ConstantVelocityDrive("drive", v=0.02)
+    spring, bit = vl.Spring("spring", k=400.0), vl.Mass("bit", m=1.0)
+    damper = vl.Dashpot("damper", c=2.0)
+    sweep = vl.SweptSine("sweep", F0=2.0, f0=2.0, rate=4.0)
+    stop = vl.KelvinVoigtContact("stop", k=1e5, c=20.0, g=0.03, law="linear")
+    wall, ground = vl.Fixed("wall"), vl.Fixed("ground")
+    model = vl.assemble(vl.System(
+        "ramp_sweep", components=[drive, spring, bit, damper, sweep, stop, wall, ground],
+        connections=[vl.connect(drive.flange, spring.flange_a),
+                     vl.connect(spring.flange_b, bit.flange_a, sweep.flange,
+                                damper.flange_a, stop.flange_a),
+                     vl.connect(damper.flange_b, ground.flange),
+                     vl.connect(stop.flange_b, wall.flange)]))
+    grid = np.linspace(0.0, 3.0, 601)
+    ex = vl.simulate(model, 3.0, solver="exact", rtol=1e-12, atol=1e-14, max_step=0.0,
+                     t_eval=grid)
+    with pytest.warns(vl.PrecisionWarning):
+        ida = vl.simulate(model, 3.0, solver="ida", rtol=1e-12, atol=1e-14, t_eval=grid)
+    assert [e.guard for e in ex.events] == [e.guard for e in ida.events]
+    assert sum(e.guard == "touch" for e in ex.events) >= 10
+    np.testing.assert_allclose([e.t for e in ex.events], [e.t for e in ida.events],
+                               rtol=0, atol=5e-9)
+    np.testing.assert_allclose(ex["bit.s"], ida["bit.s"], rtol=0, atol=2e-9)
