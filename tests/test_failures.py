@@ -36,6 +36,7 @@ import vibrolib as vl
 from vibrolib.components.base import FALLING, RISING, Guard, Mode, Parameter, Variable, der
 from vibrolib.components.ports import PartialOneFlange
 from vibrolib.errors import BudgetExceededError, SimulationInterrupted
+from vibrolib.solvers.schedule import rounding
 
 
 def both(*parts):
@@ -179,7 +180,10 @@ def test_wall_clock_budget_returns_the_partial_run(model_a):
     t_fail = res.t[-1]
     assert 0.0 < t_fail < 100.0
     full = vl.simulate(model_a, t_fail + 0.02, t_eval=[t_fail])
-    at = np.flatnonzero(full.t == t_fail)
+    # the output instant, or an event instant within the loop's rounding of it (1e-13
+    # s: an output instant that close after an event is the event's; the run may stop
+    # one short step after an event, whose instant the full run finds 1e-16 s apart)
+    at = np.flatnonzero(np.abs(full.t - t_fail) <= rounding(t_fail))
     assert at.size and res.final("bit.s") == pytest.approx(full["bit.s"][at[-1]], rel=1e-6,
                                                            abs=1e-9)
     # the events before the stop (a loaded machine can stop the run at the instant

@@ -137,3 +137,27 @@ def test_instants_the_re_integration_cannot_reach_are_reported(monkeypatch):
     on = np.isin(res.t, grid)
     np.testing.assert_allclose(res["bit.s"][on], AMP * np.sin(W * res.t[on]), rtol=0,
                                atol=5e-8 * AMP)
+
+
+def test_every_requested_instant_is_stored_also_where_a_root_returns_on_it():
+    """Scene A (a blow every 10 ms, five events per period) over 0.1 s, asked for
+    the instants of its own every-step run: each is stored, to the loop's rounding
+    (1e-13 s: an instant that close to an event is the event's).  Those instants
+    include IDA's returns at guard extrema and band exits; asked for again, IDA
+    returns such a root on the output instant itself, which the loop consumed and
+    never stored (here t = 0.01 s, the first blow; in a longer run t = 0.0858 s, the
+    nearest stored instant 1.2e-8 s before it)."""
+    from networks import scene_a
+    from vibrolib.solvers.schedule import rounding
+    model = scene_a(vl.ImpulseTrain("blow", I=600.0, T=0.01))
+    every = vl.simulate(model, 0.1)
+    grid = np.unique(every.t)
+    res = vl.simulate(model, 0.1, t_eval=grid)
+    assert len(res.events) == len(every.events) == 45     # 9 blows, 5 events each
+    gap = np.abs(res.t[np.clip(np.searchsorted(res.t, grid), 0, res.t.size - 1)] - grid)
+    gap = np.minimum(gap, np.abs(res.t[np.clip(np.searchsorted(res.t, grid) - 1, 0,
+                                               res.t.size - 1)] - grid))
+    assert np.all(gap <= [rounding(t) for t in grid]), grid[gap > 1e-13]
+    # and the values there are the every-step run's (same steps up to the output grid)
+    at = np.searchsorted(res.t, grid[-1])
+    assert res["bit.s"][at] == pytest.approx(every["bit.s"][-1], rel=1e-6)

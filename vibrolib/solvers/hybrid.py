@@ -209,13 +209,31 @@ class _Run:
             # restart, while guards are shifted off their surfaces, step by step so
             # that each shift is released as soon as the guard leaves its band,
             # unless the integrator returns at that exit itself (reports_release).
-            advancing = self.t_eval is not None and solver.advances and \
-                (not offsets_live or solver.reports_release)
+            batch = (not offsets_live or solver.reports_release)
+            advancing = batch and self.t_eval is not None and solver.advances
+            # every step stored: the integrator keeps each step of a batch itself
+            recording = batch and self.t_eval is None and solver.records_steps
             try:
                 if advancing:
                     tout = t_stop if eval_k >= self.t_eval.size else \
                         min(t_stop, float(self.t_eval[eval_k]))
                     r = solver.advance(tout, t_stop, self._allowance())
+                elif recording:
+                    T, Y, YP, r, exc = solver.record(t_stop, self._allowance())
+                    if T.size:
+                        # the steps before the last: stored; the last is ``r``, handled
+                        # below as a single step's (its start is the last row)
+                        self._check_finite(mode, T, Y, YP)
+                        seg.add_many(T, Y, YP)
+                        h = np.diff(T, prepend=t)
+                        h = h[h > 0]
+                        if h.size:
+                            h_last = float(h[-1])     # the last step that advanced
+                        t_before, y_before, yp_before = float(T[-1]), Y[-1], YP[-1]
+                        t, y, yp = t_before, y_before, yp_before
+                        steps_since_start += 1
+                    if exc is not None:
+                        raise exc
                 else:
                     r = solver.step(t_stop)
             except KeyboardInterrupt:
@@ -263,15 +281,16 @@ class _Run:
                 if inside.size:
                     seg.add_many(*self._outputs_inside(
                         mode, solver, (t_before, y_before, yp_before), inside))
-                # the grid, plus the instants of events (stored below) and of t_end
-                if (at_new or t_new >= t_stop) and r.status != IDA_ROOT_RETURN:
+                # the grid, plus the instants of events (stored below) and of t_end;
+                # an output instant where a root returns is stored here too (a root
+                # that fires no guard -- an extremum, a band exit -- stores nothing)
+                if at_new or (t_new >= t_stop and r.status != IDA_ROOT_RETURN):
                     if not (seg.t and seg.t[-1] == t_new):
                         seg.add(t_new, y, yp)
             if t_new >= forced:
                 forced = math.inf
             if y.size and not np.abs(y).max() <= 1e150:      # also catches NaN
-                raise SimulationError(self.diag.diagnose(mode, t, y, yp, "the solution diverges "
-                                                     "(it is not finite or beyond 1e150)"), res)
+                self._diverged(mode, t, y, yp)
             # the last STALL_STEPS steps (counted by the integrator, several per
             # return in IDA's normal mode) must advance more than a negligible time
             stall.append((res.stats.steps, t))
@@ -310,8 +329,7 @@ class _Run:
                         # rewind to the start of the step and make IDA stop near the
                         # crossing: its own root finding then locates it
                         retries += 1
-                        while seg.t and seg.t[-1] > t_before:
-                            seg.t.pop(), seg.y.pop(), seg.yp.pop()
+                        seg.drop_after(t_before)
                         if self.t_eval is not None:
                             while eval_k > 0 and self.t_eval[eval_k - 1] > t_before:
                                 eval_k -= 1
@@ -355,6 +373,19 @@ class _Run:
                     steps_since_start = 0
         if self.progress is not None:
             self.call_progress(self.t_end)
+
+    def _diverged(self, mode, t, y, yp):
+        raise SimulationError(self.diag.diagnose(mode, t, y, yp, "the solution diverges "
+                                                 "(it is not finite or beyond 1e150)"),
+                              self.result)
+
+    def _check_finite(self, mode, T, Y, YP):
+        """Recorded steps (rows) must be finite and below 1e150, as every state is;
+        the first that is not stops the run (the steps before it are stored)."""
+        if Y.size and not np.abs(Y).max() <= 1e150:
+            bad = int(np.flatnonzero(~(np.abs(Y).max(axis=1) <= 1e150))[0])
+            self.result.segments[-1].add_many(T[:bad], Y[:bad], YP[:bad])
+            self._diverged(mode, float(T[bad]), Y[bad], YP[bad])
 
     def _outputs_inside(self, mode, solver, before, times):
         """Output instants inside the last advance of ``solver`` (before its return),

@@ -214,6 +214,8 @@ class IDASolver(Integrator):
                 if not math.isfinite(roots(t, y, yp, p, shift, events)):
                     # a NaN guard never changes sign: the loop must stop the run
                     self.nonfinite_guard_t = t
+                    if self.native is not None:
+                        self.native.halt = True     # (ends a batch of record())
 
             eventsfn.direction = dirs + [-dirs[k] for k in mode.rate_index] + [-1] * m
             eventsfn.terminal = [True] * len(eventsfn.direction)
@@ -229,6 +231,7 @@ class IDASolver(Integrator):
         self._start = None            # (t, y, y') of the last restart
         self._steps_before = 0        # steps of earlier segments (IDAReInit resets nst)
         self._steps_fallback = 0
+        self._record_buf = None       # rows of record(): times, y, y' by step
         self.native = None            # sundials.NativeIDA: our own IDA memory
         self.ida = None               # sksundae.ida.IDA where the native calls fail
         if sundials.available():
@@ -374,6 +377,44 @@ class IDASolver(Integrator):
             return at
         self.native.set_max_steps(max_steps)
         return self._result(*self.native.solve(float(tout), True, float(tstop)))
+
+    @property
+    def records_steps(self) -> bool:
+        """Whether :meth:`record` can take several steps per call (native calls)."""
+        return self.native is not None
+
+    def record(self, tstop, max_steps=500):
+        """Up to ``max_steps`` internal steps towards ``tstop``, each step's end kept:
+        the output of a run that stores every step, without a return to the loop
+        per step (the same IDA calls as :meth:`step` repeated, so the same steps).
+
+        Returns ``(T, Y, YP, r, exc)``: the steps completed before the last one
+        (rows by step, fresh arrays), the last call's result ``r`` as :meth:`step`
+        returns it (a root, the stop, a failure, or the last step allowed), and
+        an exception a callback raised (then ``r`` is ``None``; the rows are the
+        steps before it)."""
+        n = self.n
+        at = self._at_stop(float(tstop))
+        if at is not None:
+            return np.empty(0), np.empty((0, n)), np.empty((0, n)), at, None
+        buf = self._record_buf
+        if buf is None or buf[0].size < max_steps:
+            buf = self._record_buf = (np.empty(max_steps), np.empty((max_steps, n)),
+                                      np.empty((max_steps, n)))
+        T, Y, YP = (b[:max_steps] for b in buf)
+        nat = self.native
+        nat.set_max_steps(100000)
+        try:
+            k, flag, t = nat.record(float(tstop), T, Y, YP)
+        except BaseException as exc:   # noqa: BLE001 - the caller raises it
+            k = nat.recorded
+            return T[:k].copy(), Y[:k].copy(), YP[:k].copy(), None, exc
+        if flag < 0:
+            return T[:k].copy(), Y[:k].copy(), YP[:k].copy(), self._result(flag, t), None
+        j = k - 1
+        roots = nat.root_info(self._nroots) if flag == IDA_ROOT_RETURN else None
+        last = StepResult(t, Y[j].copy(), YP[j].copy(), flag, "", roots)
+        return T[:j].copy(), Y[:j].copy(), YP[:j].copy(), last, None
 
     def last_step_start(self, t_before, y_before, yp_before):
         """The state at the start of IDA's last internal step (from its interpolant),

@@ -15,6 +15,8 @@ event::
     r = solver.step(t_stop)          # one step (or more); never past t_stop
     r = solver.advance(t_out, t_stop, max_steps)   # optional (``advances``): up to
                                      # t_out, or an earlier root or stop
+    T, Y, YP, r, exc = solver.record(t_stop, max_steps)   # optional (``records_steps``):
+                                     # several steps, each kept (no output grid)
     r.t, r.y, r.yp, r.status         # status: SUCCESS, TSTOP_RETURN, ROOT_RETURN or < 0
     solver.root_flags(r)             # after ROOT_RETURN: one entry per root function
     solver.interpolate(t)            # the state at t inside the last advance
@@ -112,6 +114,9 @@ class Integrator:
     #: whether :meth:`advance` integrates up to an output instant in one call (the
     #: loop then calls it instead of :meth:`step` on an output grid)
     advances = False
+    #: whether :meth:`record` takes several steps per call, keeping each (the loop
+    #: then calls it instead of :meth:`step` when every step is stored)
+    records_steps = False
     #: whether the integrator returns (a root return with no guard flagged) where a
     #: guard shifted by ``offsets`` leaves its band on the non-firing side; the loop
     #: then advances while shifts are live instead of stepping
@@ -134,6 +139,13 @@ class Integrator:
         """Up to ``tout`` (never past ``tstop``) in as many internal steps as needed,
         at most ``max_steps`` (then status :data:`ADVANCE_LIMIT`); only where
         :attr:`advances` is true."""
+        raise NotImplementedError
+
+    def record(self, tstop, max_steps):
+        """Up to ``max_steps`` steps towards ``tstop``, each step's end kept: ``(T, Y,
+        YP, r, exc)``, the steps before the last (rows by step), the last call's
+        result as :meth:`step` returns it, and an exception raised on the way (then
+        ``r`` is ``None``); only where :attr:`records_steps` is true."""
         raise NotImplementedError
 
     def interpolate(self, t) -> StepResult:

@@ -37,9 +37,11 @@ class Segment:
         self.t: list = []
         self.y: list = []
         self.yp: list = []
+        self._arrays = None     # (t, Y, YP) built by arrays(), until the next change
 
     def add(self, t, y, yp):
         """Store one instant (the arrays are kept, not copied: pass fresh ones)."""
+        self._arrays = None
         self.t.append(float(t))
         self.y.append(y)
         self.yp.append(yp)
@@ -47,18 +49,31 @@ class Segment:
     def add_many(self, times, ys, yps):
         """Store several instants at once: ``ys``, ``yps`` one row per instant (rows
         of a fresh 2-D array are kept as views, not copied)."""
+        self._arrays = None
         self.t.extend(times.tolist() if isinstance(times, np.ndarray) else
                       [float(t) for t in times])
         self.y.extend(ys)
         self.yp.extend(yps)
 
+    def drop_after(self, t):
+        """Remove the instants after ``t`` (a step taken again from ``t``)."""
+        self._arrays = None
+        while self.t and self.t[-1] > t:
+            self.t.pop(), self.y.pop(), self.yp.pop()
+
     def arrays(self):
+        """``(t, Y, YP)``: the instants and the states, one column per instant
+        (built once per length: every variable read of a result asks again)."""
+        if self._arrays is not None:
+            return self._arrays
         n = self.mode.n
         t = np.asarray(self.t, dtype=float)
         if not self.t:
             return t, np.zeros((n, 0)), np.zeros((n, 0))
-        return (t, np.array(self.y, dtype=float).T.reshape(n, t.size),
-                np.array(self.yp, dtype=float).T.reshape(n, t.size))
+        out = (t, np.array(self.y, dtype=float).T.reshape(n, t.size),
+               np.array(self.yp, dtype=float).T.reshape(n, t.size))
+        self._arrays = out
+        return out
 
 
 @dataclass

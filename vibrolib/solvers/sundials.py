@@ -229,6 +229,7 @@ class NativeIDA:
             raise OSError("IDA needs at least one unknown")
         self.n = n
         self.max_steps = MAX_NUM_STEPS   # IDASetMaxNumSteps as last set
+        self.halt = False                # set by a callback: end a batch of record()
         self._exc = None
         self._views = _Views(n)
         self.mem = None
@@ -503,6 +504,42 @@ class NativeIDA:
         if flag == 1 or t == tstop:
             self.stop = None          # IDA deactivates a stop time once reached
         return flag, t
+
+    def record(self, tstop: float, T, Y, YP) -> tuple[int, int, float]:
+        """Internal steps one after another towards ``tstop`` (IDA_ONE_STEP), the end
+        of each stored in the rows of ``T``, ``Y``, ``YP`` (preallocated), until a
+        root return, the stop, a failure, or the rows run out.
+
+        Returns ``(k, flag, t)``: ``k`` rows filled; ``flag`` and ``t`` of the last
+        call (a failed call fills no row; its state stays in :attr:`y`).  An
+        exception of a callback is raised after the ``k`` rows before it are
+        filled (:attr:`recorded` holds ``k`` then).  A callback that sets :attr:`halt`
+        ends the batch after the step it was called in."""
+        if tstop != self.stop:
+            if _LIB.IDASetStopTime(self.mem, tstop) != 0:
+                raise ValueError(f"IDASetStopTime refused {tstop!r}")
+            self.stop = tstop
+        solve, mem, tref, tret = _LIB.IDASolve, self.mem, self._tret_ref, self._tret
+        yret, ypret, y, yp = self._yret, self._ypret, self.y, self.yp
+        flag, t = 0, float("nan")
+        self.recorded = 0
+        self.halt = False
+        for k in range(len(T)):
+            flag = solve(mem, tstop, tref, yret, ypret, IDA_ONE_STEP)
+            if self._exc is not None:
+                self.recorded = k
+                self._raise_pending()
+            t = tret.value
+            if flag < 0:
+                return k, flag, t
+            T[k] = t
+            Y[k] = y
+            YP[k] = yp
+            if flag != 0 or t == tstop or self.halt:
+                if flag == 1 or t == tstop:
+                    self.stop = None      # IDA deactivates a stop time once reached
+                return k + 1, flag, t
+        return len(T), flag, t
 
     def set_max_steps(self, n: int) -> None:
         """Internal steps allowed per call of :meth:`solve` (IDASetMaxNumSteps)."""
