@@ -13,10 +13,16 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.linalg as sla
 import scipy.sparse.linalg as spla
+from scipy.linalg.lapack import dgecon as _gecon, dgetrf as _getrf, dgetrs as _getrs
 
 from ..errors import InitializationError
 from ..assembly.structure import augment_path, maximum_matching
 
+
+COND_ESTIMATE_LIMIT = 1e8
+"""Equilibrated matrices whose estimated 1-norm condition number is below
+``COND_ESTIMATE_LIMIT / n`` are taken as regular without the SVD (whose limit,
+1e14, is 1e6 times further away)."""
 
 DENSE_MAX = 64
 """Systems up to this size are solved with dense numpy/LAPACK (faster than sparse
@@ -32,6 +38,13 @@ class JacobianParts:
         self.jy = np.zeros(mode.nnz)
         self.jyp = np.zeros(mode.nnz)
         self.dense = mode.n <= DENSE_MAX
+        # the pattern's entries by flat index, where each (row, column) comes once
+        # (assignment instead of np.add.at, which sums repeated entries)
+        cached = mode.__dict__.get("_jac_flat")
+        if cached is None:
+            flat = np.asarray(mode.jac_rows, int) * mode.n + np.asarray(mode.jac_cols, int)
+            cached = mode._jac_flat = (flat if np.unique(flat).size == flat.size else None,)
+        self.flat = cached[0]
 
     def __call__(self, t, y, yp, p):
         m = self.mode
@@ -39,8 +52,12 @@ class JacobianParts:
         shape = (m.n, m.n)
         if self.dense:
             Jy, Jyp = np.zeros(shape), np.zeros(shape)
-            np.add.at(Jy, (m.jac_rows, m.jac_cols), self.jy)
-            np.add.at(Jyp, (m.jac_rows, m.jac_cols), self.jyp)
+            if self.flat is None:
+                np.add.at(Jy, (m.jac_rows, m.jac_cols), self.jy)
+                np.add.at(Jyp, (m.jac_rows, m.jac_cols), self.jyp)
+            else:
+                Jy.flat[self.flat] = self.jy
+                Jyp.flat[self.flat] = self.jyp
             return Jy, Jyp
         Jy = sps.csc_matrix((self.jy, (m.jac_rows, m.jac_cols)), shape=shape)
         Jyp = sps.csc_matrix((self.jyp, (m.jac_rows, m.jac_cols)), shape=shape)
@@ -70,10 +87,19 @@ def _factor(A):
         if np.any(r == 0) or np.any(c == 0):
             raise np.linalg.LinAlgError("singular matrix (a zero row or column)")
         scaled = dense / r[:, None] / c[None, :]
-        if np.linalg.cond(scaled) > 1e14:
+        # the condition number of the equilibrated matrix decides (2-norm, by SVD:
+        # some 10x the cost of the LU); an estimate of its 1-norm condition number
+        # from an LU (LAPACK gecon, a lower bound, in practice within a factor 10)
+        # far below the limit answers first: kappa_2 <= n kappa_1
+        lu_s, _, info = _getrf(scaled)
+        rcond = _gecon(lu_s, np.abs(scaled).sum(axis=0).max())[0] if info == 0 else 0.0
+        if not rcond * COND_ESTIMATE_LIMIT > n and np.linalg.cond(scaled) > 1e14:
             raise np.linalg.LinAlgError("singular matrix")
-        lu = sla.lu_factor(dense)
-        return lambda b: sla.lu_solve(lu, b)
+        lu, piv, info = _getrf(dense)
+        if info < 0:
+            raise np.linalg.LinAlgError(f"LAPACK getrf refused argument {-info}")
+        # (scipy's lu_factor and lu_solve call the same getrf and getrs)
+        return lambda b: _getrs(lu, piv, b)[0]
     lu = spla.splu(sps.csc_matrix(A))
     return lu.solve
 
