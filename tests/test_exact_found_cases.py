@@ -12,7 +12,12 @@ every excitation, exact and IDA against independent references) found:
   Newton's step points away from the root; it was clamped into the bracket and
   crawled by one rounding unit per iteration until the iterations ran out, and
   the switch was reported 0.18 ms late (x3 off by 2.4e-4, x4 by 3.6e-3:
-  silently wrong).
+  silently wrong);
+* an arrest whose state leaves the bit at v = 3.6e-15 m/s (rounding of zero):
+  the stuck mode's yield guard starts exactly at zero with a rate of 1e-8 N/s
+  and has a "maximum" of 1e-27 N 1e-19 s later, which was taken for a yield:
+  yield and arrest logged again at the arrest's instant (positions right to
+  4e-15, the slip count one too many).
 
 Reference: the DOP853 event-driven solution of tests/references/scene_a.py
 (rtol 1e-12, no vibrolib inside); tolerance 1e-9 of the motion's scale in x3
@@ -26,7 +31,7 @@ import math
 import numpy as np
 import pytest
 
-from references.scene_a import SceneA
+from references.scene_a import SceneA, SceneAExact
 from vibrolib.scenes import penetration, run
 
 M1 = 10.0
@@ -62,3 +67,29 @@ def test_sine_cases_against_the_reference(params):
     assert [g for _, g in got] == [n for _, n in want]
     assert len(want) >= 8, "the case must switch (yield and arrest) to test the switches"
     assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-8
+
+
+def test_arrest_at_rounding_velocity_is_not_a_new_yield():
+    """Impulses (the cross-check's seed 7, case 8): seven yield-arrest pairs as the
+    closed form's; the exact solver logged an eighth pair at 0.0541451 s, both
+    switches at the arrest's instant (a maximum of the yield guard below its
+    rounding error).  Same switches, instants within 1e-12 s, positions 1e-12."""
+    P = dict(k3=2761253.86875275, D=109890.99045738083, zeta=0.4257153221112693,
+             W=29712.114276319877, I=364.50121120676397, f=58.230542807685175)
+    t_end = 7.5 / P["f"]
+    c = 2 * P["zeta"] * math.sqrt(P["k3"] * M1)
+    ref = SceneAExact(M1, P["k3"], P["D"], c, W=P["W"])
+    ref.run(t_end, x0=min(P["W"], P["D"]) / P["k3"],
+            impulses=[(n / P["f"], P["I"]) for n in range(1, 8)])
+    want = [(t, n) for t, n in ref.events if n != "impulse"]
+    grid = np.linspace(0.0, t_end, 601)
+    res = run(penetration("impulse"), t_end, params=P, t_eval=grid, solver="exact",
+              rtol=1e-10, max_step=0.0)
+    got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
+    assert [g for _, g in got] == [n for _, n in want] == ["yield", "arrest"] * 7
+    assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-12
+    X, _, X4 = ref.evaluate(grid)
+    idx = np.searchsorted(res.t, grid, side="right") - 1
+    scale = max(np.abs(X).max(), P["D"] / P["k3"])
+    assert np.abs(res["bit.s"][idx] - X).max() < 1e-12 * scale
+    assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-12 * scale

@@ -123,6 +123,13 @@ WINDOW = 64
 LADDER = 60
 """Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
 
+GRAZE_ULPS = 16.0
+"""A guard's maximum counts as a crossing only if it is above this many ulps of the
+sum of the sizes of the guard's terms (its rounding error): below, it cannot be
+told from zero (:meth:`ExactSolver._scan_fast`)."""
+
+_EPS = float(np.finfo(float).eps)
+
 MAX_WINDOWS = 1000
 """Windows scanned per call of :meth:`ExactSolver.step` without a root at most (the
 loop checks for an interrupt at every return)."""
@@ -869,7 +876,7 @@ class ExactSolver(Integrator):
             if sd is not None:
                 Z = np.hstack([W, XS] + SIG)
                 found = self._scan_fast(
-                    taus, W, h, None, GR=Z @ sd["GR"],
+                    taus, W, h, None, GR=Z @ sd["GR"], terms=(Z, sd["GR"]),
                     coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
                                                          self._window_sig(entry, rows), sd))
             else:
@@ -1161,7 +1168,7 @@ class ExactSolver(Integrator):
         return C
 
     # -- affine guards on the Taylor polynomials ----------------------------------------
-    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None):
+    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None, terms=None):
         """:meth:`_scan` for affine guards: on each grid interval a guard is the
         polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
         the Taylor propagators), so crossings and maxima are refined on a scalar
@@ -1179,7 +1186,16 @@ class ExactSolver(Integrator):
         ``GR`` (guards and rates at the grid points, times their directions) and
         ``coefs(rows)`` (the polynomials' coefficients (rows, K, m) on the intervals
         from those grid points, constant parts included): given when the guards
-        carry more than the augmented state (the sweeps, :meth:`_scan_window`)."""
+        carry more than the augmented state (the sweeps, :meth:`_scan_window`), with
+        ``terms = (Z, G)``: the points' full states and the matrix that gives ``GR =
+        Z @ G`` (for the guards' rounding floors, below).
+
+        A maximum counts only if it rises above the rounding error of its guard's
+        value (:data:`GRAZE_ULPS` ulps of the sum of the sizes of its terms): a
+        guard left exactly on its surface with a rate of rounding size (a plug
+        arrested at v = 3.6e-15 m/s, its yield guard at 0 with a rate of 1e-8 N/s)
+        has a maximum of 1e-27 N 1e-19 s later, which cannot be told from zero
+        and is no switch (it logged a yield and an arrest at the arrest's instant)."""
         m = self.m
         d = self.dirs
         if GR is None:
@@ -1233,16 +1249,24 @@ class ExactSolver(Integrator):
                 curv = np.abs(C).transpose(0, 2, 1) @ _CURV[:K1] / 2048.0
                 reach = vals.max(axis=2) - shift + curv > 0
                 cand[rows] = cross[rows] | (peak[rows] & reach)
+        Z, G = terms if terms is not None else (W, self.gwd_both)
         for r, i in enumerate(rows):
             ks = np.flatnonzero(cand[i])
             if not ks.size:
                 continue
             tau_i, tau_j = float(taus[i]), float(taus[i + 1])
+            floors = None
             for k in ks.tolist():
                 coef = C[r, :, k].tolist()
                 ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
-                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
-                                      ends)
+                crossing = bool(cross[i, k])
+                floor = 0.0
+                if not crossing:
+                    if floors is None:
+                        floors = GRAZE_ULPS * _EPS * (np.abs(Z[i]) @ np.abs(G[:, :m]))
+                    floor = float(floors[k])
+                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, crossing, ends,
+                                      floor)
                 if hit is not None and (best is None or hit < best[0]):
                     best = (hit, k, i, tau_i, r)
             if best is not None:
@@ -1267,12 +1291,13 @@ class ExactSolver(Integrator):
                 flags[k] = self.dirs[k]
         return tau_r, w_r, flags
 
-    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing, ends):
+    def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing, ends, floor=0.0):
         """First instant in ``[tau_i, tau_j]`` where guard ``k`` (the polynomial
         ``coef`` in ``s = (tau - tau_i) / h``, shifted as in :meth:`_shifted`) is on
         its firing side; with ``crossing`` False the interval holds a maximum,
         located first (``None`` if the guard stays on the non-firing side).
-        ``ends``: the shifted values at both grid instants (from the scan)."""
+        ``ends``: the shifted values at both grid instants (from the scan); ``floor``:
+        the height a maximum must exceed (its guard's rounding error)."""
         d = float(self.dirs[k])        # Python floats: the loops below are scalar
         off = float(self.offsets[k])
         t_rel = release.get(k, math.inf)
@@ -1300,8 +1325,8 @@ class ExactSolver(Integrator):
             fb, _ = _horner(rc, (b - tau_i) / h)
             if b < t_rel:
                 fb -= d * off
-            if not fb > 0:
-                return None
+            if not fb > floor:
+                return None     # (below ``floor``: not told from zero, see _scan_fast)
             tau_j = b
         else:
             fb = ends[1]
