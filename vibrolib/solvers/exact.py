@@ -1314,11 +1314,18 @@ class ExactSolver(Integrator):
         Newton's method kept inside the bracket, each step at least half the final
         tolerance so that the bracket closes on both sides; down to ``tol``, by
         default adjacent instants (one rounding unit of ``t0 + tau``).  Returns the
-        right end (the first instant found on the positive side)."""
+        right end (the first instant found on the positive side).
+
+        A Newton step that leaves the bracket (it points past the other end: an
+        end already next to the root, or a curvature that overshoots) is replaced
+        by the secant of the bracket, every other time by its midpoint: the secant
+        closes at once on an end that lies at the root (a grid instant where the
+        guard is zero to rounding), where halving would take some 50 steps."""
         x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not a < x < b:
             x = 0.5 * (a + b)
         t0 = self.t0
+        refused = 0
         for _ in range(200):
             eps = tol if tol is not None else 2.0 ** -52 * abs(t0 + b)
             if b - a <= eps:
@@ -1327,24 +1334,32 @@ class ExactSolver(Integrator):
             if x < t_rel:
                 fx -= shift
             if fx > 0:
-                b = x
+                b, fb = x, fx
             else:
-                a = x
+                a, fa = x, fx
             if b - a <= eps:
                 return b
             # Newton's step only towards the root (left of x if f(x) > 0): past a
             # maximum of the guard (f > 0, f' < 0) it points away, and clamping it
-            # to the bracket would crawl by eps per step; bisect instead
+            # to the bracket would crawl by eps per step
             xn = x - fx * h / dfx if dfx else math.nan
             if fx > 0:
-                xn = min(xn, x - 0.5 * eps) if a < xn < x else 0.5 * (a + b)
+                ok = a < xn <= x
+                xn = min(xn, x - 0.5 * eps)
             else:
-                xn = max(xn, x + 0.5 * eps) if x < xn < b else 0.5 * (a + b)
-            if not a < xn < b:
-                xn = 0.5 * (a + b)
+                ok = x <= xn < b        # f(x) = 0 exactly: the root is just right of x
+                xn = max(xn, x + 0.5 * eps)
+            if not (ok and a < xn < b):
+                refused += 1
+                xn = (b - fb * (b - a) / (fb - fa) if refused % 2 and fb > fa
+                      else 0.5 * (a + b))
+                # at least half the tolerance from both ends, so that one side closes
+                xn = min(max(xn, a + 0.5 * eps), b - 0.5 * eps)
+                if not a < xn < b:
+                    xn = 0.5 * (a + b)
             x = xn
-        # not converged in 200 steps (each Newton step shrinks the bracket, each
-        # refused one halves it): close it by bisection, never return early
+        # not converged in 200 steps (each Newton step shrinks the bracket, every
+        # second refused one halves it): close it by bisection, never return early
         while b - a > (tol if tol is not None else 2.0 ** -52 * abs(t0 + b)):
             x = 0.5 * (a + b)
             if not a < x < b:
