@@ -831,6 +831,7 @@ class ExactSolver(Integrator):
         N = self.N
         self._eps = 1e-4 * h
         W = (powers.reshape(-1, N)[:(k + 1) * N] @ w_a).reshape(k + 1, N)
+        regular = True          # taus are tau_a + i h (extra points or the stop: not)
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
             if lam.size:
@@ -838,6 +839,7 @@ class ExactSolver(Integrator):
                 pts = np.unique(np.outer(2.0 ** np.arange(-3, 6), 1.0 / lam).ravel())
                 extra = pts[pts < h]
                 if extra.size:
+                    regular = False
                     base = np.clip(np.floor((extra - tau_a) / h).astype(int), 0, k)
                     We = self._advance(W[base], extra - taus[base], h, ladder)
                     taus = np.concatenate([taus, extra])
@@ -849,6 +851,7 @@ class ExactSolver(Integrator):
         if k < WINDOW and taus[-1] < tau_stop:
             # the stop itself, from the last grid point (less than h before it)
             We = self._from_grid(W[-1:], [tau_stop - taus[-1]], h, ladder)
+            regular = False
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
@@ -860,18 +863,20 @@ class ExactSolver(Integrator):
                 f"does not apply at the grid step {h:.3g} s (a real decay faster than the "
                 "grid); use solver='ida'")
         XS = None
+        memo = {}
         if sd is not None:
-            XS, SIG = self._grid_sweeps(taus, h, sd)
-        entry = (taus, W, h, ladder, XS, {})
+            # z = [w, x_sw, sigma's coefficients] at every grid point, once per window:
+            # the scan, the root and the outputs read their rows
+            ZG, memo["Z"] = self._grid_sweeps(taus, W, h, sd, regular)
+            XS = memo["Z"][:, N:N + self.nx]
+        entry = (taus, W, h, ladder, XS, memo)
         self.history.append(entry)
         found = None
         if self.m:
             if sd is not None:
-                Z = np.hstack([W, XS] + SIG)
-                found = self._scan_fast(
-                    taus, W, h, None, GR=Z @ sd["GR"],
-                    coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
-                                                         self._window_sig(entry, rows), sd))
+                found = self._scan_fast(taus, W, h, None, GR=ZG @ sd["GR"],
+                                        coefs=lambda rows: self._sweep_coefs(memo["Z"][rows],
+                                                                             sd))
             else:
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
@@ -1024,28 +1029,19 @@ class ExactSolver(Integrator):
         return out
 
     def _window_sig(self, entry, idx):
-        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window, each
-        computed once (the scan, the root's guards and state, the outputs ask for the
-        same intervals)."""
-        taus, h, memo = entry[0], entry[2], entry[5]
-        idx = np.asarray(idx, dtype=np.intp)
-        if "sig" not in memo:
-            memo["sig"] = [np.empty((taus.size, self._sweep_data(h)["K"] + 1))
-                           for _ in self.sweeps]
-            memo["have"] = np.zeros(taus.size, bool)
-        have = memo["have"]
-        miss = idx[~have[idx]]
-        if miss.size:
-            miss = np.unique(miss)
-            for S, new in zip(memo["sig"], self._sigma_coefs(taus[miss], h,
-                                                             self._sweep_data(h))):
-                S[miss] = new
-            have[miss] = True
-        return [S[idx] for S in memo["sig"]]
+        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window (computed
+        for all of its points by :meth:`_grid_sweeps`)."""
+        Z = entry[5]["Z"][idx]
+        i0 = self.N + self.nx
+        K1 = (Z.shape[1] - i0) // len(self.sweeps)
+        return [Z[:, i0 + q * K1:i0 + (q + 1) * K1] for q in range(len(self.sweeps))]
 
-    def _grid_sweeps(self, taus, h, sd):
-        """The sweeps' response on the window's grid (points, nx) and, per sweep,
-        ``sigma, sigma', sigma''`` there (points, 3).
+    def _grid_sweeps(self, taus, W, h, sd, regular=False):
+        """The window's points as ``z`` rows: ``(ZG, Z)`` with ``ZG = [w, x_sw,
+        (sigma, sigma', sigma'') per sweep]`` (the guards and rates at the grid
+        points are ``ZG @ GR``) and ``Z = [w, x_sw, sigma's Taylor coefficients
+        (:meth:`_sigma_coefs`) per sweep]`` (the guards' polynomials, ``Z @ C``, and
+        the outputs', ``Z @ Y``, on the interval from each point).
 
         Over a full step ``X_(i+1) = Phi_A X_i + b_i`` with ``b_i = int_0^h
         expm(A (h - r)) e_x sigma(tau_i + r) dr`` by Gauss-Legendre quadrature
@@ -1053,43 +1049,59 @@ class ExactSolver(Integrator):
         far below rounding), summed from the frontier's value as the augmented
         state's powers are: ``X_i = Phi_A^i X_0 + sum_(l < i) Phi_A^(i-1-l) b_l``.
         Intervals shorter than ``h`` (the stop, the first window's extra points)
-        use the Taylor series (:meth:`_chain_step`)."""
+        use the Taylor series (:meth:`_chain_step`).  ``regular``: ``taus`` are
+        ``taus[0] + i h`` (every interval full, nothing to test)."""
         n = taus.size - 1
-        L = np.diff(taus)
-        full = np.abs(L - h) <= 1e-12 * h
-        sig3 = []
-        b = np.zeros((n, self.nx))
+        N, nx = self.N, self.nx
+        ns = len(self.sweeps)
+        K1 = sd["K"] + 1
+        ZG = np.empty((n + 1, N + nx + 3 * ns))
+        Z = np.empty((n + 1, N + nx + ns * K1))
+        ZG[:, :N] = W
+        b = None
         r = sd["nodes"] * h
-        for (ex, ez, al, be, ph, *_), Vq in zip(self.sweeps, sd["V"]):
+        tq = taus[:-1, None] + r[None, :]
+        for q, ((ex, ez, al, be, ph, *_), Vq) in enumerate(zip(self.sweeps, sd["V"])):
             th = al * taus * taus + be * taus + ph
             dth = 2 * al * taus + be
             sn, cs = np.sin(th), np.cos(th)
-            sig3 += [sn[:, None], (dth * cs)[:, None], (2 * al * cs - dth * dth * sn)[:, None]]
-            tq = taus[:-1, None] + r[None, :]
-            b += np.sin(al * tq * tq + be * tq + ph) @ Vq
-        X = np.empty((n + 1, self.nx))
+            c = N + nx + 3 * q
+            ZG[:, c] = sn
+            ZG[:, c + 1] = dth * cs
+            ZG[:, c + 2] = 2 * al * cs - dth * dth * sn
+            bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
+            b = bq if b is None else b + bq
+        sig = self._sigma_coefs(taus, h, sd)
+        for q, S in enumerate(sig):
+            Z[:, N + nx + q * K1:N + nx + (q + 1) * K1] = S
+        X = ZG[:, N:N + nx]
         if self._xfront is None:
             self._xfront = self._chain_x(np.array([taus[0]]))[0]
         X[0] = self._xfront
-        lead = n if full.all() else int(np.argmin(full))
+        if regular:
+            lead = n
+        else:
+            L = np.diff(taus)
+            full = np.abs(L - h) <= 1e-12 * h
+            lead = n if full.all() else int(np.argmin(full))
         if lead:
-            k = lead * self.nx
-            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, self.nx)
+            k = lead * nx
+            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, nx)
                              + sd["PA"][1:lead + 1] @ X[0])
         for i in range(lead, n):
             if full[i]:
                 X[i + 1] = sd["PhiA"] @ X[i] + b[i]
             else:
-                X[i + 1] = self._chain_step(X[i:i + 1],
-                                            self._sigma_coefs(taus[i:i + 1], h, sd),
+                X[i + 1] = self._chain_step(X[i:i + 1], [S[i:i + 1] for S in sig],
                                             L[i:i + 1] / h, sd)[0]
-        return X, sig3
+        Z[:, :N + nx] = ZG[:, :N + nx]
+        return ZG, Z
 
     def _chain_step(self, X0, sig, s, sd):
         """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
         with the sweeps' coefficients ``sig`` there."""
         S = np.asarray(s, float)[:, None] ** _POW[:sd["K"]]
-        z = np.hstack([X0] + sig)
+        z = np.concatenate([X0] + sig, axis=1)
         p = S.shape[0]
         return np.matmul((S @ sd["PRf"]).reshape(p, self.nx, -1), z[:, :, None])[:, :, 0]
 
@@ -1128,8 +1140,9 @@ class ExactSolver(Integrator):
     def _ys_taylor(self, tau):
         """``(y, y')`` at local times ``tau`` of this segment (windows scanned on the
         Taylor path): ``[y, y'] = sum_j s^j z Y_j`` from the grid point at or before
-        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`)."""
-        tau = np.atleast_1d(np.asarray(tau, float))
+        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`),
+        all instants of a window in one product."""
+        tau = np.asarray(tau, float).reshape(-1)
         n2 = 2 * self.n
         out = np.empty((tau.size, n2))
         for sel, entry in self._by_window(tau):
@@ -1137,14 +1150,17 @@ class ExactSolver(Integrator):
             t_sel = tau[sel]
             if XS is None:      # scanned on the ladder path
                 Y, YP = self._ys(t_sel, self._from_grid_at(entry, t_sel))
-                out[sel] = np.hstack([Y, YP])
+                out[sel] = np.concatenate([Y, YP], axis=1)
                 continue
             sd = self._sweep_data(hj)
-            i = np.maximum(np.searchsorted(tg, t_sel, side="right") - 1, 0)
-            S = (np.maximum(t_sel - tg[i], 0.0) / hj)[:, None] ** _POW[:sd["K"]]
-            z = np.hstack([W[i], XS[i]] + self._window_sig(entry, i))
-            Zc = (z @ sd["Y"]).reshape(z.shape[0], sd["K"], n2)
-            out[sel] = np.einsum("pj,pjo->po", S, Zc)
+            K = sd["K"]
+            i = np.searchsorted(tg, t_sel, side="right") - 1
+            np.maximum(i, 0, out=i)
+            s = t_sel - tg[i]
+            np.maximum(s, 0.0, out=s)
+            S = (s / hj)[:, None] ** _POW[:K]
+            Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(i.size, K, n2)
+            out[sel] = np.matmul(S[:, None, :], Zc)[:, 0, :]
         return out[:, :self.n], out[:, self.n:]
 
     def _from_grid_at(self, entry, tau):
@@ -1152,11 +1168,11 @@ class ExactSolver(Integrator):
         i = np.maximum(np.searchsorted(tg, tau, side="right") - 1, 0)
         return self._from_grid(W[i], np.maximum(tau - tg[i], 0.0), hj, ladder)
 
-    def _sweep_coefs(self, W, XS, sig, sd):
+    def _sweep_coefs(self, Z, sd):
         """The guards' polynomials on the intervals from each grid point (points, K,
-        m), constant parts included, from ``z = [w, x_sw, sigma]`` (one product)."""
-        Z = np.hstack([W, XS] + sig)
-        C = (Z @ sd["C"]).reshape(W.shape[0], sd["K"], self.m)
+        m), constant parts included, from their rows ``z = [w, x_sw, sigma]`` (one
+        product)."""
+        C = (Z @ sd["C"]).reshape(Z.shape[0], sd["K"], self.m)
         C[:, 0, :] += self.gc
         return C
 
