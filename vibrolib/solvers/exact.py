@@ -959,6 +959,7 @@ class ExactSolver(Integrator):
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
+                       Mri=[np.vstack([Mq.real, Mq.imag]) for Mq in M],
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
             # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
@@ -1010,22 +1011,38 @@ class ExactSolver(Integrator):
         self.swtay[h] = got
         return got
 
-    def _sigma_coefs(self, taus, h, sd):
+    def _sigma_coefs(self, taus, h, sd, trig=None):
         """Per sweep, the Taylor coefficients in ``s`` (points, K + 1) of
         ``sin theta(tau_i + s h)`` at each ``tau_i``: ``exp(i theta) = exp(i theta_i)
         c(b)``, ``b = theta'(tau_i) h``, where ``c_j(b) = sum_m M[j, m] b^m`` are the
         coefficients of ``exp(i (b s + a s^2))`` (``a = alpha h^2``, ``M`` from
-        :meth:`_sweep_data`)."""
+        :meth:`_sweep_data`).  ``trig``: per sweep ``(sin theta, cos theta,
+        theta')`` at ``taus`` if already computed."""
         taus = np.asarray(taus, float)
         K1 = sd["K"] + 1
-        n = _POW[:K1]
         out = []
-        for (ex, ez, al, be, ph, *_), M in zip(self.sweeps, sd["M"]):
-            th = al * taus * taus + be * taus + ph
-            b = (2 * al * taus + be) * h
-            c = (b[:, None] ** n) @ M.view(float).reshape(K1, 2 * K1)   # [Re, Im] interleaved
-            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c
-            out.append(np.sin(th)[:, None] * c[:, 0::2] + np.cos(th)[:, None] * c[:, 1::2])
+        for q, ((ex, ez, al, be, ph, *_), M) in enumerate(zip(self.sweeps, sd["M"])):
+            if trig is None:
+                th = al * taus * taus + be * taus + ph
+                sn, cs, dth = np.sin(th), np.cos(th), 2 * al * taus + be
+            else:
+                sn, cs, dth = trig[q]
+            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c = sum_m (sin theta
+            # b^m) Re M[m] + (cos theta b^m) Im M[m]: the powers times sin and cos by
+            # doubling (U[:, :, j + 2^l] = U[:, :, j] b^(2^l)), then one product
+            U = np.empty((taus.size, 2, K1))
+            U[:, 0, 0] = sn
+            U[:, 1, 0] = cs
+            bp = (dth * h)[:, None, None]
+            have = 1
+            while have < K1:
+                take = min(have, K1 - have)
+                np.multiply(U[:, :, :take], bp, out=U[:, :, have:have + take])
+                have += take
+                if have < K1:
+                    bp = bp * bp
+            Mri = sd["Mri"][q] if "Mri" in sd else np.vstack([M.real, M.imag])
+            out.append(U.reshape(taus.size, 2 * K1) @ Mri)
         return out
 
     def _window_sig(self, entry, idx):
@@ -1061,17 +1078,19 @@ class ExactSolver(Integrator):
         b = None
         r = sd["nodes"] * h
         tq = taus[:-1, None] + r[None, :]
+        trig = []
         for q, ((ex, ez, al, be, ph, *_), Vq) in enumerate(zip(self.sweeps, sd["V"])):
             th = al * taus * taus + be * taus + ph
             dth = 2 * al * taus + be
             sn, cs = np.sin(th), np.cos(th)
+            trig.append((sn, cs, dth))
             c = N + nx + 3 * q
             ZG[:, c] = sn
             ZG[:, c + 1] = dth * cs
             ZG[:, c + 2] = 2 * al * cs - dth * dth * sn
             bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
             b = bq if b is None else b + bq
-        sig = self._sigma_coefs(taus, h, sd)
+        sig = self._sigma_coefs(taus, h, sd, trig)
         for q, S in enumerate(sig):
             Z[:, N + nx + q * K1:N + nx + (q + 1) * K1] = S
         X = ZG[:, N:N + nx]
@@ -1144,6 +1163,10 @@ class ExactSolver(Integrator):
         all instants of a window in one product."""
         tau = np.asarray(tau, float).reshape(-1)
         n2 = 2 * self.n
+        if tau.size == 1:
+            root = self.history[-1][5].get("root")
+            if root is not None and root[0] == tau[0]:     # from the scan (_scan_fast)
+                return root[1][None, :self.n].copy(), root[1][None, self.n:].copy()
         out = np.empty((tau.size, n2))
         for sel, entry in self._by_window(tau):
             tg, W, hj, _, XS = entry[:5]
@@ -1207,28 +1230,38 @@ class ExactSolver(Integrator):
         release = {}
         if offsets.any():
             s = raw - d * offsets
-            for k in np.flatnonzero(offsets):
-                out = np.flatnonzero(raw[:, k] < -abs(offsets[k]))
-                if out.size:
-                    release[k] = float(taus[out[0]])
-                    s[out[0]:, k] = raw[out[0]:, k]
+            for k, off in enumerate(offsets.tolist()):
+                if off:
+                    out = raw[:, k] < -abs(off)
+                    j = int(out.argmax())
+                    if out[j]:
+                        release[k] = float(taus[j])
+                        s[j:, k] = raw[j:, k]
         else:
             s = raw
-        lo, hi = s[:-1] <= 0, s[1:] > 0
-        cross = lo & hi
-        peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
+        lo = s[:-1] <= 0
+        cross = lo & (s[1:] > 0)
         if self._degree:
             # a ramp's polynomial response can rise and fall back between two grid
             # points without its rate changing sign at them: every interval is
             # looked at, kept if its polynomial can reach the firing side
-            peak = lo & ~hi
-        best = None
+            peak = lo & ~cross
+        else:
+            peak = lo & ~cross & (rs[:-1] > 0) & (rs[1:] < 0)
         cand = cross | peak
-        rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
-        if len(rows) and coefs is not None:
+        rows = np.flatnonzero(cand.any(axis=1))
+        if rows.size:
+            # a crossing always gives a root: intervals after the first one with a
+            # crossing cannot hold an earlier one
+            crow = cross[rows].any(axis=1)
+            j = int(crow.argmax())
+            if crow[j]:
+                rows = rows[:j + 1]
+        best = None
+        if rows.size and coefs is not None:
             C = coefs(rows)
             K1 = C.shape[1]
-        elif len(rows):
+        elif rows.size:
             Qf, K1, _ = tay
             gq = self.gq.get(h)
             if gq is None:
@@ -1236,33 +1269,38 @@ class ExactSolver(Integrator):
                 # C[j, k] = gw_k . Q_j w
                 gq = self.gq[h] = np.einsum("jrc,kr->cjk", Qf.reshape(K1, self.N, self.N),
                                             self.gw).reshape(self.N, K1 * m)
-            C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
+            C = (W[rows] @ gq).reshape(rows.size, K1, m)        # (rows, K1, m)
             C[:, 0, :] += self.gc
-        if len(rows):
-            if peak[rows].any():
+        if rows.size:
+            crs = cross[rows]
+            cds = cand[rows]
+            pks = peak[rows]
+            if pks.any():
                 # a maximum is looked at only if the polynomial can reach the firing
                 # side: its largest value on 17 points, plus what a maximum between
                 # two of them can add (|p''| / 8 (1/16)^2, |p''| <= sum j (j-1) |c_j|)
-                vals = d[:, None] * (np.swapaxes(C, 1, 2) @ _SAMPLES[:K1])  # (rows, m, 17)
+                Ct = np.swapaxes(C, 1, 2)
+                vals = d[:, None] * (Ct @ _SAMPLES[:K1])  # (rows, m, 17)
                 shift = np.where(taus[rows, None] < np.array(
                     [release.get(k, math.inf) for k in range(m)]), d * offsets, 0.0)
-                curv = np.abs(C).transpose(0, 2, 1) @ _CURV[:K1] / 2048.0
+                curv = np.abs(Ct) @ _CURV[:K1] / 2048.0
                 reach = vals.max(axis=2) - shift + curv > 0
-                cand[rows] = cross[rows] | (peak[rows] & reach)
-        for r, i in enumerate(rows):
-            ks = np.flatnonzero(cand[i])
-            if not ks.size:
-                continue
-            tau_i, tau_j = float(taus[i]), float(taus[i + 1])
-            for k in ks.tolist():
-                coef = C[r, :, k].tolist()
-                ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
-                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, bool(cross[i, k]),
-                                      ends)
-                if hit is not None and (best is None or hit < best[0]):
-                    best = (hit, k, i, tau_i, r)
-            if best is not None:
-                break       # a root in a later interval cannot come earlier
+                cds = crs | (pks & reach)
+            cds, crs = cds.tolist(), crs.tolist()
+            for r, i in enumerate(rows.tolist()):
+                if not any(cds[r]):
+                    continue
+                tau_i, tau_j = float(taus[i]), float(taus[i + 1])
+                for k in range(m):
+                    if not cds[r][k]:
+                        continue
+                    coef = C[r, :, k].tolist()
+                    ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
+                    hit = self._poly_root(k, coef, tau_i, tau_j, h, release, crs[r][k], ends)
+                    if hit is not None and (best is None or hit < best[0]):
+                        best = (hit, k, i, tau_i, r)
+                if best is not None:
+                    break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
             if tau_k <= t_end:
@@ -1270,11 +1308,20 @@ class ExactSolver(Integrator):
         if best is None:
             return None
         tau_r, k_first, i, tau_i, r = best
-        w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
+        sr = (tau_r - tau_i) / h
         if coefs is None:
+            w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
             g_r = self.gw @ w_r + self.gc
         else:
-            g_r = ((tau_r - tau_i) / h) ** _POW[:K1] @ C[r]
+            # the root's state, guards and (y, y') from the interval's polynomials
+            Qf, KQ, _ = self._taylor(h)
+            sd = self._sweep_data(h)
+            sp = sr ** _POW[:max(KQ, K1)]
+            w_r = sp[:KQ] @ (Qf @ W[i]).reshape(KQ, self.N)
+            g_r = sp[:K1] @ C[r]
+            entry = self.history[-1]
+            Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(K1, 2 * self.n)
+            entry[5]["root"] = (tau_r, sp[:K1] @ Zc)
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
