@@ -959,7 +959,8 @@ class ExactSolver(Integrator):
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
-                       Mri=[np.vstack([Mq.real, Mq.imag]) for Mq in M],
+                       Mri=[np.stack([Mq.real, Mq.imag], 1).reshape(2 * K + 2, K + 1)
+                            for Mq in M],
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
             # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
@@ -1029,20 +1030,21 @@ class ExactSolver(Integrator):
                 sn, cs, dth = trig[q]
             # Im(exp(i theta) c) = sin theta Re c + cos theta Im c = sum_m (sin theta
             # b^m) Re M[m] + (cos theta b^m) Im M[m]: the powers times sin and cos by
-            # doubling (U[:, :, j + 2^l] = U[:, :, j] b^(2^l)), then one product
-            U = np.empty((taus.size, 2, K1))
-            U[:, 0, 0] = sn
-            U[:, 1, 0] = cs
-            bp = (dth * h)[:, None, None]
+            # doubling (U[m + 2^l] = U[m] b^(2^l)), then one product
+            U = np.empty((K1, 2, taus.size))
+            U[0, 0] = sn
+            U[0, 1] = cs
+            bp = dth * h
             have = 1
             while have < K1:
                 take = min(have, K1 - have)
-                np.multiply(U[:, :, :take], bp, out=U[:, :, have:have + take])
+                np.multiply(U[:take], bp, out=U[have:have + take])
                 have += take
                 if have < K1:
                     bp = bp * bp
-            Mri = sd["Mri"][q] if "Mri" in sd else np.vstack([M.real, M.imag])
-            out.append(U.reshape(taus.size, 2 * K1) @ Mri)
+            Mri = sd["Mri"][q] if "Mri" in sd else np.stack([M.real, M.imag], 1).reshape(
+                2 * K1, K1)
+            out.append(U.reshape(2 * K1, taus.size).T @ Mri)
         return out
 
     def _window_sig(self, entry, idx):
@@ -1227,10 +1229,11 @@ class ExactSolver(Integrator):
         raw = GR[:, :m]
         rs = GR[:, m:]
         offsets = self.offsets
+        offl = offsets.tolist()
         release = {}
-        if offsets.any():
+        if any(offl):
             s = raw - d * offsets
-            for k, off in enumerate(offsets.tolist()):
+            for k, off in enumerate(offl):
                 if off:
                     out = raw[:, k] < -abs(off)
                     j = int(out.argmax())
@@ -1248,59 +1251,74 @@ class ExactSolver(Integrator):
             peak = lo & ~cross
         else:
             peak = lo & ~cross & (rs[:-1] > 0) & (rs[1:] < 0)
-        cand = cross | peak
-        rows = np.flatnonzero(cand.any(axis=1))
-        if rows.size:
-            # a crossing always gives a root: intervals after the first one with a
-            # crossing cannot hold an earlier one
-            crow = cross[rows].any(axis=1)
-            j = int(crow.argmax())
-            if crow[j]:
-                rows = rows[:j + 1]
+        # candidates (interval, guard) in time order; a crossing always gives a
+        # root, so intervals after the first one with a crossing cannot hold an
+        # earlier one
+        cflat = cross.ravel()
+        cand = np.flatnonzero(cflat | peak.ravel()).tolist()
         best = None
-        if rows.size and coefs is not None:
-            C = coefs(rows)
-            K1 = C.shape[1]
-        elif rows.size:
-            Qf, K1, _ = tay
-            gq = self.gq.get(h)
-            if gq is None:
-                # coefficients of the guards' polynomials straight from the state:
-                # C[j, k] = gw_k . Q_j w
-                gq = self.gq[h] = np.einsum("jrc,kr->cjk", Qf.reshape(K1, self.N, self.N),
-                                            self.gw).reshape(self.N, K1 * m)
-            C = (W[rows] @ gq).reshape(rows.size, K1, m)        # (rows, K1, m)
-            C[:, 0, :] += self.gc
-        if rows.size:
-            crs = cross[rows]
-            cds = cand[rows]
-            pks = peak[rows]
-            if pks.any():
-                # a maximum is looked at only if the polynomial can reach the firing
-                # side: its largest value on 17 points, plus what a maximum between
-                # two of them can add (|p''| / 8 (1/16)^2, |p''| <= sum j (j-1) |c_j|)
-                Ct = np.swapaxes(C, 1, 2)
-                vals = d[:, None] * (Ct @ _SAMPLES[:K1])  # (rows, m, 17)
-                shift = np.where(taus[rows, None] < np.array(
-                    [release.get(k, math.inf) for k in range(m)]), d * offsets, 0.0)
-                curv = np.abs(Ct) @ _CURV[:K1] / 2048.0
-                reach = vals.max(axis=2) - shift + curv > 0
-                cds = crs | (pks & reach)
-            cds, crs = cds.tolist(), crs.tolist()
-            for r, i in enumerate(rows.tolist()):
-                if not any(cds[r]):
-                    continue
-                tau_i, tau_j = float(taus[i]), float(taus[i + 1])
-                for k in range(m):
-                    if not cds[r][k]:
+        if cand:
+            kinds = cflat[cand].tolist()
+            if True in kinds:
+                last = cand[kinds.index(True)] // m
+                while cand[-1] // m > last:
+                    cand.pop()
+                    kinds.pop()
+            rows = sorted({f // m for f in cand})
+            if coefs is not None:
+                C = coefs(rows)
+                K1 = C.shape[1]
+            else:
+                Qf, K1, _ = tay
+                gq = self.gq.get(h)
+                if gq is None:
+                    # coefficients of the guards' polynomials straight from the state:
+                    # C[j, k] = gw_k . Q_j w
+                    gq = self.gq[h] = np.einsum("jrc,kr->cjk",
+                                                Qf.reshape(K1, self.N, self.N),
+                                                self.gw).reshape(self.N, K1 * m)
+                C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
+                C[:, 0, :] += self.gc
+            r_of = {i: r for r, i in enumerate(rows)}
+            dl = d.tolist()
+            reach = None
+            if kinds.count(False) > 4:
+                # many maxima (a ramp looks at every interval): screened at once
+                pf = np.array([f for f, crossing in zip(cand, kinds) if not crossing])
+                pi, pk = pf // m, pf % m
+                cs = C[[r_of[i] for i in pi.tolist()], :, pk]          # (maxima, K1)
+                rel = np.array([release.get(k, math.inf) for k in range(m)])
+                shift = np.where(taus[pi] < rel[pk], d[pk] * offsets[pk], 0.0)
+                top = (d[pk, None] * (cs @ _SAMPLES[:K1])).max(axis=1)
+                ok = top - shift + np.abs(cs) @ _CURV[:K1] / 2048.0 > 0
+                reach = dict(zip(pf.tolist(), ok.tolist()))
+            row = -1
+            for f, crossing in zip(cand, kinds):
+                i, k = divmod(f, m)
+                if i != row:
+                    if best is not None:
+                        break       # a root in a later interval cannot come earlier
+                    row = i
+                r = r_of[i]
+                tau_i = float(taus[i])
+                c = C[r, :, k]
+                if not crossing and reach is not None:
+                    if not reach[f]:
                         continue
-                    coef = C[r, :, k].tolist()
-                    ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
-                    hit = self._poly_root(k, coef, tau_i, tau_j, h, release, crs[r][k], ends)
-                    if hit is not None and (best is None or hit < best[0]):
-                        best = (hit, k, i, tau_i, r)
-                if best is not None:
-                    break       # a root in a later interval cannot come earlier
+                elif not crossing:
+                    # a maximum is looked at only if the polynomial can reach the
+                    # firing side: its largest value on 17 points, plus what a
+                    # maximum between two of them can add (|p''| / 8 (1/16)^2,
+                    # |p''| <= sum j (j - 1) |c_j|)
+                    shift = dl[k] * offl[k] if tau_i < release.get(k, math.inf) else 0.0
+                    top = float((dl[k] * (c @ _SAMPLES[:K1])).max())
+                    if not top - shift + float(np.abs(c) @ _CURV[:K1]) / 2048.0 > 0:
+                        continue
+                ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
+                hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h, release,
+                                      crossing, ends)
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, k, i, tau_i, r)
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
             if tau_k <= t_end:
