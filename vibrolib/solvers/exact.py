@@ -958,9 +958,14 @@ class ExactSolver(Integrator):
             T = np.where((idx >= 0)[:, :, None, None], PA[np.maximum(idx, 0)], 0.0)
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
+            # a regular window's offsets from its first instant: the grid points and
+            # the quadrature nodes after each (_grid_sweeps)
+            U1 = (h * _POW[:WINDOW + 1])[:, None] + np.concatenate([[0.0], nodes * h])[None, :]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
                        Mri=[np.stack([Mq.real, Mq.imag], 1).reshape(2 * K + 2, K + 1)
-                            for Mq in M],
+                            for Mq in M], U1=U1,
+                       U2=[sw[2] * U1 * U1 for sw in self.sweeps],
+                       D2=[2 * sw[2] * h * _POW[:WINDOW + 1] for sw in self.sweeps],
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
             # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
@@ -1078,19 +1083,33 @@ class ExactSolver(Integrator):
         Z = np.empty((n + 1, N + nx + ns * K1))
         ZG[:, :N] = W
         b = None
-        r = sd["nodes"] * h
-        tq = taus[:-1, None] + r[None, :]
         trig = []
+        if regular:
+            # theta(tau_a + u) = theta_a + theta'_a u + alpha u^2 on u = i h and
+            # i h + (quadrature nodes), one sine for both (tables per h: _sweep_data)
+            U1, U2s = sd["U1"][:n + 1], sd["U2"]
+        else:
+            tq = taus[:-1, None] + (sd["nodes"] * h)[None, :]
         for q, ((ex, ez, al, be, ph, *_), Vq) in enumerate(zip(self.sweeps, sd["V"])):
-            th = al * taus * taus + be * taus + ph
-            dth = 2 * al * taus + be
-            sn, cs = np.sin(th), np.cos(th)
+            if regular:
+                ta = float(taus[0])
+                th_a, dth_a = al * ta * ta + be * ta + ph, 2 * al * ta + be
+                TH = dth_a * U1 + U2s[q][:n + 1]
+                TH += th_a
+                SN = np.sin(TH)
+                sn, cs = SN[:, 0], np.cos(TH[:, 0])
+                dth = dth_a + sd["D2"][q][:n + 1]
+                bq = SN[:-1, 1:] @ Vq
+            else:
+                th = al * taus * taus + be * taus + ph
+                dth = 2 * al * taus + be
+                sn, cs = np.sin(th), np.cos(th)
+                bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
             trig.append((sn, cs, dth))
             c = N + nx + 3 * q
             ZG[:, c] = sn
             ZG[:, c + 1] = dth * cs
             ZG[:, c + 2] = 2 * al * cs - dth * dth * sn
-            bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
             b = bq if b is None else b + bq
         sig = self._sigma_coefs(taus, h, sd, trig)
         for q, S in enumerate(sig):
