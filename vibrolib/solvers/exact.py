@@ -867,16 +867,17 @@ class ExactSolver(Integrator):
         if sd is not None:
             # z = [w, x_sw, sigma's coefficients] at every grid point, once per window:
             # the scan, the root and the outputs read their rows
-            ZG, memo["Z"] = self._grid_sweeps(taus, W, h, sd, regular)
+            memo["Z"] = self._grid_sweeps(taus, W, h, sd, regular)
             XS = memo["Z"][:, N:N + self.nx]
         entry = (taus, W, h, ladder, XS, memo)
         self.history.append(entry)
         found = None
         if self.m:
             if sd is not None:
-                found = self._scan_fast(taus, W, h, None, GR=ZG @ sd["GR"],
-                                        coefs=lambda rows: self._sweep_coefs(memo["Z"][rows],
-                                                                             sd))
+                # the guards' polynomials on every interval (their values and rates
+                # at the grid points are the first two coefficients)
+                found = self._scan_fast(taus, W, h, None,
+                                        coefs=self._sweep_coefs(memo["Z"], sd))
             else:
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
@@ -991,18 +992,13 @@ class ExactSolver(Integrator):
                 blocks.append(Ys)
             Yt = np.concatenate(blocks, axis=0)
             got["Y"] = Yt.reshape(Yt.shape[0], K * 2 * n)
+            # the root's (y, y', w) in one product: Y and the augmented state's
+            # coefficients w(s) = sum_j s^j Q_j w
+            Yr = np.zeros((Yt.shape[0], K, 2 * n + N))
+            Yr[:, :, :2 * n] = Yt
+            Yr[:N, :K1, 2 * n:] = Q.transpose(2, 0, 1)
+            got["Yr"] = Yr.reshape(Yt.shape[0], K * (2 * n + N))
             if m:
-                # guards and rates (times their directions) at the grid points from
-                # [w, x_sw, (sigma, sigma', sigma'') per sweep]
-                d = self.dirs
-                rowsx = np.hstack([d * self.gx.T, d * (self.gx @ self.red.A).T])
-                blocks = [self.gwd_both, rowsx]
-                for (ex, *_), gs, gsp in zip(self.sweeps, self.gs, self.gsp):
-                    z = np.zeros(m)
-                    blocks += [np.concatenate([d * gs, d * (self.gx @ ex)])[None, :],
-                               np.concatenate([d * gsp, d * gs])[None, :],
-                               np.concatenate([z, d * gsp])[None, :]]
-                got["GR"] = np.vstack(blocks)
                 Q = Qf.reshape(K1, N, N)
                 blocks = [np.zeros((N, K, m)), np.einsum("jrc,kr->cjk", P, self.gx)]
                 blocks[0][:, :K1] = np.einsum("jrc,kr->cjk", Q, self.gw)
@@ -1061,11 +1057,9 @@ class ExactSolver(Integrator):
         return [Z[:, i0 + q * K1:i0 + (q + 1) * K1] for q in range(len(self.sweeps))]
 
     def _grid_sweeps(self, taus, W, h, sd, regular=False):
-        """The window's points as ``z`` rows: ``(ZG, Z)`` with ``ZG = [w, x_sw,
-        (sigma, sigma', sigma'') per sweep]`` (the guards and rates at the grid
-        points are ``ZG @ GR``) and ``Z = [w, x_sw, sigma's Taylor coefficients
-        (:meth:`_sigma_coefs`) per sweep]`` (the guards' polynomials, ``Z @ C``, and
-        the outputs', ``Z @ Y``, on the interval from each point).
+        """The window's points as rows ``z = [w, x_sw, sigma's Taylor coefficients
+        (:meth:`_sigma_coefs`) per sweep]``: the guards' polynomials (``z C``) and
+        the outputs' (``z Y``) on the interval from each point.
 
         Over a full step ``X_(i+1) = Phi_A X_i + b_i`` with ``b_i = int_0^h
         expm(A (h - r)) e_x sigma(tau_i + r) dr`` by Gauss-Legendre quadrature
@@ -1077,11 +1071,9 @@ class ExactSolver(Integrator):
         ``taus[0] + i h`` (every interval full, nothing to test)."""
         n = taus.size - 1
         N, nx = self.N, self.nx
-        ns = len(self.sweeps)
         K1 = sd["K"] + 1
-        ZG = np.empty((n + 1, N + nx + 3 * ns))
-        Z = np.empty((n + 1, N + nx + ns * K1))
-        ZG[:, :N] = W
+        Z = np.empty((n + 1, N + nx + len(self.sweeps) * K1))
+        Z[:, :N] = W
         b = None
         trig = []
         if regular:
@@ -1106,15 +1098,11 @@ class ExactSolver(Integrator):
                 sn, cs = np.sin(th), np.cos(th)
                 bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
             trig.append((sn, cs, dth))
-            c = N + nx + 3 * q
-            ZG[:, c] = sn
-            ZG[:, c + 1] = dth * cs
-            ZG[:, c + 2] = 2 * al * cs - dth * dth * sn
             b = bq if b is None else b + bq
         sig = self._sigma_coefs(taus, h, sd, trig)
         for q, S in enumerate(sig):
             Z[:, N + nx + q * K1:N + nx + (q + 1) * K1] = S
-        X = ZG[:, N:N + nx]
+        X = Z[:, N:N + nx]
         if self._xfront is None:
             self._xfront = self._chain_x(np.array([taus[0]]))[0]
         X[0] = self._xfront
@@ -1134,8 +1122,7 @@ class ExactSolver(Integrator):
             else:
                 X[i + 1] = self._chain_step(X[i:i + 1], [S[i:i + 1] for S in sig],
                                             L[i:i + 1] / h, sd)[0]
-        Z[:, :N + nx] = ZG[:, :N + nx]
-        return ZG, Z
+        return Z
 
     def _chain_step(self, X0, sig, s, sd):
         """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
@@ -1221,7 +1208,7 @@ class ExactSolver(Integrator):
         return C
 
     # -- affine guards on the Taylor polynomials ----------------------------------------
-    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None):
+    def _scan_fast(self, taus, W, h, tay, coefs=None):
         """:meth:`_scan` for affine guards: on each grid interval a guard is the
         polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
         the Taylor propagators), so crossings and maxima are refined on a scalar
@@ -1236,17 +1223,18 @@ class ExactSolver(Integrator):
         its band on the non-firing side (``direction * g < -|offset|``, the loop's
         rule), and the scan goes on with the unshifted guard.
 
-        ``GR`` (guards and rates at the grid points, times their directions) and
-        ``coefs(rows)`` (the polynomials' coefficients (rows, K, m) on the intervals
-        from those grid points, constant parts included): given when the guards
-        carry more than the augmented state (the sweeps, :meth:`_scan_window`)."""
+        ``coefs``: the polynomials' coefficients (points, K, m) on the intervals from
+        every grid point, constant parts included, given when the guards carry more
+        than the augmented state (the sweeps, :meth:`_scan_window`); the guards and
+        rates at the grid points are then their first two coefficients."""
         m = self.m
         d = self.dirs
-        if GR is None:
+        if coefs is not None:
+            raw, rs = d * coefs[:, 0, :], d * coefs[:, 1, :]
+        else:
             GR = W @ self.gwd_both          # guards and rates, times their directions
+            raw, rs = GR[:, :m], GR[:, m:]
         self.nres += taus.size
-        raw = GR[:, :m]
-        rs = GR[:, m:]
         offsets = self.offsets
         offl = offsets.tolist()
         release = {}
@@ -1283,11 +1271,11 @@ class ExactSolver(Integrator):
                 while cand[-1] // m > last:
                     cand.pop()
                     kinds.pop()
-            rows = sorted({f // m for f in cand})
             if coefs is not None:
-                C = coefs(rows)
-                K1 = C.shape[1]
+                C, K1 = coefs, coefs.shape[1]
+                rows = range(taus.size)
             else:
+                rows = sorted({f // m for f in cand})
                 Qf, K1, _ = tay
                 gq = self.gq.get(h)
                 if gq is None:
@@ -1298,7 +1286,7 @@ class ExactSolver(Integrator):
                                                 self.gw).reshape(self.N, K1 * m)
                 C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
                 C[:, 0, :] += self.gc
-            r_of = {i: r for r, i in enumerate(rows)}
+            r_of = rows if coefs is not None else {i: r for r, i in enumerate(rows)}
             dl = d.tolist()
             reach = None
             if kinds.count(False) > 4:
@@ -1351,14 +1339,14 @@ class ExactSolver(Integrator):
             g_r = self.gw @ w_r + self.gc
         else:
             # the root's state, guards and (y, y') from the interval's polynomials
-            Qf, KQ, _ = self._taylor(h)
             sd = self._sweep_data(h)
-            sp = sr ** _POW[:max(KQ, K1)]
-            w_r = sp[:KQ] @ (Qf @ W[i]).reshape(KQ, self.N)
-            g_r = sp[:K1] @ C[r]
+            sp = sr ** _POW[:K1]
+            g_r = sp @ C[r]
             entry = self.history[-1]
-            Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(K1, 2 * self.n)
-            entry[5]["root"] = (tau_r, sp[:K1] @ Zc)
+            n2 = 2 * self.n
+            yw = sp @ (entry[5]["Z"][i] @ sd["Yr"]).reshape(K1, n2 + self.N)
+            w_r = yw[n2:]
+            entry[5]["root"] = (tau_r, yw[:n2])
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
