@@ -1175,23 +1175,30 @@ class ExactSolver(Integrator):
             root = self.history[-1][5].get("root")
             if root is not None and root[0] == tau[0]:     # from the scan (_scan_fast)
                 return root[1][None, :self.n].copy(), root[1][None, self.n:].copy()
-        out = np.empty((tau.size, n2))
+        out = None
         for sel, entry in self._by_window(tau):
             tg, W, hj, _, XS = entry[:5]
             t_sel = tau[sel]
             if XS is None:      # scanned on the ladder path
                 Y, YP = self._ys(t_sel, self._from_grid_at(entry, t_sel))
-                out[sel] = np.concatenate([Y, YP], axis=1)
-                continue
-            sd = self._sweep_data(hj)
-            K = sd["K"]
-            i = np.searchsorted(tg, t_sel, side="right") - 1
-            np.maximum(i, 0, out=i)
-            s = t_sel - tg[i]
-            np.maximum(s, 0.0, out=s)
-            S = (s / hj)[:, None] ** _POW[:K]
-            Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(i.size, K, n2)
-            out[sel] = np.matmul(S[:, None, :], Zc)[:, 0, :]
+                got = np.concatenate([Y, YP], axis=1)
+            else:
+                sd = self._sweep_data(hj)
+                K = sd["K"]
+                i = tg.searchsorted(t_sel, side="right")
+                i -= 1
+                np.maximum(i, 0, out=i)
+                s = t_sel - tg[i]
+                np.maximum(s, 0.0, out=s)
+                s /= hj
+                Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(i.size, K, n2)
+                got = np.matmul((s[:, None] ** _POW[:K])[:, None, :], Zc)[:, 0, :]
+            if isinstance(sel, slice):      # every instant in this window
+                out = got
+                break
+            if out is None:
+                out = np.empty((tau.size, n2))
+            out[sel] = got
         return out[:, :self.n], out[:, self.n:]
 
     def _from_grid_at(self, entry, tau):
