@@ -52,7 +52,9 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import subprocess
 import sys
+import tempfile
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -65,7 +67,8 @@ from vibrolib.scenes import SweepPenetration, model_for, parameter_values, run  
 from vibrolib.solvers.exact import ExactSolver  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-CASES = {"short": (5e6, 4.0, 100.0, 130.0), "full": (5e6, 1.0, 40.0, 200.0)}
+CASES = {"short": (5e6, 4.0, 100.0, 130.0), "fig3": (5e6, 1.0, 100.0, 130.0),
+         "full": (5e6, 1.0, 40.0, 200.0)}
 
 
 def one_run(k3, rate, f0, f1, fast):
@@ -104,42 +107,112 @@ def compare(a, b, times):
     return worst, dt
 
 
+class Sampled:
+    """What :func:`compare` reads of a result, from a baseline worker's file."""
+
+    def __init__(self, data):
+        self.t = data["t"]
+        self._values = {"bit.s": data["x3"], "medium.plug.s": data["x4"]}
+        self.events = [_Event(t, c, g) for t, c, g in zip(data["ev_t"], data["ev_comp"],
+                                                          data["ev_guard"])]
+
+    def __getitem__(self, name):
+        return self._values[name]
+
+
+class _Event:
+    kind = "guard"
+
+    def __init__(self, t, component, guard):
+        self.t, self.component, self.guard = float(t), str(component), str(guard)
+
+
+def worker(name, out):
+    """One Taylor run of case ``name`` with the vibrolib found first on the path (a
+    baseline checkout through PYTHONPATH); its CPU time, switches and states go to
+    ``out`` (an .npz file: nothing on stdout, where SUNDIALS may write)."""
+    one_run(5e6, 4.0, 100.0, 100.5, True)            # warm-up: assembly, caches
+    cpu, res, times = one_run(*CASES[name], True)
+    sw = switches(res)
+    np.savez(out, cpu=cpu, t=res.t, x3=res["bit.s"], x4=res["medium.plug.s"],
+             ev_t=np.array([e[0] for e in sw]), ev_comp=np.array([e[1] for e in sw]),
+             ev_guard=np.array([e[2] for e in sw]))
+
+
+def baseline_run(path, name):
+    """(CPU s, Sampled) of one Taylor run of ``name`` by the checkout at ``path``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run.npz")
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(path))
+        subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", name, out],
+                       env=env, check=True, stdout=subprocess.DEVNULL)
+        with np.load(out) as data:
+            return float(data["cpu"]), Sampled(dict(data))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--ladder-repeat", type=int, default=None,
-                    help="runs of the ladder path on the full sweep (default: --repeat)")
+                    help="runs of the ladder path on the full sweep (default: --repeat; "
+                         "0: no ladder runs)")
     ap.add_argument("--full", action="store_true", help="also the 160 s sweep")
+    ap.add_argument("--cases", default=None,
+                    help="comma-separated cases (short, fig3, full); default: short "
+                         "(and full with --full)")
+    ap.add_argument("--baseline", metavar="DIR", default=None,
+                    help="a checkout of another version (e.g. `git archive` of a commit "
+                         "unpacked in DIR): its Taylor path runs in a subprocess, "
+                         "alternating with this one's, for its own columns")
+    ap.add_argument("--worker", nargs=2, metavar=("CASE", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    lrep = args.ladder_repeat or args.repeat
+    if args.worker:
+        return worker(*args.worker)
+    lrep = args.repeat if args.ladder_repeat is None else args.ladder_repeat
+    names = (args.cases.split(",") if args.cases else
+             ["short"] + (["full"] if args.full else []))
     one_run(5e6, 4.0, 100.0, 100.5, True)            # warm-up: assembly, caches
     one_run(5e6, 4.0, 100.0, 100.5, False)
     rows = []
-    for name in ["short"] + (["full"] if args.full else []):
+    nan = float("nan")
+    for name in names:
         case = CASES[name]
-        fast = [one_run(*case, True) for _ in range(args.repeat)]
-        ladder = [one_run(*case, False)
-                  for _ in range(lrep if name == "full" else args.repeat)]
+        fast, base = [], []
+        for _ in range(args.repeat):
+            fast.append(one_run(*case, True))
+            if args.baseline:
+                base.append(baseline_run(args.baseline, name))
+        nl = lrep if name == "full" else (args.repeat if lrep else 0)
+        ladder = [one_run(*case, False) for _ in range(nl)]
         tf = float(np.median([c for c, *_ in fast]))
-        tl = float(np.median([c for c, *_ in ladder]))
+        tl = float(np.median([c for c, *_ in ladder])) if ladder else nan
+        tb = float(np.median([c for c, _ in base])) if base else nan
         res_f, times = fast[-1][1], fast[-1][2]
         ne = len(switches(res_f))
-        err, dt = compare(res_f, ladder[-1][1], times)
+        err, dt = compare(res_f, ladder[-1][1], times) if ladder else (nan, nan)
+        berr, bdt = compare(res_f, base[-1][1], times) if base else (nan, nan)
         rows.append(dict(case=name, k3=case[0], rate=case[1], f0=case[2], f1=case[3],
                          switches=ne, outputs=len(times), taylor_s=tf, ladder_s=tl,
                          taylor_us_per_switch=1e6 * tf / ne,
                          ladder_us_per_switch=1e6 * tl / ne, speedup=tl / tf,
                          state_dev=err, time_dev_s=dt,
-                         runs=f"{args.repeat}/{len(ladder)}"))
+                         baseline_s=tb, baseline_us_per_switch=1e6 * tb / ne,
+                         baseline_ratio=tb / tf, baseline_state_dev=berr,
+                         baseline_time_dev_s=bdt,
+                         runs=f"{args.repeat}/{len(ladder)}/{len(base)}"))
     print(f"| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
-          f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] | runs |")
-    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+          f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] "
+          f"| baseline CPU s | us/switch | baseline / Taylor | x3, x4 dev. | switch-time "
+          f"dev. [s] | runs (Taylor/ladder/baseline) |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for r in rows:
         print(f"| {r['case']} | {r['rate']:g} Hz/s, {r['f0']:g}-{r['f1']:g} Hz | "
               f"{r['switches']} | {r['taylor_s']:.2f} | {r['taylor_us_per_switch']:.0f} | "
               f"{r['ladder_s']:.2f} | {r['ladder_us_per_switch']:.0f} | "
               f"{r['speedup']:.2f} | {r['state_dev']:.1e} | {r['time_dev_s']:.1e} | "
-              f"{r['runs']} |")
+              f"{r['baseline_s']:.2f} | {r['baseline_us_per_switch']:.0f} | "
+              f"{r['baseline_ratio']:.2f} | {r['baseline_state_dev']:.1e} | "
+              f"{r['baseline_time_dev_s']:.1e} | {r['runs']} |")
     with open(os.path.join(HERE, "exact_sweep.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
