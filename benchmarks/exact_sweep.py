@@ -154,8 +154,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--ladder-repeat", type=int, default=None,
-                    help="runs of the ladder path on the full sweep (default: --repeat; "
-                         "0: no ladder runs)")
+                    help="runs of the ladder path on the long cases, fig3 and full "
+                         "(default: --repeat; 0: none); short: always --repeat")
     ap.add_argument("--full", action="store_true", help="also the 160 s sweep")
     ap.add_argument("--cases", default=None,
                     help="comma-separated cases (short, fig3, full); default: short "
@@ -182,7 +182,7 @@ def main(argv=None):
             fast.append(one_run(*case, True))
             if args.baseline:
                 base.append(baseline_run(args.baseline, name))
-        nl = lrep if name == "full" else (args.repeat if lrep else 0)
+        nl = args.repeat if name == "short" else lrep
         ladder = [one_run(*case, False) for _ in range(nl)]
         tf = float(np.median([c for c, *_ in fast]))
         tl = float(np.median([c for c, *_ in ladder])) if ladder else nan

@@ -43,7 +43,11 @@ whose error bound is below 1e-20 (an entire integrand of bounded rate), all
 points of a window in one product with the powers of ``expm(A h)`` (as the
 augmented state's), from ``x_sw = 0`` at the restart.  An affine guard is then a
 polynomial on each interval, refined as in the next paragraph but one; states at
-roots and outputs come from the same polynomials.  The private flag
+roots and outputs come from the same polynomials.  Each window keeps, for every
+grid point, the row ``z = [w, x_sw, sigma's coefficients]``: the guards'
+polynomials on all its intervals are one product ``z C`` (their first two
+coefficients are the values and rates at the grid points, which the scan
+reads), the outputs' ``z Y``.  The private flag
 ``ExactSolver._sweep_fast = False`` restores the ladder path (benchmarks); it
 refuses a sweep on a mode whose eigenvector basis is ill-conditioned.
 
