@@ -4,6 +4,8 @@ ladder path it replaced, run time and error.
     python benchmarks/exact_sweep.py                 # the short case, 3 runs each
     python benchmarks/exact_sweep.py --full          # and one full-resolution sweep
     python benchmarks/exact_sweep.py --full --ladder-repeat 1   # the slow path once
+    python benchmarks/exact_sweep.py --cases short,fig3 --ladder-repeat 0 \
+        --baseline DIR                               # against another version
 
 Cases (Figs. 3-6's job, ``vibrolib.figures.job_sweep``: ``SWEEP`` parameters, W =
 65 kN, F0 = 10 kN, D = 100 kN, zeta = 0.1, output instants 16 per cycle of the
@@ -11,8 +13,16 @@ sweep, rtol 1e-8, ``max_step=0``):
 
 * ``short``: k3 = 5 MN/m, 4 Hz/s from 100 to 130 Hz (7.5 s through the resonance at
   112.5 Hz, ~1250 switches);
+* ``fig3`` (``--cases``): k3 = 5 MN/m, 1 Hz/s from 100 to 130 Hz (30 s, ~5000
+  switches: the resonance stretch of Figs. 3-6's sweeps);
 * ``full`` (``--full``): k3 = 5 MN/m, 1 Hz/s from 40 to 200 Hz (160 s, one of the
   paper's sweeps at full resolution).
+
+``--baseline DIR`` runs the Taylor path of another checkout (``git archive COMMIT |
+tar -x -C DIR``) in a subprocess, one run alternating with each of this version's
+(the machine's load then weighs on both alike); its columns are its CPU time, us
+per switch, its ratio to this version and the deviation between the two (as for
+the ladder).
 
 Each case runs with the Taylor path (the default) and with the ladder path
 (``ExactSolver._sweep_fast = False``: refinement rounds of 63 points on the
@@ -23,7 +33,24 @@ output instants relative to their largest magnitude, and the largest difference
 of the switching instants [s] (the same switches in the same order is checked).
 Prints a markdown table; writes ``exact_sweep.csv`` next to this script.
 
-Result on 2026-12-16 (``--full --ladder-repeat 1``; two cores shared with other
+Result on 2026-12-16, after the cheaper Taylor scan (``--cases short,fig3
+--ladder-repeat 0 --baseline`` with commit 2d0d6e7 exported apart; two cores
+shared with other jobs, load average 3.5-3.8: absolute times ~2x an idle
+machine's, ratios from the same run; the whole run, so the hybrid loop's share,
+~0.85 ms per switch, unchanged, is in both):
+
+=====  ==================  ========  =========  =========  ============  ======
+case   sweep               switches  us/switch  ladder us  baseline us   ratio
+=====  ==================  ========  =========  =========  ============  ======
+short  4 Hz/s, 100-130 Hz      1252       1388       6684          2313    1.67
+fig3   1 Hz/s, 100-130 Hz      5008       1330          -          1976    1.49
+=====  ==================  ========  =========  =========  ============  ======
+
+Deviation from the baseline: x3, x4 5.6e-14 and 5.1e-14, switching instants
+3.6e-15 s and 8.2e-14 s; from the ladder (short) 4.8e-13 and 1.5e-14 s (the
+baseline's own: 4.2e-13 and 1.5e-14 s).
+
+Earlier result on 2026-12-16 (``--full --ladder-repeat 1``; two cores shared with other
 jobs, load average 5-8 during most of it, so the absolute times are ~2x those of
 an idle machine; the ratios are from the same run):
 
@@ -200,10 +227,10 @@ def main(argv=None):
                          baseline_ratio=tb / tf, baseline_state_dev=berr,
                          baseline_time_dev_s=bdt,
                          runs=f"{args.repeat}/{len(ladder)}/{len(base)}"))
-    print(f"| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
-          f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] "
-          f"| baseline CPU s | us/switch | baseline / Taylor | x3, x4 dev. | switch-time "
-          f"dev. [s] | runs (Taylor/ladder/baseline) |")
+    print("| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
+          "| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] "
+          "| baseline CPU s | us/switch | baseline / Taylor | x3, x4 dev. | switch-time "
+          "dev. [s] | runs (Taylor/ladder/baseline) |")
     print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for r in rows:
         print(f"| {r['case']} | {r['rate']:g} Hz/s, {r['f0']:g}-{r['f1']:g} Hz | "
