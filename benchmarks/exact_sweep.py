@@ -4,6 +4,8 @@ ladder path it replaced, run time and error.
     python benchmarks/exact_sweep.py                 # the short case, 3 runs each
     python benchmarks/exact_sweep.py --full          # and one full-resolution sweep
     python benchmarks/exact_sweep.py --full --ladder-repeat 1   # the slow path once
+    python benchmarks/exact_sweep.py --cases short,fig3 --ladder-repeat 0 \
+        --baseline DIR                               # against another version
 
 Cases (Figs. 3-6's job, ``vibrolib.figures.job_sweep``: ``SWEEP`` parameters, W =
 65 kN, F0 = 10 kN, D = 100 kN, zeta = 0.1, output instants 16 per cycle of the
@@ -11,8 +13,16 @@ sweep, rtol 1e-8, ``max_step=0``):
 
 * ``short``: k3 = 5 MN/m, 4 Hz/s from 100 to 130 Hz (7.5 s through the resonance at
   112.5 Hz, ~1250 switches);
+* ``fig3`` (``--cases``): k3 = 5 MN/m, 1 Hz/s from 100 to 130 Hz (30 s, ~5000
+  switches: the resonance stretch of Figs. 3-6's sweeps);
 * ``full`` (``--full``): k3 = 5 MN/m, 1 Hz/s from 40 to 200 Hz (160 s, one of the
   paper's sweeps at full resolution).
+
+``--baseline DIR`` runs the Taylor path of another checkout (``git archive COMMIT |
+tar -x -C DIR``) in a subprocess, one run alternating with each of this version's
+(the machine's load then weighs on both alike); its columns are its CPU time, us
+per switch, its ratio to this version and the deviation between the two (as for
+the ladder).
 
 Each case runs with the Taylor path (the default) and with the ladder path
 (``ExactSolver._sweep_fast = False``: refinement rounds of 63 points on the
@@ -23,7 +33,24 @@ output instants relative to their largest magnitude, and the largest difference
 of the switching instants [s] (the same switches in the same order is checked).
 Prints a markdown table; writes ``exact_sweep.csv`` next to this script.
 
-Result on 2026-12-16 (``--full --ladder-repeat 1``; two cores shared with other
+Result on 2026-12-16, after the cheaper Taylor scan (``--cases short,fig3
+--ladder-repeat 0 --baseline`` with commit 2d0d6e7 exported apart; two cores
+shared with other jobs, load average 3.5-3.8: absolute times ~2x an idle
+machine's, ratios from the same run; the whole run, so the hybrid loop's share,
+~0.85 ms per switch, unchanged, is in both):
+
+=====  ==================  ========  =========  =========  ============  ======
+case   sweep               switches  us/switch  ladder us  baseline us   ratio
+=====  ==================  ========  =========  =========  ============  ======
+short  4 Hz/s, 100-130 Hz      1252       1388       6684          2313    1.67
+fig3   1 Hz/s, 100-130 Hz      5008       1330          -          1976    1.49
+=====  ==================  ========  =========  =========  ============  ======
+
+Deviation from the baseline: x3, x4 5.6e-14 and 5.1e-14, switching instants
+3.6e-15 s and 8.2e-14 s; from the ladder (short) 4.8e-13 and 1.5e-14 s (the
+baseline's own: 4.2e-13 and 1.5e-14 s).
+
+Earlier result on 2026-12-16 (``--full --ladder-repeat 1``; two cores shared with other
 jobs, load average 5-8 during most of it, so the absolute times are ~2x those of
 an idle machine; the ratios are from the same run):
 
@@ -52,7 +79,9 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import subprocess
 import sys
+import tempfile
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -65,7 +94,8 @@ from vibrolib.scenes import SweepPenetration, model_for, parameter_values, run  
 from vibrolib.solvers.exact import ExactSolver  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-CASES = {"short": (5e6, 4.0, 100.0, 130.0), "full": (5e6, 1.0, 40.0, 200.0)}
+CASES = {"short": (5e6, 4.0, 100.0, 130.0), "fig3": (5e6, 1.0, 100.0, 130.0),
+         "full": (5e6, 1.0, 40.0, 200.0)}
 
 
 def one_run(k3, rate, f0, f1, fast):
@@ -104,42 +134,112 @@ def compare(a, b, times):
     return worst, dt
 
 
+class Sampled:
+    """What :func:`compare` reads of a result, from a baseline worker's file."""
+
+    def __init__(self, data):
+        self.t = data["t"]
+        self._values = {"bit.s": data["x3"], "medium.plug.s": data["x4"]}
+        self.events = [_Event(t, c, g) for t, c, g in zip(data["ev_t"], data["ev_comp"],
+                                                          data["ev_guard"])]
+
+    def __getitem__(self, name):
+        return self._values[name]
+
+
+class _Event:
+    kind = "guard"
+
+    def __init__(self, t, component, guard):
+        self.t, self.component, self.guard = float(t), str(component), str(guard)
+
+
+def worker(name, out):
+    """One Taylor run of case ``name`` with the vibrolib found first on the path (a
+    baseline checkout through PYTHONPATH); its CPU time, switches and states go to
+    ``out`` (an .npz file: nothing on stdout, where SUNDIALS may write)."""
+    one_run(5e6, 4.0, 100.0, 100.5, True)            # warm-up: assembly, caches
+    cpu, res, times = one_run(*CASES[name], True)
+    sw = switches(res)
+    np.savez(out, cpu=cpu, t=res.t, x3=res["bit.s"], x4=res["medium.plug.s"],
+             ev_t=np.array([e[0] for e in sw]), ev_comp=np.array([e[1] for e in sw]),
+             ev_guard=np.array([e[2] for e in sw]))
+
+
+def baseline_run(path, name):
+    """(CPU s, Sampled) of one Taylor run of ``name`` by the checkout at ``path``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run.npz")
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(path))
+        subprocess.run([sys.executable, os.path.abspath(__file__), "--worker", name, out],
+                       env=env, check=True, stdout=subprocess.DEVNULL)
+        with np.load(out) as data:
+            return float(data["cpu"]), Sampled(dict(data))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--ladder-repeat", type=int, default=None,
-                    help="runs of the ladder path on the full sweep (default: --repeat)")
+                    help="runs of the ladder path on the long cases, fig3 and full "
+                         "(default: --repeat; 0: none); short: always --repeat")
     ap.add_argument("--full", action="store_true", help="also the 160 s sweep")
+    ap.add_argument("--cases", default=None,
+                    help="comma-separated cases (short, fig3, full); default: short "
+                         "(and full with --full)")
+    ap.add_argument("--baseline", metavar="DIR", default=None,
+                    help="a checkout of another version (e.g. `git archive` of a commit "
+                         "unpacked in DIR): its Taylor path runs in a subprocess, "
+                         "alternating with this one's, for its own columns")
+    ap.add_argument("--worker", nargs=2, metavar=("CASE", "OUT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    lrep = args.ladder_repeat or args.repeat
+    if args.worker:
+        return worker(*args.worker)
+    lrep = args.repeat if args.ladder_repeat is None else args.ladder_repeat
+    names = (args.cases.split(",") if args.cases else
+             ["short"] + (["full"] if args.full else []))
     one_run(5e6, 4.0, 100.0, 100.5, True)            # warm-up: assembly, caches
     one_run(5e6, 4.0, 100.0, 100.5, False)
     rows = []
-    for name in ["short"] + (["full"] if args.full else []):
+    nan = float("nan")
+    for name in names:
         case = CASES[name]
-        fast = [one_run(*case, True) for _ in range(args.repeat)]
-        ladder = [one_run(*case, False)
-                  for _ in range(lrep if name == "full" else args.repeat)]
+        fast, base = [], []
+        for _ in range(args.repeat):
+            fast.append(one_run(*case, True))
+            if args.baseline:
+                base.append(baseline_run(args.baseline, name))
+        nl = args.repeat if name == "short" else lrep
+        ladder = [one_run(*case, False) for _ in range(nl)]
         tf = float(np.median([c for c, *_ in fast]))
-        tl = float(np.median([c for c, *_ in ladder]))
+        tl = float(np.median([c for c, *_ in ladder])) if ladder else nan
+        tb = float(np.median([c for c, _ in base])) if base else nan
         res_f, times = fast[-1][1], fast[-1][2]
         ne = len(switches(res_f))
-        err, dt = compare(res_f, ladder[-1][1], times)
+        err, dt = compare(res_f, ladder[-1][1], times) if ladder else (nan, nan)
+        berr, bdt = compare(res_f, base[-1][1], times) if base else (nan, nan)
         rows.append(dict(case=name, k3=case[0], rate=case[1], f0=case[2], f1=case[3],
                          switches=ne, outputs=len(times), taylor_s=tf, ladder_s=tl,
                          taylor_us_per_switch=1e6 * tf / ne,
                          ladder_us_per_switch=1e6 * tl / ne, speedup=tl / tf,
                          state_dev=err, time_dev_s=dt,
-                         runs=f"{args.repeat}/{len(ladder)}"))
-    print(f"| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
-          f"| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] | runs |")
-    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+                         baseline_s=tb, baseline_us_per_switch=1e6 * tb / ne,
+                         baseline_ratio=tb / tf, baseline_state_dev=berr,
+                         baseline_time_dev_s=bdt,
+                         runs=f"{args.repeat}/{len(ladder)}/{len(base)}"))
+    print("| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
+          "| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] "
+          "| baseline CPU s | us/switch | baseline / Taylor | x3, x4 dev. | switch-time "
+          "dev. [s] | runs (Taylor/ladder/baseline) |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for r in rows:
         print(f"| {r['case']} | {r['rate']:g} Hz/s, {r['f0']:g}-{r['f1']:g} Hz | "
               f"{r['switches']} | {r['taylor_s']:.2f} | {r['taylor_us_per_switch']:.0f} | "
               f"{r['ladder_s']:.2f} | {r['ladder_us_per_switch']:.0f} | "
               f"{r['speedup']:.2f} | {r['state_dev']:.1e} | {r['time_dev_s']:.1e} | "
-              f"{r['runs']} |")
+              f"{r['baseline_s']:.2f} | {r['baseline_us_per_switch']:.0f} | "
+              f"{r['baseline_ratio']:.2f} | {r['baseline_state_dev']:.1e} | "
+              f"{r['baseline_time_dev_s']:.1e} | {r['runs']} |")
     with open(os.path.join(HERE, "exact_sweep.csv"), "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()

@@ -43,7 +43,11 @@ whose error bound is below 1e-20 (an entire integrand of bounded rate), all
 points of a window in one product with the powers of ``expm(A h)`` (as the
 augmented state's), from ``x_sw = 0`` at the restart.  An affine guard is then a
 polynomial on each interval, refined as in the next paragraph but one; states at
-roots and outputs come from the same polynomials.  The private flag
+roots and outputs come from the same polynomials.  Each window keeps, for every
+grid point, the row ``z = [w, x_sw, sigma's coefficients]``: the guards'
+polynomials on all its intervals are one product ``z C`` (their first two
+coefficients are the values and rates at the grid points, which the scan
+reads), the outputs' ``z Y``.  The private flag
 ``ExactSolver._sweep_fast = False`` restores the ladder path (benchmarks); it
 refuses a sweep on a mode whose eigenvector basis is ill-conditioned.
 
@@ -838,6 +842,7 @@ class ExactSolver(Integrator):
         N = self.N
         self._eps = 1e-4 * h
         W = (powers.reshape(-1, N)[:(k + 1) * N] @ w_a).reshape(k + 1, N)
+        regular = True          # taus are tau_a + i h (extra points or the stop: not)
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
             if lam.size:
@@ -845,6 +850,7 @@ class ExactSolver(Integrator):
                 pts = np.unique(np.outer(2.0 ** np.arange(-3, 6), 1.0 / lam).ravel())
                 extra = pts[pts < h]
                 if extra.size:
+                    regular = False
                     base = np.clip(np.floor((extra - tau_a) / h).astype(int), 0, k)
                     We = self._advance(W[base], extra - taus[base], h, ladder)
                     taus = np.concatenate([taus, extra])
@@ -856,6 +862,7 @@ class ExactSolver(Integrator):
         if k < WINDOW and taus[-1] < tau_stop:
             # the stop itself, from the last grid point (less than h before it)
             We = self._from_grid(W[-1:], [tau_stop - taus[-1]], h, ladder)
+            regular = False
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
@@ -867,18 +874,22 @@ class ExactSolver(Integrator):
                 f"does not apply at the grid step {h:.3g} s (a real decay faster than the "
                 "grid); use solver='ida'")
         XS = None
+        memo = {}
         if sd is not None:
-            XS, SIG = self._grid_sweeps(taus, h, sd)
-        entry = (taus, W, h, ladder, XS, {})
+            # z = [w, x_sw, sigma's coefficients] at every grid point, once per window:
+            # the scan, the root and the outputs read their rows
+            memo["Z"] = self._grid_sweeps(taus, W, h, sd, regular)
+            XS = memo["Z"][:, N:N + self.nx]
+        entry = (taus, W, h, ladder, XS, memo)
         self.history.append(entry)
         found = None
         if self.m:
             if sd is not None:
-                Z = np.hstack([W, XS] + SIG)
-                found = self._scan_fast(
-                    taus, W, h, None, GR=Z @ sd["GR"], terms=(Z, sd["GR"]),
-                    coefs=lambda rows: self._sweep_coefs(W[rows], XS[rows],
-                                                         self._window_sig(entry, rows), sd))
+                # the guards' polynomials on every interval (their values and rates
+                # at the grid points are the first two coefficients)
+                found = self._scan_fast(taus, W, h, None,
+                                        coefs=self._sweep_coefs(memo["Z"], sd),
+                                        terms=(memo["Z"], sd["C"][:, :self.m], self.gc))
             else:
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
@@ -960,7 +971,14 @@ class ExactSolver(Integrator):
             T = np.where((idx >= 0)[:, :, None, None], PA[np.maximum(idx, 0)], 0.0)
             T = T.transpose(0, 2, 1, 3).reshape(WINDOW * nx, WINDOW * nx)
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
+            # a regular window's offsets from its first instant: the grid points and
+            # the quadrature nodes after each (_grid_sweeps)
+            U1 = (h * _POW[:WINDOW + 1])[:, None] + np.concatenate([[0.0], nodes * h])[None, :]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
+                       Mri=[np.stack([Mq.real, Mq.imag], 1).reshape(2 * K + 2, K + 1)
+                            for Mq in M], U1=U1,
+                       U2=[sw[2] * U1 * U1 for sw in self.sweeps],
+                       D2=[2 * sw[2] * h * _POW[:WINDOW + 1] for sw in self.sweeps],
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
             # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
@@ -986,18 +1004,13 @@ class ExactSolver(Integrator):
                 blocks.append(Ys)
             Yt = np.concatenate(blocks, axis=0)
             got["Y"] = Yt.reshape(Yt.shape[0], K * 2 * n)
+            # the root's (y, y', w) in one product: Y and the augmented state's
+            # coefficients w(s) = sum_j s^j Q_j w
+            Yr = np.zeros((Yt.shape[0], K, 2 * n + N))
+            Yr[:, :, :2 * n] = Yt
+            Yr[:N, :K1, 2 * n:] = Q.transpose(2, 0, 1)
+            got["Yr"] = Yr.reshape(Yt.shape[0], K * (2 * n + N))
             if m:
-                # guards and rates (times their directions) at the grid points from
-                # [w, x_sw, (sigma, sigma', sigma'') per sweep]
-                d = self.dirs
-                rowsx = np.hstack([d * self.gx.T, d * (self.gx @ self.red.A).T])
-                blocks = [self.gwd_both, rowsx]
-                for (ex, *_), gs, gsp in zip(self.sweeps, self.gs, self.gsp):
-                    z = np.zeros(m)
-                    blocks += [np.concatenate([d * gs, d * (self.gx @ ex)])[None, :],
-                               np.concatenate([d * gsp, d * gs])[None, :],
-                               np.concatenate([z, d * gsp])[None, :]]
-                got["GR"] = np.vstack(blocks)
                 Q = Qf.reshape(K1, N, N)
                 blocks = [np.zeros((N, K, m)), np.einsum("jrc,kr->cjk", P, self.gx)]
                 blocks[0][:, :K1] = np.einsum("jrc,kr->cjk", Q, self.gw)
@@ -1012,47 +1025,53 @@ class ExactSolver(Integrator):
         self.swtay[h] = got
         return got
 
-    def _sigma_coefs(self, taus, h, sd):
+    def _sigma_coefs(self, taus, h, sd, trig=None):
         """Per sweep, the Taylor coefficients in ``s`` (points, K + 1) of
         ``sin theta(tau_i + s h)`` at each ``tau_i``: ``exp(i theta) = exp(i theta_i)
         c(b)``, ``b = theta'(tau_i) h``, where ``c_j(b) = sum_m M[j, m] b^m`` are the
         coefficients of ``exp(i (b s + a s^2))`` (``a = alpha h^2``, ``M`` from
-        :meth:`_sweep_data`)."""
+        :meth:`_sweep_data`).  ``trig``: per sweep ``(sin theta, cos theta,
+        theta')`` at ``taus`` if already computed."""
         taus = np.asarray(taus, float)
         K1 = sd["K"] + 1
-        n = _POW[:K1]
         out = []
-        for (ex, ez, al, be, ph, *_), M in zip(self.sweeps, sd["M"]):
-            th = al * taus * taus + be * taus + ph
-            b = (2 * al * taus + be) * h
-            c = (b[:, None] ** n) @ M.view(float).reshape(K1, 2 * K1)   # [Re, Im] interleaved
-            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c
-            out.append(np.sin(th)[:, None] * c[:, 0::2] + np.cos(th)[:, None] * c[:, 1::2])
+        for q, ((ex, ez, al, be, ph, *_), M) in enumerate(zip(self.sweeps, sd["M"])):
+            if trig is None:
+                th = al * taus * taus + be * taus + ph
+                sn, cs, dth = np.sin(th), np.cos(th), 2 * al * taus + be
+            else:
+                sn, cs, dth = trig[q]
+            # Im(exp(i theta) c) = sin theta Re c + cos theta Im c = sum_m (sin theta
+            # b^m) Re M[m] + (cos theta b^m) Im M[m]: the powers times sin and cos by
+            # doubling (U[m + 2^l] = U[m] b^(2^l)), then one product
+            U = np.empty((K1, 2, taus.size))
+            U[0, 0] = sn
+            U[0, 1] = cs
+            bp = dth * h
+            have = 1
+            while have < K1:
+                take = min(have, K1 - have)
+                np.multiply(U[:take], bp, out=U[have:have + take])
+                have += take
+                if have < K1:
+                    bp = bp * bp
+            Mri = sd["Mri"][q] if "Mri" in sd else np.stack([M.real, M.imag], 1).reshape(
+                2 * K1, K1)
+            out.append(U.reshape(2 * K1, taus.size).T @ Mri)
         return out
 
     def _window_sig(self, entry, idx):
-        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window, each
-        computed once (the scan, the root's guards and state, the outputs ask for the
-        same intervals)."""
-        taus, h, memo = entry[0], entry[2], entry[5]
-        idx = np.asarray(idx, dtype=np.intp)
-        if "sig" not in memo:
-            memo["sig"] = [np.empty((taus.size, self._sweep_data(h)["K"] + 1))
-                           for _ in self.sweeps]
-            memo["have"] = np.zeros(taus.size, bool)
-        have = memo["have"]
-        miss = idx[~have[idx]]
-        if miss.size:
-            miss = np.unique(miss)
-            for S, new in zip(memo["sig"], self._sigma_coefs(taus[miss], h,
-                                                             self._sweep_data(h))):
-                S[miss] = new
-            have[miss] = True
-        return [S[idx] for S in memo["sig"]]
+        """:meth:`_sigma_coefs` at the grid points ``idx`` of a stored window (computed
+        for all of its points by :meth:`_grid_sweeps`)."""
+        Z = entry[5]["Z"][idx]
+        i0 = self.N + self.nx
+        K1 = (Z.shape[1] - i0) // len(self.sweeps)
+        return [Z[:, i0 + q * K1:i0 + (q + 1) * K1] for q in range(len(self.sweeps))]
 
-    def _grid_sweeps(self, taus, h, sd):
-        """The sweeps' response on the window's grid (points, nx) and, per sweep,
-        ``sigma, sigma', sigma''`` there (points, 3).
+    def _grid_sweeps(self, taus, W, h, sd, regular=False):
+        """The window's points as rows ``z = [w, x_sw, sigma's Taylor coefficients
+        (:meth:`_sigma_coefs`) per sweep]``: the guards' polynomials (``z C``) and
+        the outputs' (``z Y``) on the interval from each point.
 
         Over a full step ``X_(i+1) = Phi_A X_i + b_i`` with ``b_i = int_0^h
         expm(A (h - r)) e_x sigma(tau_i + r) dr`` by Gauss-Legendre quadrature
@@ -1060,43 +1079,68 @@ class ExactSolver(Integrator):
         far below rounding), summed from the frontier's value as the augmented
         state's powers are: ``X_i = Phi_A^i X_0 + sum_(l < i) Phi_A^(i-1-l) b_l``.
         Intervals shorter than ``h`` (the stop, the first window's extra points)
-        use the Taylor series (:meth:`_chain_step`)."""
+        use the Taylor series (:meth:`_chain_step`).  ``regular``: ``taus`` are
+        ``taus[0] + i h`` (every interval full, nothing to test)."""
         n = taus.size - 1
-        L = np.diff(taus)
-        full = np.abs(L - h) <= 1e-12 * h
-        sig3 = []
-        b = np.zeros((n, self.nx))
-        r = sd["nodes"] * h
-        for (ex, ez, al, be, ph, *_), Vq in zip(self.sweeps, sd["V"]):
-            th = al * taus * taus + be * taus + ph
-            dth = 2 * al * taus + be
-            sn, cs = np.sin(th), np.cos(th)
-            sig3 += [sn[:, None], (dth * cs)[:, None], (2 * al * cs - dth * dth * sn)[:, None]]
-            tq = taus[:-1, None] + r[None, :]
-            b += np.sin(al * tq * tq + be * tq + ph) @ Vq
-        X = np.empty((n + 1, self.nx))
+        N, nx = self.N, self.nx
+        K1 = sd["K"] + 1
+        Z = np.empty((n + 1, N + nx + len(self.sweeps) * K1))
+        Z[:, :N] = W
+        b = None
+        trig = []
+        if regular:
+            # theta(tau_a + u) = theta_a + theta'_a u + alpha u^2 on u = i h and
+            # i h + (quadrature nodes), one sine for both (tables per h: _sweep_data)
+            U1, U2s = sd["U1"][:n + 1], sd["U2"]
+        else:
+            tq = taus[:-1, None] + (sd["nodes"] * h)[None, :]
+        for q, ((ex, ez, al, be, ph, *_), Vq) in enumerate(zip(self.sweeps, sd["V"])):
+            if regular:
+                ta = float(taus[0])
+                th_a, dth_a = al * ta * ta + be * ta + ph, 2 * al * ta + be
+                TH = dth_a * U1 + U2s[q][:n + 1]
+                TH += th_a
+                SN = np.sin(TH)
+                sn, cs = SN[:, 0], np.cos(TH[:, 0])
+                dth = dth_a + sd["D2"][q][:n + 1]
+                bq = SN[:-1, 1:] @ Vq
+            else:
+                th = al * taus * taus + be * taus + ph
+                dth = 2 * al * taus + be
+                sn, cs = np.sin(th), np.cos(th)
+                bq = np.sin(al * tq * tq + be * tq + ph) @ Vq
+            trig.append((sn, cs, dth))
+            b = bq if b is None else b + bq
+        sig = self._sigma_coefs(taus, h, sd, trig)
+        for q, S in enumerate(sig):
+            Z[:, N + nx + q * K1:N + nx + (q + 1) * K1] = S
+        X = Z[:, N:N + nx]
         if self._xfront is None:
             self._xfront = self._chain_x(np.array([taus[0]]))[0]
         X[0] = self._xfront
-        lead = n if full.all() else int(np.argmin(full))
+        if regular:
+            lead = n
+        else:
+            L = np.diff(taus)
+            full = np.abs(L - h) <= 1e-12 * h
+            lead = n if full.all() else int(np.argmin(full))
         if lead:
-            k = lead * self.nx
-            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, self.nx)
+            k = lead * nx
+            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, nx)
                              + sd["PA"][1:lead + 1] @ X[0])
         for i in range(lead, n):
             if full[i]:
                 X[i + 1] = sd["PhiA"] @ X[i] + b[i]
             else:
-                X[i + 1] = self._chain_step(X[i:i + 1],
-                                            self._sigma_coefs(taus[i:i + 1], h, sd),
+                X[i + 1] = self._chain_step(X[i:i + 1], [S[i:i + 1] for S in sig],
                                             L[i:i + 1] / h, sd)[0]
-        return X, sig3
+        return Z
 
     def _chain_step(self, X0, sig, s, sd):
         """``x_sw`` at ``s`` (points,) of the grid interval from ``X0`` (points, nx)
         with the sweeps' coefficients ``sig`` there."""
         S = np.asarray(s, float)[:, None] ** _POW[:sd["K"]]
-        z = np.hstack([X0] + sig)
+        z = np.concatenate([X0] + sig, axis=1)
         p = S.shape[0]
         return np.matmul((S @ sd["PRf"]).reshape(p, self.nx, -1), z[:, :, None])[:, :, 0]
 
@@ -1135,23 +1179,38 @@ class ExactSolver(Integrator):
     def _ys_taylor(self, tau):
         """``(y, y')`` at local times ``tau`` of this segment (windows scanned on the
         Taylor path): ``[y, y'] = sum_j s^j z Y_j`` from the grid point at or before
-        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`)."""
-        tau = np.atleast_1d(np.asarray(tau, float))
+        each instant, ``z = [w, x_sw, sigma]`` there (``Y`` from :meth:`_sweep_data`),
+        all instants of a window in one product."""
+        tau = np.asarray(tau, float).reshape(-1)
         n2 = 2 * self.n
-        out = np.empty((tau.size, n2))
+        if tau.size == 1:
+            root = self.history[-1][5].get("root")
+            if root is not None and root[0] == tau[0]:     # from the scan (_scan_fast)
+                return root[1][None, :self.n].copy(), root[1][None, self.n:].copy()
+        out = None
         for sel, entry in self._by_window(tau):
             tg, W, hj, _, XS = entry[:5]
             t_sel = tau[sel]
             if XS is None:      # scanned on the ladder path
                 Y, YP = self._ys(t_sel, self._from_grid_at(entry, t_sel))
-                out[sel] = np.hstack([Y, YP])
-                continue
-            sd = self._sweep_data(hj)
-            i = np.maximum(np.searchsorted(tg, t_sel, side="right") - 1, 0)
-            S = (np.maximum(t_sel - tg[i], 0.0) / hj)[:, None] ** _POW[:sd["K"]]
-            z = np.hstack([W[i], XS[i]] + self._window_sig(entry, i))
-            Zc = (z @ sd["Y"]).reshape(z.shape[0], sd["K"], n2)
-            out[sel] = np.einsum("pj,pjo->po", S, Zc)
+                got = np.concatenate([Y, YP], axis=1)
+            else:
+                sd = self._sweep_data(hj)
+                K = sd["K"]
+                i = tg.searchsorted(t_sel, side="right")
+                i -= 1
+                np.maximum(i, 0, out=i)
+                s = t_sel - tg[i]
+                np.maximum(s, 0.0, out=s)
+                s /= hj
+                Zc = (entry[5]["Z"][i] @ sd["Y"]).reshape(i.size, K, n2)
+                got = np.matmul((s[:, None] ** _POW[:K])[:, None, :], Zc)[:, 0, :]
+            if isinstance(sel, slice):      # every instant in this window
+                out = got
+                break
+            if out is None:
+                out = np.empty((tau.size, n2))
+            out[sel] = got
         return out[:, :self.n], out[:, self.n:]
 
     def _from_grid_at(self, entry, tau):
@@ -1159,16 +1218,16 @@ class ExactSolver(Integrator):
         i = np.maximum(np.searchsorted(tg, tau, side="right") - 1, 0)
         return self._from_grid(W[i], np.maximum(tau - tg[i], 0.0), hj, ladder)
 
-    def _sweep_coefs(self, W, XS, sig, sd):
+    def _sweep_coefs(self, Z, sd):
         """The guards' polynomials on the intervals from each grid point (points, K,
-        m), constant parts included, from ``z = [w, x_sw, sigma]`` (one product)."""
-        Z = np.hstack([W, XS] + sig)
-        C = (Z @ sd["C"]).reshape(W.shape[0], sd["K"], self.m)
+        m), constant parts included, from their rows ``z = [w, x_sw, sigma]`` (one
+        product)."""
+        C = (Z @ sd["C"]).reshape(Z.shape[0], sd["K"], self.m)
         C[:, 0, :] += self.gc
         return C
 
     # -- affine guards on the Taylor polynomials ----------------------------------------
-    def _scan_fast(self, taus, W, h, tay, GR=None, coefs=None, terms=None):
+    def _scan_fast(self, taus, W, h, tay, coefs=None, terms=None):
         """:meth:`_scan` for affine guards: on each grid interval a guard is the
         polynomial ``sum_j c_j s^j`` (``s = (tau - tau_i) / h``, coefficients from
         the Taylor propagators), so crossings and maxima are refined on a scalar
@@ -1183,12 +1242,12 @@ class ExactSolver(Integrator):
         its band on the non-firing side (``direction * g < -|offset|``, the loop's
         rule), and the scan goes on with the unshifted guard.
 
-        ``GR`` (guards and rates at the grid points, times their directions) and
-        ``coefs(rows)`` (the polynomials' coefficients (rows, K, m) on the intervals
-        from those grid points, constant parts included): given when the guards
-        carry more than the augmented state (the sweeps, :meth:`_scan_window`), with
-        ``terms = (Z, G)``: the points' full states and the matrix that gives ``GR =
-        Z @ G`` (for the guards' rounding floors, below).
+        ``coefs``: the polynomials' coefficients (points, K, m) on the intervals from
+        every grid point, constant parts included, given when the guards carry more
+        than the augmented state (the sweeps, :meth:`_scan_window`); the guards and
+        rates at the grid points are then their first two coefficients; ``terms =
+        (Z, G, c)`` then gives the guards' values as ``Z @ G + c`` (rows of ``Z`` by
+        grid point), for their rounding floors (below).
 
         A maximum counts only if it rises above the rounding error of its guard's
         value (:data:`GRAZE_ULPS` ulps of the sum of the sizes of its terms): a
@@ -1198,79 +1257,104 @@ class ExactSolver(Integrator):
         and is no switch (it logged a yield and an arrest at the arrest's instant)."""
         m = self.m
         d = self.dirs
-        if GR is None:
+        if coefs is not None:
+            raw, rs = d * coefs[:, 0, :], d * coefs[:, 1, :]
+        else:
             GR = W @ self.gwd_both          # guards and rates, times their directions
+            raw, rs = GR[:, :m], GR[:, m:]
         self.nres += taus.size
-        raw = GR[:, :m]
-        rs = GR[:, m:]
         offsets = self.offsets
+        offl = offsets.tolist()
         release = {}
-        if offsets.any():
+        if any(offl):
             s = raw - d * offsets
-            for k in np.flatnonzero(offsets):
-                out = np.flatnonzero(raw[:, k] < -abs(offsets[k]))
-                if out.size:
-                    release[k] = float(taus[out[0]])
-                    s[out[0]:, k] = raw[out[0]:, k]
+            for k, off in enumerate(offl):
+                if off:
+                    out = raw[:, k] < -abs(off)
+                    j = int(out.argmax())
+                    if out[j]:
+                        release[k] = float(taus[j])
+                        s[j:, k] = raw[j:, k]
         else:
             s = raw
-        lo, hi = s[:-1] <= 0, s[1:] > 0
-        cross = lo & hi
-        peak = lo & ~hi & (rs[:-1] > 0) & (rs[1:] < 0)
+        lo = s[:-1] <= 0
+        cross = lo & (s[1:] > 0)
         if self._degree:
             # a ramp's polynomial response can rise and fall back between two grid
             # points without its rate changing sign at them: every interval is
             # looked at, kept if its polynomial can reach the firing side
-            peak = lo & ~hi
+            peak = lo & ~cross
+        else:
+            peak = lo & ~cross & (rs[:-1] > 0) & (rs[1:] < 0)
+        # candidates (interval, guard) in time order; a crossing always gives a
+        # root, so intervals after the first one with a crossing cannot hold an
+        # earlier one
+        cflat = cross.ravel()
+        cand = np.flatnonzero(cflat | peak.ravel()).tolist()
         best = None
-        cand = cross | peak
-        rows = np.flatnonzero(cand.any(axis=1)) if cand.any() else ()
-        if len(rows) and coefs is not None:
-            C = coefs(rows)
-            K1 = C.shape[1]
-        elif len(rows):
-            Qf, K1, _ = tay
-            gq = self.gq.get(h)
-            if gq is None:
-                # coefficients of the guards' polynomials straight from the state:
-                # C[j, k] = gw_k . Q_j w
-                gq = self.gq[h] = np.einsum("jrc,kr->cjk", Qf.reshape(K1, self.N, self.N),
-                                            self.gw).reshape(self.N, K1 * m)
-            C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
-            C[:, 0, :] += self.gc
-        if len(rows):
-            if peak[rows].any():
-                # a maximum is looked at only if the polynomial can reach the firing
-                # side: its largest value on 17 points, plus what a maximum between
-                # two of them can add (|p''| / 8 (1/16)^2, |p''| <= sum j (j-1) |c_j|)
-                vals = d[:, None] * (np.swapaxes(C, 1, 2) @ _SAMPLES[:K1])  # (rows, m, 17)
-                shift = np.where(taus[rows, None] < np.array(
-                    [release.get(k, math.inf) for k in range(m)]), d * offsets, 0.0)
-                curv = np.abs(C).transpose(0, 2, 1) @ _CURV[:K1] / 2048.0
-                reach = vals.max(axis=2) - shift + curv > 0
-                cand[rows] = cross[rows] | (peak[rows] & reach)
-        Z, G = terms if terms is not None else (W, self.gwd_both)
-        for r, i in enumerate(rows):
-            ks = np.flatnonzero(cand[i])
-            if not ks.size:
-                continue
-            tau_i, tau_j = float(taus[i]), float(taus[i + 1])
-            floors = None
-            for k in ks.tolist():
-                coef = C[r, :, k].tolist()
+        if cand:
+            kinds = cflat[cand].tolist()
+            if True in kinds:
+                last = cand[kinds.index(True)] // m
+                while cand[-1] // m > last:
+                    cand.pop()
+                    kinds.pop()
+            if coefs is not None:
+                C, K1 = coefs, coefs.shape[1]
+                rows = range(taus.size)
+            else:
+                rows = sorted({f // m for f in cand})
+                Qf, K1, _ = tay
+                gq = self.gq.get(h)
+                if gq is None:
+                    # coefficients of the guards' polynomials straight from the state:
+                    # C[j, k] = gw_k . Q_j w
+                    gq = self.gq[h] = np.einsum("jrc,kr->cjk",
+                                                Qf.reshape(K1, self.N, self.N),
+                                                self.gw).reshape(self.N, K1 * m)
+                C = (W[rows] @ gq).reshape(len(rows), K1, m)        # (rows, K1, m)
+                C[:, 0, :] += self.gc
+            r_of = rows if coefs is not None else {i: r for r, i in enumerate(rows)}
+            dl = d.tolist()
+            reach = None
+            if kinds.count(False) > 4:
+                # many maxima (a ramp looks at every interval): screened at once
+                pf = np.array([f for f, crossing in zip(cand, kinds) if not crossing])
+                pi, pk = pf // m, pf % m
+                cs = C[[r_of[i] for i in pi.tolist()], :, pk]          # (maxima, K1)
+                rel = np.array([release.get(k, math.inf) for k in range(m)])
+                shift = np.where(taus[pi] < rel[pk], d[pk] * offsets[pk], 0.0)
+                top = (d[pk, None] * (cs @ _SAMPLES[:K1])).max(axis=1)
+                ok = top - shift + np.abs(cs) @ _CURV[:K1] / 2048.0 > 0
+                reach = dict(zip(pf.tolist(), ok.tolist()))
+            row = -1
+            for f, crossing in zip(cand, kinds):
+                i, k = divmod(f, m)
+                if i != row:
+                    if best is not None:
+                        break       # a root in a later interval cannot come earlier
+                    row = i
+                r = r_of[i]
+                tau_i = float(taus[i])
+                c = C[r, :, k]
+                if not crossing and reach is not None:
+                    if not reach[f]:
+                        continue
+                elif not crossing:
+                    # a maximum is looked at only if the polynomial can reach the
+                    # firing side: its largest value on 17 points, plus what a
+                    # maximum between two of them can add (|p''| / 8 (1/16)^2,
+                    # |p''| <= sum j (j - 1) |c_j|)
+                    shift = dl[k] * offl[k] if tau_i < release.get(k, math.inf) else 0.0
+                    top = float((dl[k] * (c @ _SAMPLES[:K1])).max())
+                    if not top - shift + float(np.abs(c) @ _CURV[:K1]) / 2048.0 > 0:
+                        continue
                 ends = (float(s[i, k]), float(s[i + 1, k]))     # the grid's values
-                crossing = bool(cross[i, k])
-                floor = 0.0
-                if not crossing:
-                    if floors is None:
-                        floors = GRAZE_ULPS * _EPS * (np.abs(Z[i]) @ np.abs(G[:, :m]))
-                    floor = float(floors[k])
-                hit = self._poly_root(k, coef, tau_i, tau_j, h, release, crossing, ends,
-                                      floor)
+                floor = 0.0 if crossing else self._graze_floor(i, k, W, terms)
+                hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h, release,
+                                      crossing, ends, floor)
                 if hit is not None and (best is None or hit < best[0]):
                     best = (hit, k, i, tau_i, r)
-            if best is not None:
-                break       # a root in a later interval cannot come earlier
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
             if tau_k <= t_end:
@@ -1278,11 +1362,20 @@ class ExactSolver(Integrator):
         if best is None:
             return None
         tau_r, k_first, i, tau_i, r = best
-        w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
+        sr = (tau_r - tau_i) / h
         if coefs is None:
+            w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
             g_r = self.gw @ w_r + self.gc
         else:
-            g_r = ((tau_r - tau_i) / h) ** _POW[:K1] @ C[r]
+            # the root's state, guards and (y, y') from the interval's polynomials
+            sd = self._sweep_data(h)
+            sp = sr ** _POW[:K1]
+            g_r = sp @ C[r]
+            entry = self.history[-1]
+            n2 = 2 * self.n
+            yw = sp @ (entry[5]["Z"][i] @ sd["Yr"]).reshape(K1, n2 + self.N)
+            w_r = yw[n2:]
+            entry[5]["root"] = (tau_r, yw[:n2])
         flags = np.zeros(m)
         for k in range(m):
             # the guard whose crossing was isolated has fired, whatever the last
@@ -1290,6 +1383,17 @@ class ExactSolver(Integrator):
             if k == k_first or self._shifted(k, tau_r, g_r[k], release) > 0:
                 flags[k] = self.dirs[k]
         return tau_r, w_r, flags
+
+    def _graze_floor(self, i, k, W, terms):
+        """The rounding error of guard ``k``'s value at grid point ``i``: GRAZE_ULPS
+        ulps of the sum of the sizes of its terms (``terms`` as in :meth:`_scan_fast`;
+        by default the augmented state ``W`` and the guards' rows, whose constant
+        generator carries the constant parts)."""
+        if terms is None:
+            z, g, c = W[i], self.gwd_both[:, k], 0.0
+        else:
+            z, g, c = terms[0][i], terms[1][:, k], terms[2][k]
+        return GRAZE_ULPS * _EPS * (float(np.abs(z) @ np.abs(g)) + abs(float(c)))
 
     def _poly_root(self, k, coef, tau_i, tau_j, h, release, crossing, ends, floor=0.0):
         """First instant in ``[tau_i, tau_j]`` where guard ``k`` (the polynomial
@@ -1339,11 +1443,18 @@ class ExactSolver(Integrator):
         Newton's method kept inside the bracket, each step at least half the final
         tolerance so that the bracket closes on both sides; down to ``tol``, by
         default adjacent instants (one rounding unit of ``t0 + tau``).  Returns the
-        right end (the first instant found on the positive side)."""
+        right end (the first instant found on the positive side).
+
+        A Newton step that leaves the bracket (it points past the other end: an
+        end already next to the root, or a curvature that overshoots) is replaced
+        by the secant of the bracket, every other time by its midpoint: the secant
+        closes at once on an end that lies at the root (a grid instant where the
+        guard is zero to rounding), where halving would take some 50 steps."""
         x = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not a < x < b:
             x = 0.5 * (a + b)
         t0 = self.t0
+        refused = 0
         for _ in range(200):
             eps = tol if tol is not None else 2.0 ** -52 * abs(t0 + b)
             if b - a <= eps:
@@ -1352,24 +1463,32 @@ class ExactSolver(Integrator):
             if x < t_rel:
                 fx -= shift
             if fx > 0:
-                b = x
+                b, fb = x, fx
             else:
-                a = x
+                a, fa = x, fx
             if b - a <= eps:
                 return b
             # Newton's step only towards the root (left of x if f(x) > 0): past a
             # maximum of the guard (f > 0, f' < 0) it points away, and clamping it
-            # to the bracket would crawl by eps per step; bisect instead
+            # to the bracket would crawl by eps per step
             xn = x - fx * h / dfx if dfx else math.nan
             if fx > 0:
-                xn = min(xn, x - 0.5 * eps) if a < xn < x else 0.5 * (a + b)
+                ok = a < xn <= x
+                xn = min(xn, x - 0.5 * eps)
             else:
-                xn = max(xn, x + 0.5 * eps) if x < xn < b else 0.5 * (a + b)
-            if not a < xn < b:
-                xn = 0.5 * (a + b)
+                ok = x <= xn < b        # f(x) = 0 exactly: the root is just right of x
+                xn = max(xn, x + 0.5 * eps)
+            if not (ok and a < xn < b):
+                refused += 1
+                xn = (b - fb * (b - a) / (fb - fa) if refused % 2 and fb > fa
+                      else 0.5 * (a + b))
+                # at least half the tolerance from both ends, so that one side closes
+                xn = min(max(xn, a + 0.5 * eps), b - 0.5 * eps)
+                if not a < xn < b:
+                    xn = 0.5 * (a + b)
             x = xn
-        # not converged in 200 steps (each Newton step shrinks the bracket, each
-        # refused one halves it): close it by bisection, never return early
+        # not converged in 200 steps (each Newton step shrinks the bracket, every
+        # second refused one halves it): close it by bisection, never return early
         while b - a > (tol if tol is not None else 2.0 ** -52 * abs(t0 + b)):
             x = 0.5 * (a + b)
             if not a < x < b:
