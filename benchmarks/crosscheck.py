@@ -53,6 +53,14 @@ first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
   1e-10 (1.3e-10 s at the first touches) ends 3e-5 s and 2e-3 of x3 away, and
   even the exact solver 1.9e-7; a global error a tolerance cannot bound,
   which ``vibrolib simulate --estimate-error`` shows;
+* (seed 7, 30 cases per family, the same day, later) an impulse case (k3 =
+  2.761 MN/m, D = 109.9 kN, zeta = 0.426, W = 29.7 kN, 364.5 N s at 58.2 Hz)
+  where the exact solver logged a yield and an arrest more, both at an
+  arrest's instant: the arrest left the bit at v = 3.6e-15 m/s, the stuck
+  mode's yield guard at exactly 0 with a rate of 1e-8 N/s, and its "maximum"
+  of 1e-27 N 1e-19 s later was taken for a crossing (positions right to 4e-15,
+  the slip count one too many); a maximum now counts only above its guard's
+  rounding error (tests/test_exact_found_cases.py);
 * scene A's stuck plug drifts by about 1e-22 m under IDA (x4 is an unknown
   with x4' = 0): why the error scale is max(|x3|, D / k3), never |x4| alone;
 * before the sweep path that needs no eigenvector basis, sweeps at zeta = 1
