@@ -157,6 +157,7 @@ class _Reduction:
         self.dif = np.flatnonzero(mode.differential)
         self.alg = np.flatnonzero(~mode.differential)
         nx = self.nx = self.dif.size
+        self.all_dif = nx == n        # no algebraic unknowns (scene A)
         if np.any(Jyp[:, self.alg] != 0):
             raise ParameterError(f"solver='exact': {mode.model.mode_label(mode.key)} has "
                                  "derivatives of algebraic unknowns; use solver='ida'")
@@ -287,6 +288,36 @@ def _forcing(mode, t, y, yp, p):
     return c, dc
 
 
+def _reinit_data(mode, t, y, yp, p):
+    """``(reduction, M^-1 c, (M^-1 c')[z])`` of a linear mode at ``p`` for
+    :meth:`ExactSolver.reinitialize` (cached by ``p``); both products ``None``
+    when the forcing depends on time (evaluated at each instant instead).  Without
+    ``t`` in the offsets no equation has ``t`` (the Jacobian of a linear mode is
+    free of it), so ``c`` is the same at every instant and ``c' = 0``."""
+    cache = _cache(mode)
+    key = ("reinit", p.tobytes())
+    entry = cache.get(key)
+    if entry is None:
+        red = _reduction(mode, t, y, yp, p)
+        if mode.offset_varies:
+            entry = (red, None, None)
+        else:
+            c, dc = _forcing(mode, t, y, yp, p)
+            entry = (red, red.Minv.dot(c), red.Minv.dot(dc)[red.nx:])
+        cache[key] = entry
+    return entry
+
+
+def _constant_generators(mats):
+    """The generators' part of ``w0`` when it is the same at every start (no sines,
+    no ramps: the constant ``1`` and nothing else), else ``None``."""
+    if len(mats["_sines"]) or mats["_degree"]:
+        return None
+    g0 = np.zeros(mats["N"] - mats["nx"])
+    g0[0] = 1.0
+    return g0
+
+
 class ExactSolver(Integrator):
     """Closed-form integration of one linear mode (see the module docstring)."""
 
@@ -319,6 +350,7 @@ class ExactSolver(Integrator):
         self._jyp = np.zeros(mode.nnz)
         self._gbuf = np.zeros(self.m)
         self.cache = _cache(mode)
+        self._mats = None           # the matrices copied into the attributes last
 
     @classmethod
     def check_model(cls, model):
@@ -337,14 +369,18 @@ class ExactSolver(Integrator):
             return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
         y = np.array(y, dtype=float)
         yp = np.array(yp, dtype=float)
-        red = _reduction(mode, t, y, yp, p)
-        c, dc = _forcing(mode, t, y, yp, p)
-        x = y[red.dif]
-        sol = red.L @ x - red.Minv @ c
+        red, Mc, Mdc = _reinit_data(mode, t, y, yp, p)
+        if Mc is None:      # forcing in time: c(t), c'(t) at this instant
+            c, dc = _forcing(mode, t, y, yp, p)
+            Mc, Mdc = red.Minv.dot(c), red.Minv.dot(dc)[red.nx:]
+        # (ndarray.dot: the same BLAS product as ``@`` at a quarter of its call cost)
+        if red.all_dif:     # every unknown a state (scene A): y' = L x - M^-1 c
+            return y, red.L.dot(y) - Mc
+        sol = red.L.dot(y[red.dif]) - Mc
         xp = sol[:red.nx]
         y[red.alg] = sol[red.nx:]
         yp[red.dif] = xp
-        yp[red.alg] = red.Pz @ xp - (red.Minv @ dc)[red.nx:]
+        yp[red.alg] = red.Pz.dot(xp) - Mdc
         return y, yp
 
     @staticmethod
@@ -360,35 +396,50 @@ class ExactSolver(Integrator):
             mode.impulse_fns[u](t, y, yp, p, col)
             rhs -= col * magnitude
         dy = np.zeros(mode.n)
-        dy[red.dif] = (red.Minv @ rhs)[:red.nx]
+        dy[red.dif] = red.Minv.dot(rhs)[:red.nx]
         return dy
 
     # -- set-up at every restart ---------------------------------------------------
     def start(self, t0, y0, yp0, scale=None):
         mode, p = self.mode, self.p
         y0 = np.asarray(y0, float)
-        yp0 = np.asarray(yp0, float)
-        red = self.red = _reduction(mode, t0, y0, yp0, p)
-        key = (id(red), p.tobytes(), self._sweep_fast)
-        mats = self.cache.get(key)
-        if mats is None:
-            mats = self.cache[key] = self._matrices(red, p)
-        self.__dict__.update(mats)
+        # one look-up for the reduction and the matrices of the mode at p (inputs
+        # change only at time events, so few values of p recur)
+        key = ("start", p.tobytes(), self._sweep_fast)
+        entry = self.cache.get(key)
+        if entry is None:
+            red = _reduction(mode, t0, y0, np.asarray(yp0, float), p)
+            mats = self.cache.get((id(red), key[1], key[2]))
+            if mats is None:
+                mats = self.cache[(id(red), key[1], key[2])] = self._matrices(red, p)
+            entry = self.cache[key] = (red, mats, _constant_generators(mats))
+        red, mats, g_const = entry
+        self.red = red
+        if mats is not self._mats:
+            # (nothing else assigns these attributes: the same matrices as at the
+            # last start need not be copied in again)
+            self.__dict__.update(mats)
+            self._mats = mats
         self.t0 = t0 = float(t0)
-        g0 = np.zeros(self.N - self.nx)
-        g0[0] = 1.0
-        for k, (a, w, ph) in enumerate(self._sines):
-            g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
-        # the ramps' chain t^j / j! at the start (absolute time: the matrices stay
-        # those of p alone, and t = t0 + tau is carried exactly by the chain)
-        i0 = 1 + 2 * len(self._sines)
-        for j in range(1, self._degree + 1):
-            g0[i0 + j - 1] = g0[i0 + j - 2] * t0 / j if j > 1 else t0
-        self.w0 = np.concatenate([y0[red.dif], g0])
+        x0 = y0 if red.all_dif else y0[red.dif]
+        if g_const is not None:         # no sines, no ramps: [1, 0, ...]
+            self.w0 = np.concatenate([x0, g_const])
+        else:
+            g0 = np.zeros(self.N - self.nx)
+            g0[0] = 1.0
+            for k, (a, w, ph) in enumerate(self._sines):
+                g0[1 + 2 * k], g0[2 + 2 * k] = math.sin(w * t0 + ph), math.cos(w * t0 + ph)
+            # the ramps' chain t^j / j! at the start (absolute time: the matrices stay
+            # those of p alone, and t = t0 + tau is carried exactly by the chain)
+            i0 = 1 + 2 * len(self._sines)
+            for j in range(1, self._degree + 1):
+                g0[i0 + j - 1] = g0[i0 + j - 2] * t0 / j if j > 1 else t0
+            self.w0 = np.concatenate([x0, g0])
         # sweeps, in local time tau = t - t0: sin(alpha tau^2 + beta tau + phi)
         self.sweeps = [(ex, ez, al, be + 2 * al * t0,
                         math.fmod(al * t0 * t0 + be * t0 + ph, 2 * math.pi), lam, V, coef)
-                       for ex, ez, al, be, ph, lam, V, coef in self._sweeps]
+                       for ex, ez, al, be, ph, lam, V, coef in self._sweeps] \
+            if self._sweeps else []
         self.tcur = self.t0
         self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
         self._xfront = np.zeros(self.nx)        # the sweeps' response there
