@@ -132,12 +132,13 @@ class GuardTools:
         return g
 
     def rates(self, mode, t, y, yp) -> dict:
-        """Rates of the guards that have one (index -> value)."""
+        """Rates of the guards that have one (index -> value, Python floats: the
+        decisions made of them are a few scalar operations each)."""
         if not mode.rate_index:
             return {}
         out = np.zeros(len(mode.rate_index))
         mode.rate_fn(t, y, yp, self.p, out)
-        return dict(zip(mode.rate_index, out))
+        return dict(zip(mode.rate_index, out.tolist()))
 
     def bands(self, mode, t, y, yp) -> np.ndarray:
         """Tolerance of each guard: what its value may be off by.
@@ -162,14 +163,14 @@ class GuardTools:
         """:meth:`bands` in Python floats (the same operations in the same order as
         numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in order)."""
         yl = np.asarray(y, float).tolist()
-        mag = self.tol._mag
+        mag = self.tol._mag.item
         rtol = self.tol.rtol
         band = [0.0] * mg.m
         for (k, j, atol, slot), gr in zip(mg.entries, grads.tolist()):
-            a, b = abs(yl[j]), float(mag[slot])
+            a, b = abs(yl[j]), mag(slot)
             scale = a if (a > b or a != a) else b
             band[k] += abs(gr) * (rtol * scale + atol)
-        return 10.0 * np.array(band)
+        return np.array([10.0 * b for b in band])
 
     def project(self, mode, t, y, yp, fired):
         """Put the state exactly on the switching surfaces of the guards that fired.
@@ -257,12 +258,15 @@ class GuardTools:
         mg = self.plan(mode)
         if mg.m <= SCALAR_MAX:
             out = [0.0] * mg.m
-            for k, (d, gk, b) in enumerate(zip(mg.dirs_list, g.tolist(), band.tolist())):
+            if not isinstance(g, list):         # (the settling passes lists)
+                g, band = g.tolist(), band.tolist()
+            for k, (d, gk, b) in enumerate(zip(mg.dirs_list, g, band)):
                 side = float(d) * gk
                 if side >= 0 and side <= b:
                     out[k] = gk + d * (b if (b > 1e-300 or b != b) else 1e-300)
             return np.array(out)
         dirs = mg.dirs
+        g, band = np.asarray(g, float), np.asarray(band, float)
         side = dirs * g
         offsets = np.zeros(len(mode.guards))
         near = (side >= 0) & (side <= band)
@@ -392,14 +396,16 @@ class RestartGuards:
         out = []
         for gi in fired:
             k = gi.index
-            # a tenth of the band: the integration's own tolerance (a shallow contact
-            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
-            tol = 0.1 * at.band[k]
             if (mode.key, k) in self.rearmed:
                 # it fired again after moving that much further: a slow but real
                 # crossing (a preload spring compressed by a force ramped over 100 s)
                 continue
-            if k in rates and abs(rates[k]) * fastest < tol:
+            if k not in rates:
+                continue
+            # a tenth of the band: the integration's own tolerance (a shallow contact
+            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
+            tol = 0.1 * at.band[k]
+            if abs(rates[k]) * fastest < tol:
                 self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
                 solver.offsets[k] = at.g[k] + d * tol
@@ -416,18 +422,22 @@ class RestartGuards:
         mode = solver.mode
         if at is None:
             at = self.tools.at(mode, t, y, yp)
-        rates = at.rates
         labels = self.tools.plan(mode).labels
         for gi in fired:
             # negligible: within 1e-6 of the system's fastest time scale, or within ten
             # times what the guard needs to cross its own band at its present rate
             # (a system without time scales of its own: a relay on a dashpot)
-            limit = self.negligible(t)
             k = gi.index
-            if rates.get(k):
-                limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
-            quick = t - self.t_restart <= limit
-            if solver.offsets[gi.index] != 0.0 and quick:
+            # (the limit matters only for a shifted guard: the band is computed then)
+            if solver.offsets[k] != 0.0:
+                limit = self.negligible(t)
+                rates = at.rates
+                if rates.get(k):
+                    limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
+                quick = t - self.t_restart <= limit
+            else:
+                quick = False
+            if quick:
                 label = labels[k]
                 n = self.within_band.get(label, 0) + 1
                 self.within_band[label] = n

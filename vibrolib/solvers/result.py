@@ -10,22 +10,92 @@ from ..symbols import VarSym, VibSymbol, path_of
 from ..errors import ParameterError, did_you_mean
 
 
-@dataclass
+class StateValues:
+    """The states (differential variables) of a mode at one instant, for the event
+    log: their values are copied now, the ``{name: value}`` dict is built when first
+    asked for (the log of a long run has many records, few are ever read)."""
+
+    __slots__ = ("names", "values", "_dict")
+
+    def __init__(self, mode, y):
+        names, idx, every = _state_index(mode)
+        y = np.asarray(y, dtype=float)
+        self.names = names
+        self.values = y.tolist() if every else y[idx].tolist()
+        self._dict = None
+
+    def as_dict(self) -> dict:
+        if self._dict is None:
+            self._dict = dict(zip(self.names, self.values))
+        return self._dict
+
+
+_FIELDS = ("t", "component", "guard", "mode_before", "mode_after", "state_before",
+           "state_after", "kind")
+
+
 class EventRecord:
     """One event: a mode switch, a time event or an impulse.
 
     ``state_before`` and ``state_after`` map the names of the states (the
     differential variables of the modes before and after) to their values.
+    (Either may be given as a :class:`StateValues`; the dict is then built on
+    first access, once, and shared by the records given the same object.)
     """
 
-    t: float
-    component: str
-    guard: str
-    mode_before: str
-    mode_after: str
-    state_before: dict
-    state_after: dict
-    kind: str = "guard"
+    __slots__ = ("t", "component", "guard", "mode_before", "mode_after", "_before",
+                 "_after", "kind")
+
+    def __init__(self, t: float, component: str, guard: str, mode_before: str,
+                 mode_after: str, state_before, state_after, kind: str = "guard"):
+        self.t = t
+        self.component = component
+        self.guard = guard
+        self.mode_before = mode_before
+        self.mode_after = mode_after
+        self._before = state_before
+        self._after = state_after
+        self.kind = kind
+
+    @property
+    def state_before(self) -> dict:
+        if isinstance(self._before, StateValues):
+            self._before = self._before.as_dict()
+        return self._before
+
+    @state_before.setter
+    def state_before(self, value):
+        self._before = value
+
+    @property
+    def state_after(self) -> dict:
+        if isinstance(self._after, StateValues):
+            self._after = self._after.as_dict()
+        return self._after
+
+    @state_after.setter
+    def state_after(self, value):
+        self._after = value
+
+    def _fields(self):
+        return tuple(getattr(self, f) for f in _FIELDS)
+
+    def __eq__(self, other):
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    __hash__ = None     # (mutable, as the dataclass it replaces)
+
+    def __repr__(self):
+        return "EventRecord(" + ", ".join(f"{f}={getattr(self, f)!r}" for f in _FIELDS) + ")"
+
+    def __getstate__(self):
+        return self._fields()
+
+    def __setstate__(self, state):
+        for f, v in zip(_FIELDS, state):
+            setattr(self, f, v)
 
 
 class Segment:
@@ -222,11 +292,17 @@ class Result:
                 f"{self.t.size} points, {len(self.events)} events>")
 
 
+def _state_index(mode):
+    """``(names, indices, every)`` of the differential variables of ``mode`` (once per
+    mode: names are built from the component tree); ``every``: all unknowns are."""
+    named = mode.__dict__.get("_state_index")
+    if named is None:
+        idx = np.flatnonzero(mode.differential)
+        named = mode._state_index = ([path_of(mode.y_syms[i]) for i in idx], idx,
+                                     idx.size == mode.n)
+    return named
+
+
 def state_dict(mode, y) -> dict:
     """Names and values of the differential variables of ``mode``."""
-    named = mode.__dict__.get("_state_index")
-    if named is None:       # (once per mode: names are built from the component tree)
-        idx = np.flatnonzero(mode.differential)
-        named = mode._state_index = ([path_of(mode.y_syms[i]) for i in idx], idx)
-    names, idx = named
-    return dict(zip(names, np.asarray(y, dtype=float)[idx].tolist()))
+    return StateValues(mode, y).as_dict()

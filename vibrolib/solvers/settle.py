@@ -21,7 +21,7 @@ from ..errors import (BudgetExceededError, ChatteringError, InitializationError,
 from ..assembly.codegen import _ArrayPrinter, compile_source
 from ..symbols import InputSym, ParamSym, path_of
 from .initialization import initial_values
-from .result import EventRecord, state_dict
+from .result import EventRecord, StateValues
 
 
 def _stores(mode, syms, missing, where):
@@ -57,6 +57,7 @@ class ModeSelection:
         # it onto the surface would only add an error, up to a guard's band where a
         # root is found on a shifted guard (scene A: 3e-13 with, 3e-14 without)
         self.project_roots = getattr(run.integrator, "needs_projection", True)
+        self._resets: dict = {}         # (mode key, guard index) -> [(symbol, evaluator)]
 
     def transfer(self, old, new, t, y, yp):
         """Values of the new mode's unknowns from the state of the old mode.
@@ -118,7 +119,8 @@ class ModeSelection:
         assignment = dict(mode.assignment)
         pending = list(fired)   # (GuardInfo) of the current mode
         y_cur, yp_cur, cur = np.array(y), np.array(yp), mode
-        at_root = state_dict(cur, y_cur)
+        # (the records' {name: value} dicts are built when first read: most never are)
+        at_root = StateValues(cur, y_cur)
         if fired and self.project_roots:
             y_cur = self.guards.project(cur, t, y_cur, yp_cur, fired)
         reset_values = {}   # filled by the guards that fire (their reset maps)
@@ -132,9 +134,9 @@ class ModeSelection:
                     continue   # another guard of this component already switched it
                 assignment[comp] = gi.guard.target
                 changed.append(gi)
-                for sym, expr in gi.guard.reset.items():
-                    reset_values[sym] = float(cur.expression_evaluator([expr])(
-                        t, y_cur, yp_cur, self.p)[0])
+                if gi.guard.reset:
+                    for sym, fn in self._reset_functions(cur, gi):
+                        reset_values[sym] = float(fn(t, y_cur, yp_cur, self.p)[0])
             if first:
                 for comp, target in kind_info.get("targets", {}).items():
                     assignment[comp] = target
@@ -147,7 +149,7 @@ class ModeSelection:
                     f"{model.mode_label(model.key_of(assignment))}, whose equations are "
                     f"singular:\n{model._with_hints(exc, model.key_of(assignment))}",
                     self.result) from None
-            before = at_root if first else state_dict(cur, y_cur)
+            before = at_root if first else StateValues(cur, y_cur)
             y_new, yp_new = self.transfer(cur, new, t, y_cur, yp_cur)
             for sym, value in reset_values.items():
                 if sym not in new.y_index or not new.differential[new.y_index[sym]]:
@@ -165,7 +167,7 @@ class ModeSelection:
             except InitializationError:
                 self.result.events.extend(log)
                 raise
-            after = state_dict(new, y_new)
+            after = StateValues(new, y_new)
             mg = self.guards.plan(cur)
             for gi in changed:
                 log.append(EventRecord(t, mg.paths[gi.index], gi.guard.name,
@@ -186,10 +188,10 @@ class ModeSelection:
             cur, y_cur, yp_cur = new, y_new, yp_new
             self.scales.enter(cur, t, y_cur, yp_cur, self.p)
             at = self.guards.at(cur, t, y_cur, yp_cur)
-            g, band = at.g, at.band
-            side = self.guards.plan(cur).dirs * g
-            pending = [gi for gi, s, b in zip(cur.guards, side.tolist(), band.tolist())
-                       if s > b]
+            # (Python floats: the same products as numpy's dirs * g, a few per mode)
+            g, band = at.g.tolist(), at.band.tolist()
+            side = [d * gk for d, gk in zip(self.guards.plan(cur).dirs_list, g)]
+            pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
             pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band, at)
             if not pending:
                 return cur, y_cur, yp_cur, self.guards.restart_offsets(cur, g, band), log
@@ -201,6 +203,16 @@ class ModeSelection:
                     f"mode selection at t = {t:.12g} s does not settle: the guards {labels} "
                     "keep switching each other. The modes' guards contradict each other for "
                     "this state; check the components' thresholds", self.result)
+
+    def _reset_functions(self, mode, gi):
+        """``[(symbol, evaluator)]`` of the reset map of guard ``gi`` in ``mode`` (the
+        evaluators looked up once per mode and guard, not at every switch)."""
+        key = (mode.key, gi.index)
+        fns = self._resets.get(key)
+        if fns is None:
+            fns = self._resets[key] = [(sym, mode.expression_evaluator([expr]))
+                                       for sym, expr in gi.guard.reset.items()]
+        return fns
 
     # -- the start ------------------------------------------------------------------------
     def initialize(self, t0, init, max_wall_time):

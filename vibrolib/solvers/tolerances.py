@@ -78,9 +78,9 @@ class Tolerances:
         # (one concatenation of the rows: cheaper than np.array's shape discovery)
         peak = np.abs(np.concatenate(seg.y)).reshape(-1, n).max(axis=0)
         idx = self.slots(seg.mode)
-        old = self._mag[idx]
-        # (a NaN peak leaves the magnitude as it was)
-        self._mag[idx] = np.where(peak > old, peak, old)
+        # (a NaN peak leaves the magnitude as it was: fmax takes the number; the
+        # magnitudes are never NaN nor -0, so this is where(peak > old, peak, old))
+        self._mag[idx] = np.fmax(self._mag[idx], peak)
 
     # -- what the user is told at the end of a run --------------------------------------
     def report_unresolved_motion(self, result) -> None:
