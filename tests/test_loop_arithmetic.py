@@ -7,6 +7,10 @@ its expressions in place; both must repeat the numpy forms operation for
 operation (same IEEE operations, same summation order), so that a run's event
 sequence and values do not depend on which path ran.  Checked here on the modes
 of scene A at random states (magnitudes from 1e-12 to 1e3, signed zeros, NaN).
+The exact solver's re-initialisation and impulse jump (cached ``M^-1 c``,
+``ndarray.dot`` for ``@``) are held to their plain formulas the same way, and the
+event log's records (dicts built on first access) to the states stored around
+each event.
 """
 
 import numpy as np
@@ -180,3 +184,138 @@ def test_projection_only_for_integrators_whose_roots_are_off_the_surface(monkeyp
     # once per event with guards that fired (a cascade of switches that follows in
     # the same settling starts from the projected state; time events are not)
     assert 10 <= len(calls) <= sum(e.kind == "guard" for e in ida.events)
+
+
+# -- the exact solver's re-initialisation and impulse jump ------------------------------
+
+@pytest.fixture(scope="module")
+def linear_modes(scene):
+    """The linear modes of scene A (constant forcing) and of scene A under a sweep
+    (forcing in time), compiled by short exact runs; with the run's ``p``."""
+    from vibrolib.scenes import SweepPenetration, model_for
+    r, modes = scene
+    out = [(mode, r.p) for mode in modes]
+    sweep = model_for(SweepPenetration)
+    runs = []
+    original = hybrid._Run.run
+
+    def keep(self):
+        runs.append(self)
+        return original(self)
+
+    hybrid._Run.run = keep
+    try:
+        # (the sweep of Figs. 3-6 near the first resonance: touches, yields, separations)
+        res = run(sweep, 0.1, params=dict(k3=5e6, rate=1.0, f0=100.0, zeta=0.1, W=6.5e4,
+                                          F0=1e4, D=1e5), solver="exact", rtol=1e-8)
+    finally:
+        hybrid._Run.run = original
+    assert res.success and res.events
+    out += [(mode, runs[-1].p) for mode in sweep._modes.values() if mode.n]
+    assert any(m.offset_varies for m, _ in out) and not all(m.offset_varies for m, _ in out)
+    return out
+
+
+def _plain_reinitialize(mode, t, y, yp, p):
+    """The re-initialisation written out: every product with ``@``, the forcing
+    evaluated at ``t``."""
+    from vibrolib.solvers import exact
+    red = exact._reduction(mode, t, y, yp, p)
+    c, dc = exact._forcing(mode, t, y, yp, p)
+    y, yp = np.array(y, dtype=float), np.array(yp, dtype=float)
+    x = y[red.dif]
+    sol = red.L @ x - red.Minv @ c
+    xp = sol[:red.nx]
+    y[red.alg] = sol[red.nx:]
+    yp[red.dif] = xp
+    yp[red.alg] = red.Pz @ xp - (red.Minv @ dc)[red.nx:]
+    return y, yp
+
+
+def test_exact_reinitialize_matches_its_plain_form(linear_modes):
+    """The cached ``M^-1 c`` of a mode whose forcing is constant, the one-product
+    form when every unknown is a state, and ``ndarray.dot`` for ``@`` give the
+    numbers of the plain formula to the bit (the branch for algebraic unknowns is
+    run too, on the same modes)."""
+    from vibrolib.solvers import exact
+    rng = np.random.default_rng(11)
+    checked = 0
+    for mode, p in linear_modes:
+        red = exact._reduction(mode, 0.0, np.zeros(mode.n), np.zeros(mode.n), p)
+        for t, y, yp in _states(mode, rng, 60):
+            want = _plain_reinitialize(mode, t, y, yp, p)
+            got = exact.ExactSolver.reinitialize(mode, t, y, yp, p, 1e-8, 1e-10)
+            assert _same(got[0], want[0]) and _same(got[1], want[1]), (mode.key, t)
+            assert got[0] is not y and got[1] is not yp      # fresh arrays
+            every, red.all_dif = red.all_dif, False
+            try:
+                general = exact.ExactSolver.reinitialize(mode, t, y, yp, p, 1e-8, 1e-10)
+            finally:
+                red.all_dif = every
+            assert _same(general[0], want[0]) and _same(general[1], want[1])
+            checked += 1
+    assert checked == 60 * len(linear_modes)
+
+
+def test_exact_impulse_jump_matches_its_plain_form(linear_modes):
+    from vibrolib.solvers import exact
+    rng = np.random.default_rng(5)
+    jumps = 0
+    for mode, p in linear_modes:
+        if not mode.impulse_fns:
+            continue
+        for t, y, yp in _states(mode, rng, 30):
+            impulses = {u: float(rng.uniform(-1e3, 1e3)) for u in mode.impulse_fns}
+            red = exact._reduction(mode, t, y, yp, p)
+            rhs, col = np.zeros(mode.n), np.zeros(mode.n)
+            for u, magnitude in impulses.items():
+                mode.impulse_fns[u](t, y, yp, p, col)
+                rhs -= col * magnitude
+            want = np.zeros(mode.n)
+            want[red.dif] = (red.Minv @ rhs)[:red.nx]
+            got = exact.ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
+            assert _same(got, want)
+            jumps += bool(np.any(want))
+    assert jumps > 30            # the blows really move the bit
+
+
+# -- the event log's records --------------------------------------------------------------
+
+def test_event_records_hold_the_states_at_the_event():
+    """A record's state dicts (built on first access) hold the states stored in the
+    segments around the event: before it, the last instant of the segment that ends
+    there; after the settling, the first instant of the next segment.  Records
+    compare, print and pickle as the dataclass they replaced."""
+    import pickle
+
+    model = penetration("impulse", I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5)
+    res = run(model, 0.3, solver="exact", rtol=1e-8)
+    assert res.success and len(res.events) > 10
+    segments = res.segments
+    # the first record of each event is followed by a new segment starting at its t
+    starts = {s.t[0]: k for k, s in enumerate(segments) if k}
+    checked = 0
+    for e in res.events:
+        k = starts.get(e.t)
+        if k is None:
+            continue
+        before, after = segments[k - 1], segments[k]
+        if e is next(r for r in res.events if r.t == e.t):
+            assert before.t[-1] == e.t
+            for i, name in enumerate(before.mode.names):
+                if before.mode.differential[i]:
+                    assert e.state_before[name] == float(before.y[-1][i]), (e, name)
+        last = [r for r in res.events if r.t == e.t][-1]
+        if e is last:
+            for i, name in enumerate(after.mode.names):
+                if after.mode.differential[i]:
+                    assert e.state_after[name] == float(after.y[0][i]), (e, name)
+        checked += 1
+    assert checked >= len(res.events) // 2
+    e = res.events[1]
+    copy = pickle.loads(pickle.dumps(e))
+    assert copy == e and copy is not e and copy.state_before == e.state_before
+    assert repr(copy) == repr(e) and repr(e).startswith(f"EventRecord(t={e.t!r}, ")
+    other = pickle.loads(pickle.dumps(e))
+    other.state_after = {}
+    assert other != e and other.state_after == {}
