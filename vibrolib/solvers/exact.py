@@ -368,7 +368,7 @@ class ExactSolver(Integrator):
         if not mode.linear or mode.n == 0:
             return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
         y = np.array(y, dtype=float)
-        yp = np.array(yp, dtype=float)
+        yp = np.asarray(yp, dtype=float)        # (copied below where it is written)
         red, Mc, Mdc = _reinit_data(mode, t, y, yp, p)
         if Mc is None:      # forcing in time: c(t), c'(t) at this instant
             c, dc = _forcing(mode, t, y, yp, p)
@@ -376,6 +376,7 @@ class ExactSolver(Integrator):
         # (ndarray.dot: the same BLAS product as ``@`` at a quarter of its call cost)
         if red.all_dif:     # every unknown a state (scene A): y' = L x - M^-1 c
             return y, red.L.dot(y) - Mc
+        yp = yp.copy()
         sol = red.L.dot(y[red.dif]) - Mc
         xp = sol[:red.nx]
         y[red.alg] = sol[red.nx:]

@@ -364,13 +364,15 @@ class RestartGuards:
         if not mode.rate_index:
             return []
         rates = at.rates if at is not None else self.tools.rates(mode, t, y, yp)
-        dt = self.negligible(t)
+        dt = None
         out = []
         for k, rate in rates.items():
             d = mode.directions[k]
-            if abs(side[k]) <= band[k] and d * rate > 0 and \
-                    side[k] + d * rate * dt > band[k]:
-                out.append(mode.guards[k])
+            if abs(side[k]) <= band[k] and d * rate > 0:
+                if dt is None:          # (only for a guard resting on its surface)
+                    dt = self.negligible(t)
+                if side[k] + d * rate * dt > band[k]:
+                    out.append(mode.guards[k])
         return out
 
     def creeping(self, mode, solver, t, y, yp, fired, at=None):
