@@ -276,13 +276,19 @@ def _reduction(mode, t, y, yp, p):
     return red
 
 
-def _forcing(mode, t, y, yp, p):
-    """``c(t)`` and ``c'(t)`` of a linear mode (its residual at y = y' = 0, and dF/dt)."""
+def _offsets(mode, t, y, yp, p):
+    """``c(t)`` of a linear mode (its residual at y = y' = 0)."""
     c = np.zeros(mode.n)
     if mode.offset_index.size:
         vals = np.zeros(mode.offset_index.size)
         mode.offset_fn(t, y, yp, p, vals)
         c[mode.offset_index] = vals
+    return c
+
+
+def _forcing(mode, t, y, yp, p):
+    """``c(t)`` and ``c'(t)`` of a linear mode (its residual at y = y' = 0, and dF/dt)."""
+    c = _offsets(mode, t, y, yp, p)
     dc = np.zeros(mode.n)
     mode.dFdt(t, y, yp, p, dc)
     return c, dc
@@ -370,12 +376,16 @@ class ExactSolver(Integrator):
         y = np.array(y, dtype=float)
         yp = np.asarray(yp, dtype=float)        # (copied below where it is written)
         red, Mc, Mdc = _reinit_data(mode, t, y, yp, p)
-        if Mc is None:      # forcing in time: c(t), c'(t) at this instant
-            c, dc = _forcing(mode, t, y, yp, p)
-            Mc, Mdc = red.Minv.dot(c), red.Minv.dot(dc)[red.nx:]
+        varies = Mc is None
+        if varies:          # forcing in time: c(t) at this instant
+            Mc = red.Minv.dot(_offsets(mode, t, y, yp, p))
         # (ndarray.dot: the same BLAS product as ``@`` at a quarter of its call cost)
         if red.all_dif:     # every unknown a state (scene A): y' = L x - M^-1 c
             return y, red.L.dot(y) - Mc
+        if varies:          # c'(t), for the algebraic unknowns' derivatives
+            dc = np.zeros(mode.n)
+            mode.dFdt(t, y, yp, p, dc)
+            Mdc = red.Minv.dot(dc)[red.nx:]
         yp = yp.copy()
         sol = red.L.dot(y[red.dif]) - Mc
         xp = sol[:red.nx]
