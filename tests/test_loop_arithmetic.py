@@ -319,3 +319,30 @@ def test_event_records_hold_the_states_at_the_event():
     other = pickle.loads(pickle.dumps(e))
     other.state_after = {}
     assert other != e and other.state_after == {}
+
+
+def test_segment_flat_rows_follow_the_stored_rows():
+    """``Segment.flat_y`` (one concatenation of the blocks added) is the stored rows
+    in order, also after the loop removes rows from ``y`` when it rewinds a step;
+    ``Tolerances.remember`` takes each unknown's largest magnitude from it."""
+    from vibrolib.solvers.result import Segment
+    from vibrolib.solvers.tolerances import Tolerances
+
+    model = penetration("impulse", I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5)
+    mode = model.mode(model.default_key)
+    n = mode.n
+    rng = np.random.default_rng(2)
+    seg = Segment(mode, np.zeros(3))
+    seg.add(0.0, rng.standard_normal(n), np.zeros(n))
+    block = rng.standard_normal((5, n))
+    seg.add_many(np.linspace(0.1, 0.5, 5), block, np.zeros((5, n)))
+    seg.add_many([0.6, 0.7], [rng.standard_normal(n), rng.standard_normal(n)],
+                 [np.zeros(n)] * 2)
+    assert _same(seg.flat_y(), np.concatenate(seg.y)) and seg.flat_y().size == 8 * n
+    seg.t.pop(), seg.y.pop(), seg.yp.pop()             # a rewind drops the last row
+    seg.add(0.65, np.full(n, -7.0), np.zeros(n))
+    assert _same(seg.flat_y(), np.concatenate(seg.y)) and seg.flat_y().size == 8 * n
+    tol = Tolerances(1e-8, 1e-10, {})
+    tol.remember(seg)
+    want = np.abs(np.array(seg.y)).max(axis=0)
+    assert _same(tol.scale_of(mode), want) and 7.0 in tol.scale_of(mode).tolist()

@@ -107,12 +107,18 @@ class Segment:
         self.t: list = []
         self.y: list = []
         self.yp: list = []
+        # the same rows as ``y``, a block of rows added at once as one flat view (for
+        # :meth:`flat_y`: one concatenation of a few parts, not of every row)
+        self._parts: list = []
+        self._rows = 0
 
     def add(self, t, y, yp):
         """Store one instant (the arrays are kept, not copied: pass fresh ones)."""
         self.t.append(float(t))
         self.y.append(y)
         self.yp.append(yp)
+        self._parts.append(y)
+        self._rows += 1
 
     def add_many(self, times, ys, yps):
         """Store several instants at once: ``ys``, ``yps`` one row per instant (rows
@@ -121,6 +127,20 @@ class Segment:
                       [float(t) for t in times])
         self.y.extend(ys)
         self.yp.extend(yps)
+        if isinstance(ys, np.ndarray) and ys.ndim == 2:
+            self._parts.append(ys.reshape(-1))
+            self._rows += ys.shape[0]
+        else:
+            self._parts.extend(ys)
+            self._rows += len(ys)
+
+    def flat_y(self) -> np.ndarray:
+        """The stored states one row after the other in one 1-D array
+        (``np.concatenate(self.y)``; rows removed from ``y`` directly, as the loop
+        does when it rewinds a step, are respected)."""
+        if self._rows == len(self.y):       # (only ever appended to)
+            return np.concatenate(self._parts)
+        return np.concatenate(self.y)
 
     def arrays(self):
         n = self.mode.n

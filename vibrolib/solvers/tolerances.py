@@ -76,7 +76,7 @@ class Tolerances:
         if not seg.y or n == 0:
             return
         # (one concatenation of the rows: cheaper than np.array's shape discovery)
-        peak = np.abs(np.concatenate(seg.y)).reshape(-1, n).max(axis=0)
+        peak = np.abs(seg.flat_y()).reshape(-1, n).max(axis=0)
         idx = self.slots(seg.mode)
         # (a NaN peak leaves the magnitude as it was: fmax takes the number; the
         # magnitudes are never NaN nor -0, so this is where(peak > old, peak, old))
