@@ -81,11 +81,11 @@ class GuardState:
     each computed once when first asked for (several decisions at an event ask
     the same questions of the same state)."""
 
-    __slots__ = ("tools", "mode", "t", "y", "yp", "_g", "_band", "_rates")
+    __slots__ = ("tools", "mode", "t", "y", "yp", "_g", "_band", "_band_list", "_rates")
 
     def __init__(self, tools, mode, t, y, yp):
         self.tools, self.mode, self.t, self.y, self.yp = tools, mode, t, y, yp
-        self._g = self._band = self._rates = None
+        self._g = self._band = self._band_list = self._rates = None
 
     @property
     def g(self) -> np.ndarray:
@@ -96,8 +96,15 @@ class GuardState:
     @property
     def band(self) -> np.ndarray:
         if self._band is None:
-            self._band = self.tools.bands(self.mode, self.t, self.y, self.yp)
+            self._band = np.array(self.band_list, dtype=float)
         return self._band
+
+    @property
+    def band_list(self) -> list:
+        """:attr:`band` as Python floats (the decisions made of it are scalar)."""
+        if self._band_list is None:
+            self._band_list = self.tools.band_list(self.mode, self.t, self.y, self.yp)
+        return self._band_list
 
     @property
     def rates(self) -> dict:
@@ -153,15 +160,24 @@ class GuardTools:
         grads = mg.grads
         mode.guard_grad_fn(t, y, yp, self.p, grads)
         if mg.small:
-            return self._bands_scalar(mg, y, grads)
+            return np.array(self._bands_scalar(mg, y, grads))
         scale = np.maximum(np.abs(np.asarray(y, float)[mg.gj]), self.tol._mag[mg.slots_gj])
         contrib = np.abs(grads) * (self.tol.rtol * scale + mg.atol_gj)
         band = np.bincount(mg.gk, weights=contrib, minlength=mg.m)
         return 10.0 * band
 
+    def band_list(self, mode, t, y, yp) -> list:
+        """:meth:`bands` as a list of Python floats."""
+        mg = self.plan(mode)
+        if mg.small and mg.m:
+            mode.guard_grad_fn(t, y, yp, self.p, mg.grads)
+            return self._bands_scalar(mg, y, mg.grads)
+        return self.bands(mode, t, y, yp).tolist()
+
     def _bands_scalar(self, mg, y, grads):
-        """:meth:`bands` in Python floats (the same operations in the same order as
-        numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in order)."""
+        """:meth:`bands` in Python floats, as a list (the same operations in the same
+        order as numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in
+        order)."""
         yl = np.asarray(y, float).tolist()
         mag = self.tol._mag.item
         rtol = self.tol.rtol
@@ -170,7 +186,7 @@ class GuardTools:
             a, b = abs(yl[j]), mag(slot)
             scale = a if (a > b or a != a) else b
             band[k] += abs(gr) * (rtol * scale + atol)
-        return np.array([10.0 * b for b in band])
+        return [10.0 * b for b in band]
 
     def project(self, mode, t, y, yp, fired):
         """Put the state exactly on the switching surfaces of the guards that fired.
@@ -406,7 +422,7 @@ class RestartGuards:
                 continue
             # a tenth of the band: the integration's own tolerance (a shallow contact
             # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
-            tol = 0.1 * at.band[k]
+            tol = 0.1 * at.band_list[k]
             if abs(rates[k]) * fastest < tol:
                 self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
@@ -435,7 +451,7 @@ class RestartGuards:
                 limit = self.negligible(t)
                 rates = at.rates
                 if rates.get(k):
-                    limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
+                    limit = max(limit, 10.0 * at.band_list[k] / abs(rates[k]))
                 quick = t - self.t_restart <= limit
             else:
                 quick = False

@@ -189,7 +189,7 @@ class ModeSelection:
             self.scales.enter(cur, t, y_cur, yp_cur, self.p)
             at = self.guards.at(cur, t, y_cur, yp_cur)
             # (Python floats: the same products as numpy's dirs * g, a few per mode)
-            g, band = at.g.tolist(), at.band.tolist()
+            g, band = at.g.tolist(), at.band_list
             side = [d * gk for d, gk in zip(self.guards.plan(cur).dirs_list, g)]
             pending = [gi for gi, s, b in zip(cur.guards, side, band) if s > b]
             pending += self.restart.leaving_now(cur, t, y_cur, yp_cur, side, band, at)
