@@ -74,15 +74,25 @@ class ModeSelection:
         plan = plans.get(new.key)
         if plan is None:
             plan = plans[new.key] = self._transfer_plan(old, new)
-        y_new = np.zeros(new.n)
-        yp_new = np.zeros(new.n)
+        y_new = yp_new = None
         for target, where, source in plan:
-            out = y_new if target == "y" else yp_new
+            if where is None:                   # every unknown a state, all held:
+                y_new = y[source]               # one gather makes the new y
+                continue
+            if target == "y":
+                if y_new is None:
+                    y_new = np.zeros(new.n)
+                out = y_new
+            else:
+                if yp_new is None:
+                    yp_new = np.zeros(new.n)
+                out = yp_new
             if isinstance(source, np.ndarray):  # unknowns of the old mode: copied
                 out[where] = y[source]
             else:                               # expressions: evaluated into place
                 source(t, y, yp, self.p, out)
-        return y_new, yp_new
+        return (np.zeros(new.n) if y_new is None else y_new,
+                np.zeros(new.n) if yp_new is None else yp_new)
 
     @staticmethod
     def _transfer_plan(old, new):
@@ -103,8 +113,10 @@ class ModeSelection:
             # (index arrays, not lists or masks: numpy converts those at every use)
             where = np.flatnonzero(where) if target == "y" else np.array(where, dtype=np.intp)
             if target == "y" and all(s in old.y_index for s in syms):
-                plan.append((target, where,
-                             np.array([old.y_index[s] for s in syms], dtype=np.intp)))
+                source = np.array([old.y_index[s] for s in syms], dtype=np.intp)
+                # (None: the states fill the whole new y, in order)
+                full = where.size == new.n and bool(np.all(where == np.arange(new.n)))
+                plan.append((target, None if full else where, source))
             else:
                 plan.append((target, where, _stores(old, syms, missing, where)))
         return plan
