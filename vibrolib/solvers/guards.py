@@ -81,11 +81,11 @@ class GuardState:
     each computed once when first asked for (several decisions at an event ask
     the same questions of the same state)."""
 
-    __slots__ = ("tools", "mode", "t", "y", "yp", "_g", "_band", "_rates")
+    __slots__ = ("tools", "mode", "t", "y", "yp", "_g", "_band", "_band_list", "_rates")
 
     def __init__(self, tools, mode, t, y, yp):
         self.tools, self.mode, self.t, self.y, self.yp = tools, mode, t, y, yp
-        self._g = self._band = self._rates = None
+        self._g = self._band = self._band_list = self._rates = None
 
     @property
     def g(self) -> np.ndarray:
@@ -96,8 +96,15 @@ class GuardState:
     @property
     def band(self) -> np.ndarray:
         if self._band is None:
-            self._band = self.tools.bands(self.mode, self.t, self.y, self.yp)
+            self._band = np.array(self.band_list, dtype=float)
         return self._band
+
+    @property
+    def band_list(self) -> list:
+        """:attr:`band` as Python floats (the decisions made of it are scalar)."""
+        if self._band_list is None:
+            self._band_list = self.tools.band_list(self.mode, self.t, self.y, self.yp)
+        return self._band_list
 
     @property
     def rates(self) -> dict:
@@ -132,12 +139,13 @@ class GuardTools:
         return g
 
     def rates(self, mode, t, y, yp) -> dict:
-        """Rates of the guards that have one (index -> value)."""
+        """Rates of the guards that have one (index -> value, Python floats: the
+        decisions made of them are a few scalar operations each)."""
         if not mode.rate_index:
             return {}
         out = np.zeros(len(mode.rate_index))
         mode.rate_fn(t, y, yp, self.p, out)
-        return dict(zip(mode.rate_index, out))
+        return dict(zip(mode.rate_index, out.tolist()))
 
     def bands(self, mode, t, y, yp) -> np.ndarray:
         """Tolerance of each guard: what its value may be off by.
@@ -152,24 +160,33 @@ class GuardTools:
         grads = mg.grads
         mode.guard_grad_fn(t, y, yp, self.p, grads)
         if mg.small:
-            return self._bands_scalar(mg, y, grads)
+            return np.array(self._bands_scalar(mg, y, grads))
         scale = np.maximum(np.abs(np.asarray(y, float)[mg.gj]), self.tol._mag[mg.slots_gj])
         contrib = np.abs(grads) * (self.tol.rtol * scale + mg.atol_gj)
         band = np.bincount(mg.gk, weights=contrib, minlength=mg.m)
         return 10.0 * band
 
+    def band_list(self, mode, t, y, yp) -> list:
+        """:meth:`bands` as a list of Python floats."""
+        mg = self.plan(mode)
+        if mg.small and mg.m:
+            mode.guard_grad_fn(t, y, yp, self.p, mg.grads)
+            return self._bands_scalar(mg, y, mg.grads)
+        return self.bands(mode, t, y, yp).tolist()
+
     def _bands_scalar(self, mg, y, grads):
-        """:meth:`bands` in Python floats (the same operations in the same order as
-        numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in order)."""
+        """:meth:`bands` in Python floats, as a list (the same operations in the same
+        order as numpy's: ``np.maximum`` propagating NaN, ``np.bincount`` summing in
+        order)."""
         yl = np.asarray(y, float).tolist()
-        mag = self.tol._mag
+        mag = self.tol._mag.item
         rtol = self.tol.rtol
         band = [0.0] * mg.m
         for (k, j, atol, slot), gr in zip(mg.entries, grads.tolist()):
-            a, b = abs(yl[j]), float(mag[slot])
+            a, b = abs(yl[j]), mag(slot)
             scale = a if (a > b or a != a) else b
             band[k] += abs(gr) * (rtol * scale + atol)
-        return 10.0 * np.array(band)
+        return [10.0 * b for b in band]
 
     def project(self, mode, t, y, yp, fired):
         """Put the state exactly on the switching surfaces of the guards that fired.
@@ -257,12 +274,15 @@ class GuardTools:
         mg = self.plan(mode)
         if mg.m <= SCALAR_MAX:
             out = [0.0] * mg.m
-            for k, (d, gk, b) in enumerate(zip(mg.dirs_list, g.tolist(), band.tolist())):
+            if not isinstance(g, list):         # (the settling passes lists)
+                g, band = g.tolist(), band.tolist()
+            for k, (d, gk, b) in enumerate(zip(mg.dirs_list, g, band)):
                 side = float(d) * gk
                 if side >= 0 and side <= b:
                     out[k] = gk + d * (b if (b > 1e-300 or b != b) else 1e-300)
             return np.array(out)
         dirs = mg.dirs
+        g, band = np.asarray(g, float), np.asarray(band, float)
         side = dirs * g
         offsets = np.zeros(len(mode.guards))
         near = (side >= 0) & (side <= band)
@@ -360,13 +380,15 @@ class RestartGuards:
         if not mode.rate_index:
             return []
         rates = at.rates if at is not None else self.tools.rates(mode, t, y, yp)
-        dt = self.negligible(t)
+        dt = None
         out = []
         for k, rate in rates.items():
             d = mode.directions[k]
-            if abs(side[k]) <= band[k] and d * rate > 0 and \
-                    side[k] + d * rate * dt > band[k]:
-                out.append(mode.guards[k])
+            if abs(side[k]) <= band[k] and d * rate > 0:
+                if dt is None:          # (only for a guard resting on its surface)
+                    dt = self.negligible(t)
+                if side[k] + d * rate * dt > band[k]:
+                    out.append(mode.guards[k])
         return out
 
     def creeping(self, mode, solver, t, y, yp, fired, at=None):
@@ -392,14 +414,16 @@ class RestartGuards:
         out = []
         for gi in fired:
             k = gi.index
-            # a tenth of the band: the integration's own tolerance (a shallow contact
-            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
-            tol = 0.1 * at.band[k]
             if (mode.key, k) in self.rearmed:
                 # it fired again after moving that much further: a slow but real
                 # crossing (a preload spring compressed by a force ramped over 100 s)
                 continue
-            if k in rates and abs(rates[k]) * fastest < tol:
+            if k not in rates:
+                continue
+            # a tenth of the band: the integration's own tolerance (a shallow contact
+            # of a few bands, 1.5e-8 m at a band of 1.2e-8 m, is a real one)
+            tol = 0.1 * at.band_list[k]
+            if abs(rates[k]) * fastest < tol:
                 self.rearmed.add((mode.key, k))
                 d = mode.directions[k]
                 solver.offsets[k] = at.g[k] + d * tol
@@ -416,18 +440,22 @@ class RestartGuards:
         mode = solver.mode
         if at is None:
             at = self.tools.at(mode, t, y, yp)
-        rates = at.rates
         labels = self.tools.plan(mode).labels
         for gi in fired:
             # negligible: within 1e-6 of the system's fastest time scale, or within ten
             # times what the guard needs to cross its own band at its present rate
             # (a system without time scales of its own: a relay on a dashpot)
-            limit = self.negligible(t)
             k = gi.index
-            if rates.get(k):
-                limit = max(limit, 10.0 * at.band[k] / abs(rates[k]))
-            quick = t - self.t_restart <= limit
-            if solver.offsets[gi.index] != 0.0 and quick:
+            # (the limit matters only for a shifted guard: the band is computed then)
+            if solver.offsets[k] != 0.0:
+                limit = self.negligible(t)
+                rates = at.rates
+                if rates.get(k):
+                    limit = max(limit, 10.0 * at.band_list[k] / abs(rates[k]))
+                quick = t - self.t_restart <= limit
+            else:
+                quick = False
+            if quick:
                 label = labels[k]
                 n = self.within_band.get(label, 0) + 1
                 self.within_band[label] = n
