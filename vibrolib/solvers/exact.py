@@ -344,6 +344,8 @@ class ExactSolver(Integrator):
     #: roots are exact: the loop does not project the state onto the guard surface
     needs_projection = False
     interpolates_behind_root = True
+    #: tolerances do not enter the closed form (only the loop's guard bands)
+    uses_scale = False
     _sweep_fast = True
     """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);
     False (private, for benchmarks) restores the ladder path of refinement rounds."""

@@ -123,8 +123,13 @@ class _Run:
             solver.first_step_retries = retries
             self.solvers[mode.key] = solver
         solver.offsets[:] = offsets
-        solver.start(t, y, yp, self.tol.scale_of(mode))
+        solver.start(t, y, yp, self._scale(solver, mode))
         return solver
+
+    def _scale(self, solver, mode):
+        """The largest |y| seen per unknown of ``mode``, for an integrator that sets
+        tolerance floors from it (``uses_scale``), else ``None``."""
+        return self.tol.scale_of(mode) if solver.uses_scale else None
 
     # -- the run ----------------------------------------------------------------------
     def run(self):
@@ -187,14 +192,14 @@ class _Run:
         stall = deque()
         self.scales.enter(mode, t, y, yp, self.p)
         self.diag.check_time_scale(mode, self.scales.fastest, self.t_end - self.t_start, res)
-        offsets_live = bool(solver.offsets.any())
+        offsets_live = any(solver.offsets.tolist())
         forced = math.inf           # a stop imposed to resolve a shallow crossing
         retries = 0
         steps_since_start = 0
         pending_start = due_events(self.schedules, t)
         if pending_start:
             mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], pending_start)
-            offsets_live = bool(solver.offsets.any())
+            offsets_live = any(solver.offsets.tolist())
         while True:
             t_next = next_stop(self.schedules, self.t_end)
             if self.t_eval is not None:       # output instants already passed
@@ -334,7 +339,7 @@ class _Run:
                             while eval_k > 0 and self.t_eval[eval_k - 1] > t_before:
                                 eval_k -= 1
                         t, y, yp = t_before, y_before, yp_before
-                        solver.start(t, y, yp, self.tol.scale_of(mode))
+                        solver.start(t, y, yp, self._scale(solver, mode))
                         steps_since_start = 0
                         forced = t_cross
                         continue
@@ -348,7 +353,7 @@ class _Run:
                     fired = [gi for gi in fired if gi not in creeping]
                     if not fired:
                         # re-armed a band further on; the state goes on unchanged
-                        solver.start(t, y, yp, self.tol.scale_of(mode))
+                        solver.start(t, y, yp, self._scale(solver, mode))
                         offsets_live = True
                         steps_since_start = 0
                         continue
@@ -359,7 +364,7 @@ class _Run:
                     break
                 due = due_events(self.schedules, t)
                 mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, fired, due)
-                offsets_live = bool(solver.offsets.any())
+                offsets_live = any(solver.offsets.tolist())
                 steps_since_start = 0
                 forced = math.inf
                 continue
@@ -369,7 +374,7 @@ class _Run:
                 due = due_events(self.schedules, t)
                 if due:
                     mode, y, yp, solver, seg = self._event(mode, t, y, yp, seg, [], due)
-                    offsets_live = bool(solver.offsets.any())
+                    offsets_live = any(solver.offsets.tolist())
                     steps_since_start = 0
         if self.progress is not None:
             self.call_progress(self.t_end)
@@ -540,7 +545,7 @@ class _Run:
         seg.add(t, y, yp)
         solver = self.solver(mode)
         solver.offsets[:] = offsets
-        solver.start(t, y, yp, self.tol.scale_of(mode))
+        solver.start(t, y, yp, self._scale(solver, mode))
         self.restart.restarted(t)
         return mode, y, yp, solver, seg
 

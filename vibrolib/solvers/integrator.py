@@ -114,6 +114,8 @@ class Integrator:
     #: whether :meth:`advance` integrates up to an output instant in one call (the
     #: loop then calls it instead of :meth:`step` on an output grid)
     advances = False
+    #: whether :meth:`start` uses its ``scale`` argument (the loop gathers it only then)
+    uses_scale = True
     #: whether :meth:`record` takes several steps per call, keeping each (the loop
     #: then calls it instead of :meth:`step` when every step is stored)
     records_steps = False
