@@ -28,7 +28,8 @@ Contestants, each at rtol 1e-6, 1e-8, 1e-10 with atol = rtol * 1e-2:
   then integrates in its normal mode between stops.  Assembly is done once,
   before timing.
 * ``vibrolib-ida/steps``: the same with the scene's default output, every
-  solver step (one return to Python per step).
+  solver step (IDA's steps taken one by one in batches of up to 500 per return
+  to the loop, each step's end kept).
 * ``vibrolib-exact``: ``solver="exact"`` if ``vibrolib.solvers.integrator.names()``
   lists it (issue 9, item 2), at the same rtol values; skipped otherwise (the
   hook is :func:`run_vibrolib`).

@@ -73,7 +73,9 @@ def test_arrest_at_rounding_velocity_is_not_a_new_yield():
     """Impulses (the cross-check's seed 7, case 8): seven yield-arrest pairs as the
     closed form's; the exact solver logged an eighth pair at 0.0541451 s, both
     switches at the arrest's instant (a maximum of the yield guard below its
-    rounding error).  Same switches, instants within 1e-12 s, positions 1e-12."""
+    rounding error; since the root search's rework that maximum is also below
+    its resolution, see the next test).  Same switches, instants within 1e-12 s,
+    positions 1e-12."""
     P = dict(k3=2761253.86875275, D=109890.99045738083, zeta=0.4257153221112693,
              W=29712.114276319877, I=364.50121120676397, f=58.230542807685175)
     t_end = 7.5 / P["f"]
@@ -93,3 +95,36 @@ def test_arrest_at_rounding_velocity_is_not_a_new_yield():
     scale = max(np.abs(X).max(), P["D"] / P["k3"])
     assert np.abs(res["bit.s"][idx] - X).max() < 1e-12 * scale
     assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-12 * scale
+
+
+def _poly_root(coef, floor):
+    """ExactSolver._poly_root on one guard (rising), no offsets, at t0 = 0.054 s."""
+    from vibrolib.solvers.exact import ExactSolver
+
+    class One:
+        dirs, offsets, t0, _degree = np.array([1.0]), np.array([0.0]), 0.054, 0
+        _newton = ExactSolver._newton
+        poly_root = ExactSolver._poly_root
+
+    h = 2.0 ** -11
+    g = lambda s: sum(c * s ** j for j, c in enumerate(coef))  # noqa: E731
+    return One().poly_root(0, coef, 0.0, h, h, {}, False, (g(0.0), g(1.0)), floor)
+
+
+def test_graze_floor_decides_a_maximum():
+    """A maximum between grid points (s = tau / h, h = 0.49 ms) is a crossing only
+    above the floor it is given (its guard's rounding error; 1.6e-9 N for the
+    arrest above: 16 ulps of its terms' 4.6e5 N): one of 1e-12 N is not (found
+    without the floor), one of 1e-6 N is, at the closed form's instant.  (The
+    arrest's own "maximum", 2e-29 N 5e-19 s after it, is now below the maximum
+    search's resolution too: the test above no longer depends on the floor.)"""
+    h = 2.0 ** -11
+    for height, floor, found in ((1e-12, 1.6e-9, False), (1e-12, 0.0, True),
+                                 (1e-6, 1.6e-9, True)):
+        # -1e-3 (s - 0.3)^2 + height: below zero at both grid points
+        coef = [-9e-5 + height, 6e-4, -1e-3]
+        hit = _poly_root(coef, floor)
+        if not found:
+            assert hit is None
+            continue
+        assert hit == pytest.approx(h * (0.3 - math.sqrt(height / 1e-3)), rel=1e-9)

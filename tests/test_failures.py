@@ -290,6 +290,12 @@ def test_solver_failure_message_gives_the_step_size(case):
     res = vl.simulate(model, 5.0, init=init, on_failure="return")
     assert_partial(res)
     assert re.search(r"step size:? (of )?[0-9.]+(e[-+]?[0-9]+)? s", res.message), res.message
+    # every step that advanced stored once (a collapse takes steps that do not),
+    # every step counted (also those of a batch that failed)
+    assert res.events == [] and np.all(np.diff(res.t) > 0)
+    assert res.stats.steps >= res.t.size - 1 > 100
+    if case == "sqrt":
+        assert res.stats.steps == res.t.size - 1
 
 
 def test_solver_failure_mid_run_keeps_the_event_log():

@@ -171,9 +171,12 @@ class _Run:
 
         With an output grid (``t_eval``) an integrator that ``advances`` (IDA in
         its normal mode) is asked for each output instant in turn and returns the
-        state there, or at an earlier root or stop.  Stepping one step at a time
-        (no grid, or a restart shift still live), output instants inside a step
-        come from the integrator's interpolant (:meth:`_outputs_inside`).
+        state there, or at an earlier root or stop.  Without a grid an integrator
+        that ``records_steps`` takes its steps in batches, keeping each step's end
+        (IDA: up to 500 per return).  Stepping one step at a time (a restart shift
+        still live and no return at its band's exit, or an integrator that does
+        neither), output instants inside a step come from the integrator's
+        interpolant (:meth:`_outputs_inside`).
         """
         res = self.result
         t = self.t_start
@@ -225,11 +228,21 @@ class _Run:
                     r = solver.advance(tout, t_stop, self._allowance())
                 elif recording:
                     T, Y, YP, r, exc = solver.record(t_stop, self._allowance())
+                    # (counted here: a batch that fails has taken its steps too)
+                    steps = solver.steps
+                    res.stats.steps += steps - solver.counted_steps
+                    solver.counted_steps = steps
                     if T.size:
-                        # the steps before the last: stored; the last is ``r``, handled
-                        # below as a single step's (its start is the last row)
+                        # the steps before the last: stored (a step that did not
+                        # advance, as in a step-size collapse, is not: one state per
+                        # instant, as below); the last is ``r``, handled below as a
+                        # single step's (its start is the last row)
                         self._check_finite(mode, T, Y, YP)
-                        seg.add_many(T, Y, YP)
+                        moved = np.diff(T, prepend=seg.t[-1] if seg.t else -math.inf) != 0
+                        if moved.all():
+                            seg.add_many(T, Y, YP)
+                        else:
+                            seg.add_many(T[moved], Y[moved], YP[moved])
                         h = np.diff(T, prepend=t)
                         h = h[h > 0]
                         if h.size:
@@ -386,10 +399,11 @@ class _Run:
 
     def _check_finite(self, mode, T, Y, YP):
         """Recorded steps (rows) must be finite and below 1e150, as every state is;
-        the first that is not stops the run (the steps before it are stored)."""
+        the first that is not stops the run (stored with the steps before it, as a
+        single step's state is)."""
         if Y.size and not np.abs(Y).max() <= 1e150:
             bad = int(np.flatnonzero(~(np.abs(Y).max(axis=1) <= 1e150))[0])
-            self.result.segments[-1].add_many(T[:bad], Y[:bad], YP[:bad])
+            self.result.segments[-1].add_many(T[:bad + 1], Y[:bad + 1], YP[:bad + 1])
             self._diverged(mode, float(T[bad]), Y[bad], YP[bad])
 
     def _outputs_inside(self, mode, solver, before, times):

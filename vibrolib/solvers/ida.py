@@ -3,9 +3,10 @@
 It knows nothing of components: it takes the residual, Jacobian and guard
 functions of a compiled mode, a parameter vector and tolerances, chooses the
 linear solver from the Jacobian's structure, counts residual and Jacobian
-evaluations and steps.  It advances one internal step at a time (``step``) or, in
-IDA's normal mode, up to the next output instant (``advance``); outputs, events
-and stop times are all handled by the caller.  IDA's memory is our own
+evaluations and steps.  It advances one internal step at a time (``step``), in
+IDA's normal mode up to the next output instant (``advance``), or step after step
+keeping each (``record``, when every step is output); outputs, events and stop
+times are all handled by the caller.  IDA's memory is our own
 (:class:`~vibrolib.solvers.sundials.NativeIDA`, through ctypes: the callbacks get
 numpy views of IDA's vectors, no conversion per call); ``sksundae.ida.IDA`` is
 the fallback where the libraries cannot be driven directly.

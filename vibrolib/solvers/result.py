@@ -139,8 +139,8 @@ class Segment:
 
     def flat_y(self) -> np.ndarray:
         """The stored states one row after the other in one 1-D array
-        (``np.concatenate(self.y)``; rows removed from ``y`` directly, as the loop
-        does when it rewinds a step, are respected)."""
+        (``np.concatenate(self.y)``; rows removed from ``y``, as :meth:`drop_after`
+        does when the loop rewinds a step, are respected)."""
         if self._rows == len(self.y):       # (only ever appended to)
             return np.concatenate(self._parts)
         return np.concatenate(self.y)
@@ -153,8 +153,9 @@ class Segment:
 
     def arrays(self):
         """``(t, Y, YP)``: the instants and the states, one column per instant
-        (built once per length: every variable read of a result asks again)."""
-        if self._arrays is not None:
+        (built once and kept until the rows change: every variable read of a result
+        asks again; a copy of the rows, as each read made before)."""
+        if self._arrays is not None and self._arrays[0].size == len(self.t):
             return self._arrays
         n = self.mode.n
         t = np.asarray(self.t, dtype=float)

@@ -230,6 +230,7 @@ class NativeIDA:
         self.n = n
         self.max_steps = MAX_NUM_STEPS   # IDASetMaxNumSteps as last set
         self.halt = False                # set by a callback: end a batch of record()
+        self.recorded = 0                # rows filled by record() before an exception
         self._exc = None
         self._views = _Views(n)
         self.mem = None
@@ -515,6 +516,7 @@ class NativeIDA:
         exception of a callback is raised after the ``k`` rows before it are
         filled (:attr:`recorded` holds ``k`` then).  A callback that sets :attr:`halt`
         ends the batch after the step it was called in."""
+        self.recorded = 0
         if tstop != self.stop:
             if _LIB.IDASetStopTime(self.mem, tstop) != 0:
                 raise ValueError(f"IDASetStopTime refused {tstop!r}")
@@ -522,7 +524,6 @@ class NativeIDA:
         solve, mem, tref, tret = _LIB.IDASolve, self.mem, self._tret_ref, self._tret
         yret, ypret, y, yp = self._yret, self._ypret, self.y, self.yp
         flag, t = 0, float("nan")
-        self.recorded = 0
         self.halt = False
         for k in range(len(T)):
             flag = solve(mem, tstop, tref, yret, ypret, IDA_ONE_STEP)
