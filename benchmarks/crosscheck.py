@@ -73,6 +73,7 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 import time
 
@@ -217,6 +218,33 @@ def _passes(results) -> str:
     return f"{ok} (+{suspect} ref?)" if suspect else str(ok)
 
 
+REFERENCE_LIMIT = 120
+"""Wall seconds a reference may take for one case: the closed form of
+tests/references/scene_a.py can run without end on a case (seed 11, pulses,
+case 194: k3 = 3.267 MN/m, D = 198.1 kN, zeta = 1.035, W = 0, 179 kN at 12.9
+Hz; its event list grew to 3.6 GB in 30 min while both vibrolib solvers took
+under 1.3 s); such a case is left out and counted."""
+
+
+class _ReferenceTimeout(Exception):
+    pass
+
+
+def _limited(draw):
+    """``draw()`` (a case and its reference), or ``None`` after REFERENCE_LIMIT s."""
+    def alarm(signum, frame):
+        raise _ReferenceTimeout
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(REFERENCE_LIMIT)
+    try:
+        return draw()
+    except _ReferenceTimeout:
+        return None
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def collect(families, args):
     """Rows of the table and the failing cases, family by family."""
     rows, failures = [], []
@@ -225,12 +253,19 @@ def collect(families, args):
         if family == "scene_b":
             configs = [("ida rtol 1e-8", lambda c: check_b(1e-8, c)),
                        ("ida rtol 1e-10", lambda c: check_b(1e-10, c))]
-            cases = [draw_b(rng) for _ in range(args.cases)]
+            cases = [_limited(lambda: draw_b(rng)) for _ in range(args.cases)]
         else:
             model = penetration(family)
             configs = [(s, (lambda c, s=s: check_a(model, family, s, c)))
                        for s in ("exact", "ida")]
-            cases = [draw_a(rng, family) for _ in range(args.cases)]
+            cases = [_limited(lambda: draw_a(rng, family)) for _ in range(args.cases)]
+        lost = sum(c is None for c in cases)
+        if lost:
+            print(f"{family}: {lost} case(s) left out, their reference took more than "
+                  f"{REFERENCE_LIMIT} s", file=sys.stderr)
+            failures.append(dict(family=family, solver="reference", case=None,
+                                 error=f"{lost} reference(s) timed out"))
+        cases = [c for c in cases if c is not None]
         by_label = {label: [check(c) for c in cases] for label, check in configs}
         if "exact" in by_label:
             _suspect_reference(by_label["exact"], by_label["ida"])
