@@ -96,7 +96,8 @@ def test_text_output_shows_the_errors(capsys):
     out = capsys.readouterr().out
     assert code == 0
     assert "errors:  against exact (exact at rtol 1e-08)" in out
-    for part in ("final:      x3=", "trajectory: x3=", "metrics:    rop=", "events:     instants"):
+    for part in ("final:      x3=", "trajectory: x3=", "metrics:    rop=", "sampling:   rop=",
+                 "events:     instants"):
         assert part in out, part
 
 
@@ -118,3 +119,34 @@ def test_the_exact_solver_refuses_scene_b_by_name(capfd):
     assert code == 2 and report is None
     # the drive's ramp is linear forcing now; the falling friction law is not
     assert "DryFriction 'friction': mode 'slip_pos'" in err and "use solver='ida'" in err
+
+
+def test_sampling_error_of_a_peak_against_the_closed_form():
+    """A peak read from output instants misses the peak between them: ``sampling``
+    says by how much, the reference read at the run's instants against four times
+    finer ones.  Scene A without slip (D out of reach), 277 output instants over
+    0.3 s: the medium's peak force k3 x3 (194.0 kN at 0.20196 s) falls between two
+    of them (191.9 kN read; 193.8 kN on the finer ones).  The estimate must equal the
+    closed form's own peak on the finer instants less its peak on the run's (no
+    vibrolib in those), to the solver's error; and the sampling error is of
+    another size than the solver's."""
+    import numpy as np
+    from vibrolib.scenes import penetration, run
+    from vibrolib.work_precision import estimate_errors, refined
+    params = dict(D=1e12)
+    t_end = 0.3
+    grid = np.linspace(0.0, t_end, 277)
+    model = penetration("impulse")
+    res = run(model, t_end, params=params, rtol=1e-8, t_eval=grid)
+    errors = estimate_errors(model, res, t_end, params=params, rtol=1e-8)
+    ref = SceneAExact(10.0, 5e6, 1e12, 2 * 0.5 * math.sqrt(5e6 * 10.0)).run(
+        t_end, impulses=impulse_train(600.0, 10.0, t_end))
+
+    def peak(times):
+        times = times[times >= t_end / 2]          # the metrics' window, second half
+        return 5e6 * float(np.max(ref.evaluate(times)[0]))
+    coarse, fine = peak(grid), peak(refined(grid))
+    assert fine - coarse > 1e-4 * fine                 # the grid misses the peak
+    assert errors["sampling"]["peak_medium_force"] == pytest.approx(fine - coarse, rel=1e-4)
+    assert errors["metrics"]["peak_medium_force"] < 1e-3 * (fine - coarse)
+    assert errors["sampling"]["slip_episodes"] == 0

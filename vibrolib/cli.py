@@ -336,6 +336,10 @@ def _human_errors(errors) -> list:
                  + "  (largest over the output instants)")
     lines.append("  metrics:    " + "  ".join(f"{k}={fmt(v)}"
                                             for k, v in errors["metrics"].items()))
+    if "sampling" in errors:
+        lines.append("  sampling:   " + "  ".join(f"{k}={fmt(v)}"
+                                                for k, v in errors["sampling"].items())
+                     + "  (each metric from the output instants against 4x finer ones)")
     lines.append("  events:     " + (f"instants within {fmt(errors['events_s'])} s"
                                      if errors["events_match"] else
                                      "the sequence of events differs from the reference's"))

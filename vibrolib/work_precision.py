@@ -100,6 +100,24 @@ EXACT_NOTE = ("the exact solver's result depends on rtol and atol only through i
               "error (scene A against an independent closed form: tests/test_scene_a_exact.py)")
 
 
+SAMPLING_REFINE = 4
+"""How much finer than a run's output instants :func:`estimate_errors` samples its
+reference to estimate the sampling error of the metrics."""
+
+
+def refined(grid, factor=SAMPLING_REFINE):
+    """``grid`` with every interval split into ``factor`` equal parts (the original
+    instants kept exactly; sorted, each instant once)."""
+    grid = np.asarray(grid, float)
+    if grid.size < 2:
+        return grid
+    parts = grid[:-1, None] + np.diff(grid)[:, None] * (np.arange(factor) / factor)
+    parts[:, 0] = grid[:-1]
+    # (instants closer than a rounding unit, as events beside output instants, would
+    # give repeated points)
+    return np.unique(np.append(parts.ravel(), grid[-1]))
+
+
 def error_reference(model, solver, rtol) -> tuple[str, str, float]:
     """The reference run that estimates the error of a run: ``(label, solver, rtol)``.
 
@@ -152,7 +170,12 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
         the largest difference of each of those variables over the run's
         output instants; ``events_s``: the largest difference of the event
         instants [s] (``None`` when the sequences of events differ);
-        ``events_match``; a ``note`` for the exact solver; ``error`` if the
+        ``events_match``; ``sampling``: for every metric, how much the
+        reference's value moves from the run's output instants to
+        :data:`SAMPLING_REFINE` times finer ones (peaks, means and the window's
+        end values are read from the output instants: their error from the
+        sampling, which the solver's does not include; ``None`` where a metric
+        is undefined); a ``note`` for the exact solver; ``error`` if the
         reference run failed.
     """
     from .scenes import metrics, run
@@ -178,6 +201,14 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
     theirs = metrics.scene_metrics(model, ref, window, params)
     out["metrics"] = {k: _difference(v, theirs.get(k)) for k, v in mine.items()
                       if k != "window"}
+    fine = run(model, t_end, params=params, rtol=ref_rtol, atol=ref_atol,
+               t_eval=refined(grid[grid <= ref.t[-1]]), solver=ref_solver,
+               on_failure="return", **options)
+    if fine.success:
+        dense = metrics.scene_metrics(model, fine, window, params)
+        out["sampling"] = {k: _difference(theirs.get(k), dense.get(k)) for k in out["metrics"]}
+    else:
+        out["sampling"] = {k: None for k in out["metrics"]}
     finals = model.system.final_variables()
     # a run that stopped early has no final values to compare (its metrics are None)
     out["final"] = {k: abs(result.final(name) - ref.final(name)) if result.success else None
