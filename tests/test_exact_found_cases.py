@@ -17,7 +17,11 @@ every excitation, exact and IDA against independent references) found:
   the stuck mode's yield guard starts exactly at zero with a rate of 1e-8 N/s
   and has a "maximum" of 1e-27 N 1e-19 s later, which was taken for a yield:
   yield and arrest logged again at the arrest's instant (positions right to
-  4e-15, the slip count one too many).
+  4e-15, the slip count one too many);
+* critical damping (zeta = 1) split by rounding into -681 +- 9e-6 i: the
+  grid step came from that "period" (3.3e4 s, two grid points up to the next
+  blow) and five of six yield-arrest pairs after blows were missed (x3, x4 off
+  by 66 %: silently wrong).
 
 Reference: the DOP853 event-driven solution of tests/references/scene_a.py
 (rtol 1e-12, no vibrolib inside); tolerance 1e-9 of the motion's scale in x3
@@ -128,3 +132,30 @@ def test_graze_floor_decides_a_maximum():
             assert hit is None
             continue
         assert hit == pytest.approx(h * (0.3 - math.sqrt(height / 1e-3)), rel=1e-9)
+
+
+def test_critical_damping_split_into_a_complex_pair_keeps_its_switches():
+    """Impulses on a preloaded medium at zeta = 1 exactly (the cross-check's seed
+    11, case 169): the stuck mode's double eigenvalue comes out as -680.85 +-
+    9.0e-6 i; its decay, not its "period", must size the first window's grid.
+    Six yield-arrest pairs as the closed form's, instants within 1e-12 s,
+    positions within 1e-12."""
+    P = dict(k3=4635523.710191818, D=135960.10987383637, zeta=1.0, W=92723.98071903412,
+             I=466.66992968334375, f=12.866527739576966)
+    t_end = 6.5 / P["f"]
+    c = 2 * P["zeta"] * math.sqrt(P["k3"] * M1)
+    ref = SceneAExact(M1, P["k3"], P["D"], c, W=P["W"])
+    ref.run(t_end, x0=min(P["W"], P["D"]) / P["k3"],
+            impulses=[(n / P["f"], P["I"]) for n in range(1, 7)])
+    want = [(t, n) for t, n in ref.events if n != "impulse"]
+    grid = np.linspace(0.0, t_end, 601)
+    res = run(penetration("impulse"), t_end, params=P, t_eval=grid, solver="exact",
+              rtol=1e-10, max_step=0.0)
+    got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
+    assert [g for _, g in got] == [n for _, n in want] == ["yield", "arrest"] * 6
+    assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-12
+    X, _, X4 = ref.evaluate(grid)
+    idx = np.searchsorted(res.t, grid, side="right") - 1
+    scale = max(np.abs(X).max(), P["D"] / P["k3"])
+    assert np.abs(res["bit.s"][idx] - X).max() < 1e-12 * scale
+    assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-12 * scale

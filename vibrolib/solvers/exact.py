@@ -187,7 +187,13 @@ class _Reduction:
         osc = np.abs(lam.imag)
         self.omega_max = float(osc.max()) if osc.size else 0.0
         real = np.abs(lam.real[osc <= 1e-9 * (np.abs(lam) + 1e-300)])
-        self.fast = np.sort(real[real > 0])
+        # the decay rates of every eigenvalue, real or not: a strongly damped
+        # oscillation decays much faster than its period (zeta = 1 split by rounding
+        # into -681 +- 9e-6 i gave a "period" of 7e5 s, a grid step of 3.3e4 s, and
+        # five yield-arrest pairs after blows were missed), so its decay gets the
+        # first window's extra points like a real one
+        decay = np.abs(lam.real)
+        self.fast = np.unique(decay[decay > 0])
         self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
         self._modal = None
 
