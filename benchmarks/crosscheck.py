@@ -61,6 +61,14 @@ first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
   of 1e-27 N 1e-19 s later was taken for a crossing (positions right to 4e-15,
   the slip count one too many); a maximum now counts only above its guard's
   rounding error (tests/test_exact_found_cases.py);
+* (seed 11, 200 impulse cases) zeta = 1 exactly on a preloaded medium (k3 =
+  4.636 MN/m, D = 136.0 kN, W = 92.7 kN, 466.7 N s at 12.9 Hz): rounding split
+  the stuck mode's double eigenvalue into -680.85 +- 9.0e-6 i, the exact
+  solver sized its grid by that "period" (a step of 3.3e4 s) and missed five
+  of six yield-arrest pairs after blows (x3, x4 66 % off: silently wrong); a
+  complex pair's decay now gets the first window's points like a real one
+  (tests/test_exact_found_cases.py).  The same seed's pulse case 194 made the
+  closed-form reference run without end (left out after REFERENCE_LIMIT);
 * scene A's stuck plug drifts by about 1e-22 m under IDA (x4 is an unknown
   with x4' = 0): why the error scale is max(|x3|, D / k3), never |x4| alone;
 * before the sweep path that needs no eigenvector basis, sweeps at zeta = 1
