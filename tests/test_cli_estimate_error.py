@@ -149,4 +149,4 @@ def test_sampling_error_of_a_peak_against_the_closed_form():
     assert fine - coarse > 1e-4 * fine                 # the grid misses the peak
     assert errors["sampling"]["peak_medium_force"] == pytest.approx(fine - coarse, rel=1e-4)
     assert errors["metrics"]["peak_medium_force"] < 1e-3 * (fine - coarse)
-    assert errors["sampling"]["slip_episodes"] == 0
+    assert errors["sampling"]["slip_episodes"] == 0 and errors["sampling_refine"] == 4

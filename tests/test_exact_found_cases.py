@@ -73,32 +73,38 @@ def test_sine_cases_against_the_reference(params):
     assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-8
 
 
-def test_arrest_at_rounding_velocity_is_not_a_new_yield():
-    """Impulses (the cross-check's seed 7, case 8): seven yield-arrest pairs as the
-    closed form's; the exact solver logged an eighth pair at 0.0541451 s, both
-    switches at the arrest's instant (a maximum of the yield guard below its
-    rounding error; since the root search's rework that maximum is also below
-    its resolution, see the next test).  Same switches, instants within 1e-12 s,
-    positions 1e-12."""
-    P = dict(k3=2761253.86875275, D=109890.99045738083, zeta=0.4257153221112693,
-             W=29712.114276319877, I=364.50121120676397, f=58.230542807685175)
-    t_end = 7.5 / P["f"]
+def _impulses_against_closed_form(P, blows, pairs):
+    """Scene A under ``blows`` impulses (``P``: the scene's parameters), exact at rtol
+    1e-10, against the closed form: ``pairs`` yield-arrest pairs as its, instants
+    within 1e-12 s, x3 and x4 within 1e-12 of the motion's scale."""
+    t_end = (blows + 0.5) / P["f"]
     c = 2 * P["zeta"] * math.sqrt(P["k3"] * M1)
     ref = SceneAExact(M1, P["k3"], P["D"], c, W=P["W"])
     ref.run(t_end, x0=min(P["W"], P["D"]) / P["k3"],
-            impulses=[(n / P["f"], P["I"]) for n in range(1, 8)])
+            impulses=[(n / P["f"], P["I"]) for n in range(1, blows + 1)])
     want = [(t, n) for t, n in ref.events if n != "impulse"]
     grid = np.linspace(0.0, t_end, 601)
     res = run(penetration("impulse"), t_end, params=P, t_eval=grid, solver="exact",
               rtol=1e-10, max_step=0.0)
     got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
-    assert [g for _, g in got] == [n for _, n in want] == ["yield", "arrest"] * 7
+    assert [g for _, g in got] == [n for _, n in want] == ["yield", "arrest"] * pairs
     assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-12
     X, _, X4 = ref.evaluate(grid)
     idx = np.searchsorted(res.t, grid, side="right") - 1
     scale = max(np.abs(X).max(), P["D"] / P["k3"])
     assert np.abs(res["bit.s"][idx] - X).max() < 1e-12 * scale
     assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-12 * scale
+
+
+def test_arrest_at_rounding_velocity_is_not_a_new_yield():
+    """Impulses (the cross-check's seed 7, case 8): seven yield-arrest pairs as the
+    closed form's; the exact solver logged an eighth pair at 0.0541451 s, both
+    switches at the arrest's instant (a maximum of the yield guard below its
+    rounding error; since the root search's rework that maximum is also below
+    its resolution, see the next test)."""
+    _impulses_against_closed_form(
+        dict(k3=2761253.86875275, D=109890.99045738083, zeta=0.4257153221112693,
+             W=29712.114276319877, I=364.50121120676397, f=58.230542807685175), 7, 7)
 
 
 def _poly_root(coef, floor):
@@ -138,24 +144,7 @@ def test_critical_damping_split_into_a_complex_pair_keeps_its_switches():
     """Impulses on a preloaded medium at zeta = 1 exactly (the cross-check's seed
     11, case 169): the stuck mode's double eigenvalue comes out as -680.85 +-
     9.0e-6 i; its decay, not its "period", must size the first window's grid.
-    Six yield-arrest pairs as the closed form's, instants within 1e-12 s,
-    positions within 1e-12."""
-    P = dict(k3=4635523.710191818, D=135960.10987383637, zeta=1.0, W=92723.98071903412,
-             I=466.66992968334375, f=12.866527739576966)
-    t_end = 6.5 / P["f"]
-    c = 2 * P["zeta"] * math.sqrt(P["k3"] * M1)
-    ref = SceneAExact(M1, P["k3"], P["D"], c, W=P["W"])
-    ref.run(t_end, x0=min(P["W"], P["D"]) / P["k3"],
-            impulses=[(n / P["f"], P["I"]) for n in range(1, 7)])
-    want = [(t, n) for t, n in ref.events if n != "impulse"]
-    grid = np.linspace(0.0, t_end, 601)
-    res = run(penetration("impulse"), t_end, params=P, t_eval=grid, solver="exact",
-              rtol=1e-10, max_step=0.0)
-    got = [(e.t, e.guard) for e in res.events if e.kind == "guard"]
-    assert [g for _, g in got] == [n for _, n in want] == ["yield", "arrest"] * 6
-    assert max(abs(a - b) for (a, _), (b, _) in zip(got, want)) < 1e-12
-    X, _, X4 = ref.evaluate(grid)
-    idx = np.searchsorted(res.t, grid, side="right") - 1
-    scale = max(np.abs(X).max(), P["D"] / P["k3"])
-    assert np.abs(res["bit.s"][idx] - X).max() < 1e-12 * scale
-    assert np.abs(res["medium.plug.s"][idx] - X4).max() < 1e-12 * scale
+    Six yield-arrest pairs as the closed form's (one before the fix)."""
+    _impulses_against_closed_form(
+        dict(k3=4635523.710191818, D=135960.10987383637, zeta=1.0, W=92723.98071903412,
+             I=466.66992968334375, f=12.866527739576966), 6, 6)

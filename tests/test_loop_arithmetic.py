@@ -25,6 +25,15 @@ from vibrolib.solvers import hybrid
 def scene():
     """A short scene-A run that compiles its modes; the run object is kept."""
     model = penetration("impulse", I=600.0, f=15.0, k3=5e6, D=1.4e5, zeta=0.5)
+    res, kept = _run_kept(model, 0.3)
+    assert res.success and len(res.events) > 10
+    modes = [m for m in model._modes.values() if m.guards]
+    assert len(modes) >= 3
+    return kept, modes
+
+
+def _run_kept(model, t_end, **params):
+    """An exact run of ``model``, and the loop's run object (its ``p`` and state)."""
     runs = []
     original = hybrid._Run.run
 
@@ -34,13 +43,10 @@ def scene():
 
     hybrid._Run.run = keep
     try:
-        res = run(model, 0.3, solver="exact", rtol=1e-8)
+        res = run(model, t_end, params=params or None, solver="exact", rtol=1e-8)
     finally:
         hybrid._Run.run = original
-    assert res.success and len(res.events) > 10
-    modes = [m for m in model._modes.values() if m.guards]
-    assert len(modes) >= 3
-    return runs[-1], modes
+    return res, runs[-1]
 
 
 def _states(mode, rng, count=200):
@@ -196,22 +202,11 @@ def linear_modes(scene):
     r, modes = scene
     out = [(mode, r.p) for mode in modes]
     sweep = model_for(SweepPenetration)
-    runs = []
-    original = hybrid._Run.run
-
-    def keep(self):
-        runs.append(self)
-        return original(self)
-
-    hybrid._Run.run = keep
-    try:
-        # (the sweep of Figs. 3-6 near the first resonance: touches, yields, separations)
-        res = run(sweep, 0.1, params=dict(k3=5e6, rate=1.0, f0=100.0, zeta=0.1, W=6.5e4,
-                                          F0=1e4, D=1e5), solver="exact", rtol=1e-8)
-    finally:
-        hybrid._Run.run = original
+    # (the sweep of Figs. 3-6 near the first resonance: touches, yields, separations)
+    res, kept = _run_kept(sweep, 0.1, k3=5e6, rate=1.0, f0=100.0, zeta=0.1, W=6.5e4,
+                          F0=1e4, D=1e5)
     assert res.success and res.events
-    out += [(mode, runs[-1].p) for mode in sweep._modes.values() if mode.n]
+    out += [(mode, kept.p) for mode in sweep._modes.values() if mode.n]
     assert any(m.offset_varies for m, _ in out) and not all(m.offset_varies for m, _ in out)
     return out
 

@@ -339,7 +339,8 @@ def _human_errors(errors) -> list:
     if "sampling" in errors:
         lines.append("  sampling:   " + "  ".join(f"{k}={fmt(v)}"
                                                 for k, v in errors["sampling"].items())
-                     + "  (each metric from the output instants against 4x finer ones)")
+                     + f"  (each metric from the output instants against "
+                       f"{errors['sampling_refine']}x finer ones)")
     lines.append("  events:     " + (f"instants within {fmt(errors['events_s'])} s"
                                      if errors["events_match"] else
                                      "the sequence of events differs from the reference's"))

@@ -172,10 +172,10 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
         instants [s] (``None`` when the sequences of events differ);
         ``events_match``; ``sampling``: for every metric, how much the
         reference's value moves from the run's output instants to
-        :data:`SAMPLING_REFINE` times finer ones (peaks, means and the window's
-        end values are read from the output instants: their error from the
-        sampling, which the solver's does not include; ``None`` where a metric
-        is undefined); a ``note`` for the exact solver; ``error`` if the
+        ``sampling_refine`` (:data:`SAMPLING_REFINE`) times finer ones (peaks,
+        means and the window's end values are read from the output instants:
+        their error from the sampling, which the solver's does not include;
+        ``None`` where a metric is undefined); a ``note`` for the exact solver; ``error`` if the
         reference run failed.
     """
     from .scenes import metrics, run
@@ -201,6 +201,7 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
     theirs = metrics.scene_metrics(model, ref, window, params)
     out["metrics"] = {k: _difference(v, theirs.get(k)) for k, v in mine.items()
                       if k != "window"}
+    out["sampling_refine"] = SAMPLING_REFINE
     fine = run(model, t_end, params=params, rtol=ref_rtol, atol=ref_atol,
                t_eval=refined(grid[grid <= ref.t[-1]]), solver=ref_solver,
                on_failure="return", **options)

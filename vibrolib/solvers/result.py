@@ -34,6 +34,26 @@ _FIELDS = ("t", "component", "guard", "mode_before", "mode_after", "state_before
            "state_after", "kind")
 
 
+class _States:
+    """An EventRecord's ``state_before``/``state_after``: a dict, built from the
+    record's :class:`StateValues` (kept in ``slot``) on first access."""
+
+    def __init__(self, slot):
+        self.slot = slot
+
+    def __get__(self, record, owner=None):
+        if record is None:
+            return self
+        value = getattr(record, self.slot)
+        if isinstance(value, StateValues):
+            value = value.as_dict()
+            setattr(record, self.slot, value)
+        return value
+
+    def __set__(self, record, value):
+        setattr(record, self.slot, value)
+
+
 class EventRecord:
     """One event: a mode switch, a time event or an impulse.
 
@@ -57,25 +77,8 @@ class EventRecord:
         self._after = state_after
         self.kind = kind
 
-    @property
-    def state_before(self) -> dict:
-        if isinstance(self._before, StateValues):
-            self._before = self._before.as_dict()
-        return self._before
-
-    @state_before.setter
-    def state_before(self, value):
-        self._before = value
-
-    @property
-    def state_after(self) -> dict:
-        if isinstance(self._after, StateValues):
-            self._after = self._after.as_dict()
-        return self._after
-
-    @state_after.setter
-    def state_after(self, value):
-        self._after = value
+    state_before = _States("_before")
+    state_after = _States("_after")
 
     def _fields(self):
         return tuple(getattr(self, f) for f in _FIELDS)
