@@ -159,6 +159,12 @@ def check_a(model, family, solver, case):
                     t_end=t_end)
     cpu = time.process_time() - t0
     idx = np.searchsorted(res.t, grid, side="right") - 1
+    # each compared value must be the run's at its grid instant (an instant within
+    # the loop's rounding, 1e-13 s, after an event is the event's)
+    off = np.abs(res.t[np.maximum(idx, 0)] - grid)
+    if idx.min() < 0 or off.max() > 1e-13 * max(1.0, grid[-1]):
+        return dict(ok=False, error=f"output instant missing: {off.max():.3g} s off",
+                    params=params, t_end=t_end)
     scale = max(np.abs(X).max(), params["D"] / params["k3"])
     err = max(np.abs(res["bit.s"][idx] - X).max(), np.abs(res["medium.plug.s"][idx] - X4).max())
     err = float(err / scale)

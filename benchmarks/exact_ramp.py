@@ -104,8 +104,12 @@ def main(argv=None):
     base, table = {}, []
     for case, solver, rtol, tm, dt, dx, nev, steps in rows:
         base.setdefault(case, tm)
-        cells = [case, solver, f"{rtol:.0e}", f"{tm:.4f}", f"{base[case] / tm:.1f}x",
-                 f"{dt:.2e}", "-" if math.isnan(dx) else f"{dx:.1e}", str(nev), str(steps)]
+        # (the exact solver's rtol only sizes guard bands: "bands 1e-08"; an event
+        # error is "counts differ" where the sequences differ, never a bare time)
+        cells = [case, solver, f"bands {rtol:.0e}" if solver == "exact" else f"{rtol:.0e}",
+                 f"{tm:.4f}", f"{base[case] / tm:.1f}x",
+                 "counts differ" if math.isnan(dt) else f"{dt:.2e}",
+                 "-" if math.isnan(dx) else f"{dx:.1e}", str(nev), str(steps)]
         table.append(cells)
         print("| " + " | ".join(cells) + " |")
     with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "exact_ramp.csv"),

@@ -107,11 +107,13 @@ def one_run(k3, rate, f0, f1, fast):
     t_end = (f1 - f0) / rate
     times = model.system.output_times(parameter_values(model.system, params), t_end,
                                       per_cycle=16)
-    t0 = time.process_time()
-    res = run(model, t_end, params=params, rtol=figures.SWEEP_TOL[0],
-              atol=figures.SWEEP_TOL[1], t_eval=times, solver="exact", max_step=0.0)
-    cpu = time.process_time() - t0
-    ExactSolver._sweep_fast = True
+    try:
+        t0 = time.process_time()
+        res = run(model, t_end, params=params, rtol=figures.SWEEP_TOL[0],
+                  atol=figures.SWEEP_TOL[1], t_eval=times, solver="exact", max_step=0.0)
+        cpu = time.process_time() - t0
+    finally:
+        ExactSolver._sweep_fast = True
     return cpu, res, times
 
 

@@ -1125,6 +1125,7 @@ class ExactSolver(Integrator):
                 have += take
                 if have < K1:
                     bp = bp * bp
+            # (a caller's own table may give only M: its real and imaginary parts then)
             Mri = sd["Mri"][q] if "Mri" in sd else np.stack([M.real, M.imag], 1).reshape(
                 2 * K1, K1)
             out.append(U.reshape(2 * K1, taus.size).T @ Mri)
@@ -1585,12 +1586,9 @@ class ExactSolver(Integrator):
             # x_sw'' = A e_x sigma + e_x sigma'), with sigma's derivatives there
             v = self.gw_three @ self.w0
             v[:self.m] += self.gc
-            for (ex, ez, al, be, ph, *_), gs, gsp, gxe, gxae in zip(
-                    self.sweeps, self.gs, self.gsp, self.gx_e, self.gx_ae):
-                sn, cs = math.sin(ph), math.cos(ph)
-                s0, s1 = sn, be * cs
-                s2 = 2 * al * cs - be * be * sn
-                s3 = -be ** 3 * cs - 6 * al * be * sn
+            for sig, gs, gsp, gxe, gxae in zip(self._sigma(0.0), self.gs, self.gsp,
+                                               self.gx_e, self.gx_ae):
+                s0, s1, s2, s3 = sig[:4]
                 v += np.concatenate([gs * s0 + gsp * s1,
                                      gxe * s0 + gs * s1 + gsp * s2,
                                      gxae * s0 + gxe * s1 + gs * s2 + gsp * s3])

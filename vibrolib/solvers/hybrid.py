@@ -238,13 +238,15 @@ class _Run:
                         # instant, as below); the last is ``r``, handled below as a
                         # single step's (its start is the last row)
                         self._check_finite(mode, T, Y, YP)
-                        moved = np.diff(T, prepend=seg.t[-1] if seg.t else -math.inf) != 0
+                        h = np.diff(T, prepend=t)
+                        moved = h != 0
+                        if seg.t:
+                            moved[0] = T[0] != seg.t[-1]
                         if moved.all():
                             seg.add_many(T, Y, YP)
                         else:
                             seg.add_many(T[moved], Y[moved], YP[moved])
-                        h = np.diff(T, prepend=t)
-                        h = h[h > 0]
+                        h = h[moved]
                         if h.size:
                             h_last = float(h[-1])     # the last step that advanced
                         t_before, y_before, yp_before = float(T[-1]), Y[-1], YP[-1]

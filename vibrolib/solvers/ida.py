@@ -40,6 +40,8 @@ from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Inte
 
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
+_EPS = float(np.finfo(float).eps)
+
 ROUNDING_FLOOR = 100.0
 """No absolute tolerance below ``ROUNDING_FLOOR * eps * |y|max``: IDA's error test
 compares differences of the solution history, whose rounding error is some tens of
@@ -345,10 +347,11 @@ class IDASolver(Integrator):
         of a time event), IDA refuses to start ("tout too close to t0"): the stop is
         reached already, a TSTOP return at the start state."""
         nat = self.native
-        if nat is None or self._start is None or nat.num_steps() != 0:
+        if nat is None or self._start is None:
             return None
         t0, y0, yp0 = self._start
-        if tstop - t0 > 4 * np.finfo(float).eps * max(abs(t0), abs(tstop)):
+        # (the time test first: it is Python, the step count a C call)
+        if tstop - t0 > 4 * _EPS * max(abs(t0), abs(tstop)) or nat.num_steps() != 0:
             return None
         # stamped tstop (at most 4 rounding units of t later: the state's change over
         # them is below its own rounding), so that the loop sees the stop reached and

@@ -340,8 +340,3 @@ def _state_index(mode):
         named = mode._state_index = ([path_of(mode.y_syms[i]) for i in idx], idx,
                                      idx.size == mode.n)
     return named
-
-
-def state_dict(mode, y) -> dict:
-    """Names and values of the differential variables of ``mode``."""
-    return StateValues(mode, y).as_dict()
