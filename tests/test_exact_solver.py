@@ -277,18 +277,26 @@ def test_free_oscillator():
 
 
 def test_long_advance_returns_every_max_windows(monkeypatch):
-    """8000 periods without an event: the solver scans 2560 windows of 64 grid steps
-    (h = 2^-6 s) and returns to the loop after every MAX_WINDOWS = 1000 of them (the
-    loop checks for an interrupt at each return): 3 returns.  The phase w t reaches
-    5e4 rad, whose rounding (5.5e-12) bounds the comparison with cos/sin."""
-    from vibrolib.solvers.exact import MAX_WINDOWS
+    """8000 periods without an event (160 000 grid steps of h = 2^-6 s): the windows
+    grow from 64 grid steps, doubling while none holds a root, to 512 (WINDOW_GROWTH),
+    so 315 windows in all; with MAX_WINDOWS set to 100 the solver returns to the loop
+    (which checks for an interrupt at each return) after every 100 of them: 4 returns.
+    The phase w t reaches 5e4 rad, whose rounding (5.5e-12) bounds the comparison
+    with cos/sin."""
+    from vibrolib.solvers import exact as exact_module
+    monkeypatch.setattr(exact_module, "MAX_WINDOWS", 100)
     calls = counted_steps(monkeypatch)
     w, T = math.sqrt(400.0), 2500.0
     t = np.linspace(0, T, 5001)
     res = vl.simulate(oscillator(), T, init={"mass.s": 0.01, "mass.v": -0.3}, t_eval=t,
                       **EXACT)
-    windows = T / 2.0 ** -6 / 64
-    assert calls["n"] == math.ceil(windows / MAX_WINDOWS)
+    steps, windows, span = T / 2.0 ** -6, 0, exact_module.WINDOW
+    while steps > 0:
+        steps -= span
+        windows += 1
+        span = min(2 * span, exact_module.WINDOW * exact_module.WINDOW_GROWTH)
+    assert windows == 315
+    assert calls["n"] == math.ceil(windows / 100)
     want = 0.01 * np.cos(w * t) - 0.3 / w * np.sin(w * t)
     np.testing.assert_allclose(on_grid(res, "mass.s", t), want, rtol=0, atol=1e-11 * 0.02)
 

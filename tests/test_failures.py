@@ -585,3 +585,26 @@ def test_failure_message_names_the_integrator():
     text = diag.diagnose(mode, 0.5, np.zeros(mode.n), np.zeros(mode.n), "a test")
     assert text.startswith("The exact solver failed at t = 0.5 s: a test."), text
     assert "IDA" not in text
+
+
+def test_numeric_failure_while_a_guard_is_one_symbol():
+    """A slipping plug's arrest guard is the bit's velocity alone (one sympy symbol,
+    which substitutes to a Python float, not a sympy number): the diagnosis of a
+    numeric failure in that mode evaluated it with ``.evalf()`` and crashed with an
+    AttributeError instead of raising the SimulationError that names the push."""
+    from networks import D, K3, M1
+    bit, rock = vl.Mass("bit", m=M1), vl.Fixed("rock")
+    plug = vl.PrandtlPlug("medium", k=K3, D=D)
+    # 1.5 D pushes the plug into slip at once; sqrt(0.05 - s) fails at s = 0.05 m
+    push = vl.PrescribedForce("push", force=1.5 * D + sp.sqrt(0.05 - bit.s))
+    model = build([bit, rock, plug, push],
+                  [vl.connect(bit.flange_b, plug.flange_a, push.flange),
+                   vl.connect(plug.flange_b, rock.flange)])
+    slipping = model.mode(("closed", "slipping"))
+    assert any(e.is_Symbol for e in slipping.guard_exprs)
+    with pytest.raises(vl.SimulationError, match=both(r"t = [0-9.]+ s", "medium.plug=slipping",
+                                                       "push")) as info:
+        vl.simulate(model, 1.0)
+    res = info.value.result
+    assert_partial(res)
+    assert 0.04 < res["bit.s"][-1] <= 0.05

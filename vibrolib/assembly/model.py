@@ -333,7 +333,8 @@ class CompiledMode:
                 ref = self.refs[s]
                 if ref.startswith("yp["):
                     values[s] = float(yp[int(ref[3:-1])])
-        return expr.xreplace(values).evalf()
+        # (an expression that is one symbol becomes a Python float)
+        return sp.sympify(expr.xreplace(values)).evalf()
 
     def describe_equation(self, i: int) -> str:
         return self.origins[i].describe()

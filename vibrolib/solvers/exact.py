@@ -122,7 +122,15 @@ GRID_PER_PERIOD = 16
 """Grid points per shortest period (oscillation of the mode or of the forcing)."""
 
 WINDOW = 64
-"""Grid intervals evaluated at once (one vectorised evaluation of the guards)."""
+"""Grid intervals evaluated at once (one vectorised evaluation of the guards) in the
+first window of a segment."""
+
+WINDOW_GROWTH = 8
+"""A window without a root is followed by one twice as long, up to this many times
+``WINDOW`` intervals: a long stretch without switches (a sweep far from resonance)
+is scanned in few vectorised evaluations; a window is reckoned in blocks of
+``WINDOW`` intervals, each block from the end of the one before, as consecutive
+windows were."""
 
 LADDER = 60
 """Levels of the bisection: ``h / 2^60`` is below the rounding of any instant."""
@@ -143,6 +151,7 @@ TAYLOR_TOL = 1e-20
 
 _CACHE_SIZE = 64
 _POW = np.arange(max(WINDOW, 64) + 1, dtype=float)
+_STEPS = np.arange(WINDOW * WINDOW_GROWTH + 1, dtype=float)       # grid offsets / h
 _SAMPLES = np.linspace(0.0, 1.0, 17)[None, :] ** _POW[:, None]    # s^j at 17 points
 _CURV = _POW * (_POW - 1.0)                                      # j (j - 1)
 _POW4 = np.arange(_POW.size) % 4
@@ -474,6 +483,7 @@ class ExactSolver(Integrator):
         self._front, self._wfront, self._root = 0.0, self.w0, None   # scan frontier
         self._xfront = np.zeros(self.nx)        # the sweeps' response there
         self.first_window = True
+        self._window = WINDOW   # intervals of the next window (grows while none has a root)
         self.history = []       # (taus, W, h, ladder) of every window of this segment
 
     def _matrices(self, red, p):
@@ -902,16 +912,23 @@ class ExactSolver(Integrator):
         return np.matmul(Phi, W[:, :, None])[:, :, 0]
 
     def _scan_window(self, tau_stop):
-        """Grid and scan of the next window from the frontier (at most WINDOW steps
-        of ``h``, never past ``tau_stop``); stores the first root found."""
+        """Grid and scan of the next window from the frontier (``self._window``
+        steps of ``h``, see :data:`WINDOW_GROWTH`, never past ``tau_stop``); stores
+        the first root found."""
         tau_a, w_a = self._front, self._wfront
         h = self._grid_step(tau_stop)
-        k = min(WINDOW, int(math.floor((tau_stop - tau_a) / h)))
-        taus = tau_a + h * _POW[:k + 1]
+        span = self._window
+        k = min(span, int(math.floor((tau_stop - tau_a) / h)))
+        taus = tau_a + h * _STEPS[:k + 1]
         powers, ladder = self._propagators(h)
         N = self.N
         self._eps = 1e-4 * h
-        W = (powers.reshape(-1, N)[:(k + 1) * N] @ w_a).reshape(k + 1, N)
+        W = np.empty((k + 1, N))
+        W[0] = w_a
+        flat = powers.reshape(-1, N)
+        for i0 in range(0, max(k, 1), WINDOW):     # blocks of WINDOW intervals
+            L = min(WINDOW, k - i0)
+            W[i0:i0 + L + 1] = (flat[:(L + 1) * N] @ W[i0]).reshape(L + 1, N)
         regular = True          # taus are tau_a + i h (extra points or the stop: not)
         if self.first_window and self.red.fast.size:
             lam = self.red.fast[self.red.fast * h > 1.0]
@@ -929,7 +946,7 @@ class ExactSolver(Integrator):
                     taus, W = taus[order], W[order]
                     keep = np.concatenate([[True], np.diff(taus) > 0])
                     taus, W = taus[keep], W[keep]
-        if k < WINDOW and taus[-1] < tau_stop:
+        if k < span and taus[-1] < tau_stop:
             # the stop itself, from the last grid point (less than h before it)
             We = self._from_grid(W[-1:], [tau_stop - taus[-1]], h, ladder)
             regular = False
@@ -969,6 +986,8 @@ class ExactSolver(Integrator):
             self._front, self._wfront = found[0], found[1]
             self._xfront = None         # at the root: from the window if asked for
         else:
+            if k == span:
+                self._window = min(2 * span, WINDOW * WINDOW_GROWTH)
             self._front, self._wfront = float(taus[-1]), W[-1]
             if XS is not None:
                 self._xfront = XS[-1]
@@ -1043,12 +1062,12 @@ class ExactSolver(Integrator):
             M = [_phase_series(sw[2] * h * h, K) for sw in self.sweeps]
             # a regular window's offsets from its first instant: the grid points and
             # the quadrature nodes after each (_grid_sweeps)
-            U1 = (h * _POW[:WINDOW + 1])[:, None] + np.concatenate([[0.0], nodes * h])[None, :]
+            U1 = (h * _STEPS)[:, None] + np.concatenate([[0.0], nodes * h])[None, :]
             got = dict(K=K, P=P, R=R, PhiA=PhiA, nodes=nodes, V=V, PA=PA, T=T, M=M,
                        Mri=[np.stack([Mq.real, Mq.imag], 1).reshape(2 * K + 2, K + 1)
                             for Mq in M], U1=U1,
                        U2=[sw[2] * U1 * U1 for sw in self.sweeps],
-                       D2=[2 * sw[2] * h * _POW[:WINDOW + 1] for sw in self.sweeps],
+                       D2=[2 * sw[2] * h * _STEPS for sw in self.sweeps],
                        PRf=np.concatenate([P] + R, axis=2).reshape(K, -1))
             # [y, y'](s) = sum_j s^j z Y_j, z = [w, x_sw, sigma per sweep]:
             # y = Cy w + Ey x_sw + ey sigma, y' = Cyp w + Ey A x_sw + Ey e_x sigma + ey sigma'
@@ -1195,10 +1214,11 @@ class ExactSolver(Integrator):
             L = np.diff(taus)
             full = np.abs(L - h) <= 1e-12 * h
             lead = n if full.all() else int(np.argmin(full))
-        if lead:
-            k = lead * nx
-            X[1:lead + 1] = ((sd["T"][:k, :k] @ b[:lead].ravel()).reshape(lead, nx)
-                             + sd["PA"][1:lead + 1] @ X[0])
+        for i0 in range(0, lead, WINDOW):       # blocks of WINDOW intervals
+            nb = min(WINDOW, lead - i0)
+            k = nb * nx
+            X[i0 + 1:i0 + nb + 1] = ((sd["T"][:k, :k] @ b[i0:i0 + nb].ravel()).reshape(nb, nx)
+                                     + sd["PA"][1:nb + 1] @ X[i0])
         for i in range(lead, n):
             if full[i]:
                 X[i + 1] = sd["PhiA"] @ X[i] + b[i]
