@@ -305,6 +305,29 @@ def test_the_rop_figures_are_sweeps_over_d():
     assert scene == "self-excited" and all(c["f"] == 15.0 for c in cases)
 
 
+def test_figure_13_runs_each_distinct_case_once():
+    """At k3 = 3 MN/m the 'same dashpot' family is the 'same zeta' family (zeta = 0.5,
+    the default) and lam = 1 is the default case at D = 40 N: 55 runs for 63 points;
+    every point reads a run whose parameters, defaults filled in, equal its own."""
+    import math
+    from vibrolib.figures import FULL, QUICK, _se13_cases, _se13_runs
+    from vibrolib.scenes import CoupledSelfExcited
+    declared = CoupledSelfExcited.declared_parameters()
+
+    def full(case):
+        return {**{n: declared[n].default for n in ("k3", "D", "zeta", "lam")}, **case}
+
+    for settings, distinct in ((FULL, 55), (QUICK, 17)):
+        cases, row_of = _se13_runs(settings)
+        tagged = _se13_cases(settings)
+        assert len(cases) == distinct and len(row_of) == len(tagged)
+        for tag, case in tagged:
+            got, want = full(cases[row_of[tag]]), full(case)
+            assert got.keys() == want.keys()
+            assert all(math.isclose(got[k], want[k], rel_tol=1e-12) if isinstance(want[k], float)
+                       else got[k] == want[k] for k in want)
+
+
 @pytest.mark.slow
 def test_figure_10_through_the_sweep(tmp_path):
     from vibrolib.figures import FIGURES, QUICK, render_all

@@ -619,6 +619,31 @@ def _se13_cases(s):
     return out
 
 
+def _se13_runs(s):
+    """``(cases, row_of)``: Fig. 13's distinct runs and, per tag, the row of its run.
+
+    Cases that are the same run are run once: at k3 = 3 MN/m the coupled
+    default's dashpot is zeta = 0.5 (the default), so each ``("c3", 3e6, D)`` is
+    ``("zeta", 3e6, D)``, and ``("lam", 1.0)`` is ``("zeta", 3e6, 40.0)`` (8 of 63
+    runs).  Cases are compared on their values with the scene's defaults filled
+    in, to 12 significant digits (a dashpot computed back from zeta may differ from
+    the default in the last digit)."""
+    from .scenes import CoupledSelfExcited
+    declared = CoupledSelfExcited.declared_parameters()
+    cases, row_of, seen = [], {}, {}
+    for tag, case in _se13_cases(s):
+        full = {k: v for k, v in case.items()}
+        for name in ("k3", "D", "zeta", "lam"):
+            full.setdefault(name, declared[name].default)
+        key = tuple(sorted((k, float(f"{v:.12g}") if isinstance(v, float) else v)
+                           for k, v in full.items()))
+        if key not in seen:
+            seen[key] = len(cases)
+            cases.append(case)
+        row_of[tag] = seen[key]
+    return cases, row_of
+
+
 class Fig13(Figure):
     number = 13
     solver = SCENE_B_SOLVER
@@ -626,11 +651,11 @@ class Fig13(Figure):
     paper = "Fig. 13: ROP against P/D for several k3 at 15 Hz; harder media drill faster"
 
     def sweeps(self, s):
-        return {"se13": ("self-excited", [case for _, case in _se13_cases(s)])}
+        return {"se13": ("self-excited", _se13_runs(s)[0])}
 
     def draw(self, fig, data, s):
         rows = data["se13"]
-        row = {tag: rows.iloc[i] for i, (tag, _) in enumerate(_se13_cases(s))}
+        row = {tag: rows.iloc[i] for tag, i in _se13_runs(s)[1].items()}
         ax1, ax2 = fig.subplots(1, 2)
         for c, k3 in zip(["C0", "C1", "C2", "C3"], s.se_k3):
             for kind, ls, label in (("c3", "-", f"k3 = {k3 / 1e6:g} MN/m"), ("zeta", ":", None)):
