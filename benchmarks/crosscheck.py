@@ -68,7 +68,10 @@ first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
   of six yield-arrest pairs after blows (x3, x4 66 % off: silently wrong); a
   complex pair's decay now gets the first window's points like a real one
   (tests/test_exact_found_cases.py).  The same seed's pulse case 194 made the
-  closed-form reference run without end (left out after REFERENCE_LIMIT);
+  closed-form reference run without end: the bit back at the surface (psi =
+  0+, v ~ -1e-17 m/s) when a pulse starts was taken for a separation and the
+  push for a touch at the same instant, again and again; a dip within the
+  rounding of psi is no separation now (tests/test_scene_a_exact.py);
 * scene A's stuck plug drifts by about 1e-22 m under IDA (x4 is an unknown
   with x4' = 0): why the error scale is max(|x3|, D / k3), never |x4| alone;
 * before the sweep path that needs no eigenvector basis, sweeps at zeta = 1
@@ -233,11 +236,12 @@ def _passes(results) -> str:
 
 
 REFERENCE_LIMIT = 120
-"""Wall seconds a reference may take for one case: the closed form of
-tests/references/scene_a.py can run without end on a case (seed 11, pulses,
-case 194: k3 = 3.267 MN/m, D = 198.1 kN, zeta = 1.035, W = 0, 179 kN at 12.9
-Hz; its event list grew to 3.6 GB in 30 min while both vibrolib solvers took
-under 1.3 s); such a case is left out and counted."""
+"""Wall seconds a reference may take for one case; a case whose reference takes
+longer is left out and counted.  (The closed form of tests/references/scene_a.py
+once ran without end on seed 11's pulse case 194: k3 = 3.267 MN/m, D = 198.1 kN,
+zeta = 1.035, W = 0, 179 kN at 12.9 Hz; its event list grew to 3.6 GB in 30 min
+while both vibrolib solvers took under 1.3 s.  Fixed; the limit stays as a
+guard.)"""
 
 
 class _ReferenceTimeout(Exception):

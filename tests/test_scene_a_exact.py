@@ -147,3 +147,44 @@ def test_pulse_train():
     assert [g for g, _ in edges_logged] == [g for g, _ in want]
     np.testing.assert_allclose([t for _, t in edges_logged], [t for _, t in want],
                                rtol=1e-14)
+
+
+def test_the_reference_turns_a_rounding_dip_at_a_pulse_edge_into_no_separation():
+    """Over-damped, no preload (crosscheck --seed 11, pulse case 194): after the first
+    pulse the bit creeps back to the surface, psi = 0+ with v ~ -1e-17 m/s, when the
+    next pulse starts.  The closed form took that for a separation, the push for a
+    touch at the same instant, and so on (over 170 000 events at t = 2/f in 20 s,
+    without end); the free motion's dip, v^2 / (2 a), is ~1e-34 m, far inside the rounding of
+    psi: no separation.  The reference now logs one touch, as vibrolib's exact solver
+    and IDA do, and the trajectories agree to 1e-10 of the motion's scale.  (Without
+    the fix the reference never returns: it is stopped after 60 s, a failure.)"""
+    import signal
+    from vibrolib.scenes import penetration, run
+
+    def alarm(signum, frame):
+        raise TimeoutError("the reference did not finish in 60 s (it chatters)")
+    P = dict(k3=3266977.762971906, D=198110.73988940637, zeta=1.035226298702804, W=0.0,
+             F0=179059.14742585612, tau=0.002, f=12.88315105041113)
+    blows, m1 = 7, 10.0
+    t_end = (blows + 0.5) / P["f"]
+    times = [n / P["f"] for n in range(1, blows + 1)]
+    edges = sorted([(t, P["F0"]) for t in times] + [(t + P["tau"], 0.0) for t in times])
+    ref = SceneAExact(m1, P["k3"], P["D"], 2 * P["zeta"] * math.sqrt(P["k3"] * m1))
+    old = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(60)
+    try:
+        ref.run(t_end, force_edges=edges)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert [n for _, n in ref.events] == ["touch"]
+    grid = np.linspace(0.0, t_end, 601)
+    X, _, X4 = ref.evaluate(grid)
+    for solver, bound in (("exact", 1e-10), ("ida", 1e-6)):
+        res = run(penetration("pulse"), t_end, params=P, t_eval=grid, solver=solver,
+                  rtol=1e-10, **({"max_step": 0.0} if solver == "exact" else {}))
+        assert [e.guard for e in res.events if e.kind == "guard"] == ["touch"]
+        idx = np.searchsorted(res.t, grid, side="right") - 1
+        scale = max(np.abs(X).max(), P["D"] / P["k3"])
+        assert np.abs(res["bit.s"][idx] - X).max() < bound * scale
+        assert np.abs(res["medium.plug.s"][idx] - X4).max() < bound * scale

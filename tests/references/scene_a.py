@@ -188,7 +188,7 @@ class SceneAExact:
                 if k * psi >= D - tol and (v > 0 or (v == 0 and acc > 0)):
                     mode = "slipping"
                     continue
-                if psi <= eps and v < 0:
+                if psi <= eps and v < 0 and not self._dips_within(psi, v, F, eps):
                     mode = "open"
                     continue
             if mode == "slipping":
@@ -198,6 +198,17 @@ class SceneAExact:
                     continue
             return mode
         raise RuntimeError("reference mode selection does not settle")
+
+    def _dips_within(self, psi, v, F, eps):
+        """Whether a bit at the medium's surface (``psi <= eps``) moving out at ``v <
+        0`` is turned back by the force ``F`` within the rounding ``eps`` of psi: the
+        dip of the free motion, ``v^2 / (2 a)`` with ``a = (F - c v) / m > 0``, is
+        then no separation.  (A bit resting at psi = 0+ with v ~ -1e-17 m/s when a
+        pulse starts dips by ~1e-34 m: taken as a separation, it was followed by a
+        touch at the same instant, and so on without end; crosscheck --seed 11,
+        pulse case 194.)"""
+        a = (F - self.c * v) / self.m
+        return a > 0 and psi - v * v / (2 * a) >= -eps
 
     def run(self, t_end, x0=0.0, v0=0.0, x4=0.0, impulses=(), force_edges=(), mode=None):
         """Solve from t = 0 to ``t_end``.
