@@ -86,7 +86,10 @@ the rates at its ends (guards not affine in the state keep the rate test of
 ``_scan``).
 
 ``step`` scans window after window to the first root or the stop (one return
-per event, at most ``MAX_WINDOWS`` windows per call).  A restart offset is
+per event, at most ``MAX_WINDOWS`` windows per call); a segment's first window
+has ``WINDOW`` grid intervals, each window without a root is followed by one
+twice as long, up to ``WINDOW_GROWTH`` times (a sweep far from resonance, where
+nothing switches for thousands of periods, costs few vectorised scans).  A restart offset is
 dropped inside the scan at the first grid instant where its guard is beyond its
 band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
 that a guard which leaves its band and comes back within one advance fires
