@@ -32,7 +32,10 @@ The table: per family and solver the cases, passes, the largest and median
 error, the largest event-time difference [s] and the median CPU time per case
 [s].  A failure is printed with its parameters (and with ``--failures`` written
 as JSON lines).  A scene-A case where exact and IDA report the same switches
-and the reference other ones is counted as "ref?", not as a failure.  What the
+and the reference other ones is counted as "ref?", not as a failure.  A sine
+case that fails against DOP853 is judged again on the 40-digit closed form of
+tests/references/scene_a_mp.py (:func:`precise_case`; the table says how many).
+What the
 first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
 
 * two defects of the exact solver, fixed and kept as tests
@@ -97,6 +100,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 
 from references import scene_b  # noqa: E402
 from references.scene_a import SceneA, SceneAExact  # noqa: E402
+from references.scene_a_mp import SceneASinePrecise  # noqa: E402
 from vibrolib.scenes import metrics, penetration, run, self_excited  # noqa: E402
 from vibrolib.ui import c_stdout_to  # noqa: E402
 
@@ -218,6 +222,21 @@ def check_b(rtol, case):
     return out
 
 
+def precise_case(case):
+    """A sine case with the 40-digit closed form (tests/references/scene_a_mp.py) as
+    its reference, on the same grid: where a solver fails against DOP853 (rtol
+    1e-12, guards shifted by hairs), the precise reference judges instead (seed 14,
+    sine case 34: a cascade of 9 flights multiplies every difference of a touch
+    instant by ~2.5; DOP853 ends 3.2e-10 of the motion's scale from the 40-digit
+    solution, the exact solver 9.7e-14)."""
+    params, t_end, grid, *_ = case
+    ref = SceneASinePrecise(M1, params["k3"], params["D"], params["zeta"], params["W"],
+                            params["F0"], params["f"])
+    ref.run(t_end, min(params["W"], params["D"]) / params["k3"])
+    X, X4 = (np.asarray(a) for a in ref.evaluate(grid))
+    return params, t_end, grid, X, X4, list(ref.events)
+
+
 # ----------------------------------------------------------------------------- main
 def _suspect_reference(exact, ida):
     """Mark the cases where exact and IDA report the same switches and the reference
@@ -232,7 +251,9 @@ def _suspect_reference(exact, ida):
 def _passes(results) -> str:
     ok = sum(r["ok"] for r in results)
     suspect = sum(bool(r.get("reference_suspect")) for r in results)
-    return f"{ok} (+{suspect} ref?)" if suspect else str(ok)
+    precise = sum(bool(r.get("precise")) for r in results)
+    out = f"{ok} (+{suspect} ref?)" if suspect else str(ok)
+    return out + (f" ({precise} judged on the 40-digit reference)" if precise else "")
 
 
 REFERENCE_LIMIT = 120
@@ -285,6 +306,14 @@ def collect(families, args):
                                  error=f"{lost} reference(s) timed out"))
         cases = [c for c in cases if c is not None]
         by_label = {label: [check(c) for c in cases] for label, check in configs}
+        if family == "sine":
+            # a failure against DOP853 is judged again on the 40-digit closed form
+            for k in sorted({k for res in by_label.values() for k, r in enumerate(res)
+                             if not r["ok"]}):
+                precise = _limited(lambda: precise_case(cases[k]))
+                if precise is not None:
+                    for label, check in configs:
+                        by_label[label][k] = dict(check(precise), precise=True)
         if "exact" in by_label:
             _suspect_reference(by_label["exact"], by_label["ida"])
         for label, results in by_label.items():
