@@ -62,3 +62,26 @@ def test_unknown_hybrid_component(res):
         res.mode_codes("spring")
     with pytest.raises(KeyError, match=r"no variable named 'spring.mode'"):
         res["spring.mode"]
+
+
+def test_variables_read_over_many_segments_are_each_segments_own():
+    """A result evaluates a variable once per mode and parameter set over all the
+    segments of that mode (a sweep run has thousands of segments, few modes); every
+    instant must get its own segment's value, in order: equal, bit for bit, to
+    evaluating each segment alone, for every variable and a derived expression."""
+    import numpy as np
+    from vibrolib.scenes import penetration, run
+    res = run(penetration("impulse"), 0.5, solver="exact", max_step=0.0,
+              t_eval=np.linspace(0.0, 0.5, 1001))
+    modes = {seg.mode.key for seg in res.segments}
+    assert len(res.segments) >= 15 and len(modes) >= 2
+    for name in res.names():
+        sym = res._symbol(name)
+        parts = [seg.mode.evaluator([sym])(*seg.arrays(), seg.p)[0]
+                 for seg in res.segments if seg.t]
+        assert np.array_equal(res[name], np.concatenate(parts)), name
+    expr = res._symbol("bit.v") ** 2 * res._symbol("m1") / 2
+    parts = [seg.mode.expression_evaluator([expr])(*seg.arrays(), seg.p)[0]
+             for seg in res.segments if seg.t]
+    assert np.array_equal(res.evaluate(expr), np.concatenate(parts))
+    assert res["m1"].shape == res.t.shape and np.all(res["m1"] == 10.0)

@@ -236,18 +236,40 @@ class Result:
         sym = self._symbol(name)
         key = sym
         if key not in self._cache:
-            parts = []
-            for seg in self.segments:
-                t, Y, YP = seg.arrays()
-                if t.size == 0:
-                    continue
-                if sym in seg.mode.model.p_index:
-                    parts.append(np.full(t.shape, seg.p[seg.mode.model.p_index[sym]]))
-                    continue
-                fn = seg.mode.evaluator([sym])
-                parts.append(fn(t, Y, YP, seg.p)[0])
-            self._cache[key] = np.concatenate(parts) if parts else np.zeros(0)
+            if any(sym in seg.mode.model.p_index for seg in self.segments[:1]):
+                k = self.segments[0].mode.model.p_index[sym]
+                parts = [np.full(len(seg.t), seg.p[k]) for seg in self.segments]
+                self._cache[key] = np.concatenate(parts) if parts else np.zeros(0)
+            else:
+                self._cache[key] = self._over_segments(lambda mode: mode.evaluator([sym]))
         return self._cache[key]
+
+    def _over_segments(self, function_of):
+        """One function of the states (``function_of(mode)`` gives it per compiled mode:
+        ``f(t, Y, YP, p)`` -> rows) over every output instant, in order.  Segments of
+        the same mode and parameters are evaluated at once (a run of thousands of
+        events has thousands of segments but few modes)."""
+        groups: dict = {}
+        total = 0
+        for seg in self.segments:
+            t, Y, YP = seg.arrays()
+            if t.size:
+                groups.setdefault((id(seg.mode), seg.p.tobytes()), (seg, []))[1].append(
+                    (total, t, Y, YP))
+                total += t.size
+        out = np.empty(total)
+        for seg, parts in groups.values():
+            fn = function_of(seg.mode)
+            if len(parts) == 1:
+                at, t, Y, YP = parts[0]
+                out[at:at + t.size] = fn(t, Y, YP, seg.p)[0]
+                continue
+            T = np.concatenate([q[1] for q in parts])
+            values = fn(T, np.concatenate([q[2] for q in parts], axis=1),
+                        np.concatenate([q[3] for q in parts], axis=1), seg.p)[0]
+            where = np.concatenate([np.arange(at, at + t.size) for at, t, _, _ in parts])
+            out[where] = values
+        return out
 
     # -- modes of the hybrid components ----------------------------------------------
     def _hybrid_component(self, path):
@@ -284,12 +306,7 @@ class Result:
 
     def evaluate(self, expr) -> np.ndarray:
         """Any sympy expression of the network's symbols (e.g. a power) over ``t``."""
-        parts = []
-        for seg in self.segments:
-            t, Y, YP = seg.arrays()
-            if t.size:
-                parts.append(seg.mode.expression_evaluator([expr])(t, Y, YP, seg.p)[0])
-        return np.concatenate(parts) if parts else np.zeros(0)
+        return self._over_segments(lambda mode: mode.expression_evaluator([expr]))
 
     def names(self) -> list[str]:
         """Names of all variables that can be read."""
