@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import hermite
 
 
 def default_window(result, window=None) -> tuple[float, float]:
@@ -51,6 +52,7 @@ def event_times(result, component, guard, window=None) -> np.ndarray:
 
 
 def _inside(result, name, window):
+    """The output instants within the window and the values of ``name`` there."""
     t1, t2 = default_window(result, window)
     times, values = result.t, result[name]
     keep = (times >= t1) & (times <= t2)
@@ -58,23 +60,47 @@ def _inside(result, name, window):
 
 
 def peak(result, name, window=None) -> float | None:
-    """Largest value of ``name`` at the output points within the window (None: no points)."""
-    values = _inside(result, name, window)[1]
-    return float(np.max(values)) if values.size else None
+    """Largest value of ``name`` over the window [its unit] (None: no output there).
+
+    Between the stored instants ``name`` is the cubic Hermite of its values and
+    rates at both ends (:mod:`~vibrolib.scenes.hermite`, never across an event):
+    the error is the solver's plus the interpolation's, ``h^4 |f''''| / 384`` on a
+    step ``h``, well below the solver's own at the steps it takes.  A variable
+    without a rate in some mode (:func:`~vibrolib.scenes.hermite.interpolation`
+    says ``"linear"`` or ``"mixed"``) is read there from the stored points and
+    straight lines between them, with the sampling's error ``h^2 |f''| / 8``.
+    """
+    t1, t2 = default_window(result, window)
+    found = hermite.extremes(result, name, t1, t2)
+    return None if found is None else found[1]
 
 
 def minimum(result, name, window=None) -> float | None:
-    """Smallest value of ``name`` at the output points within the window (None: no points)."""
-    values = _inside(result, name, window)[1]
-    return float(np.min(values)) if values.size else None
+    """Smallest value of ``name`` over the window [its unit] (None: no output
+    there); read as :func:`peak` reads the largest."""
+    t1, t2 = default_window(result, window)
+    found = hermite.extremes(result, name, t1, t2)
+    return None if found is None else found[0]
 
 
 def time_average(result, name, window=None) -> float | None:
-    """Mean of ``name`` over the window (trapezoidal rule on the output points)."""
-    times, values = _inside(result, name, window)
-    if times.size < 2 or times[-1] == times[0]:
-        return float(values[0]) if values.size else None
-    return float(np.trapezoid(values, times) / (times[-1] - times[0]))
+    """Mean of ``name`` over exactly the window ``[t1, t2]`` [its unit].
+
+    The integral of the cubic Hermite pieces (:func:`peak`), the partial
+    intervals at ``t1`` and ``t2`` included, divided by ``t2 - t1`` (by the
+    length the output covers, if it does not reach over the whole window).
+    Error: the solver's plus ``h^5 |f''''| / 720`` per step ``h`` (the
+    trapezoidal rule with end corrections); on the ``"linear"`` fallback the
+    trapezoidal rule's ``h^3 |f''| / 12`` per step.  A window of zero length, or
+    one meeting the output at a single instant, gives the value there (the larger
+    at an event instant); None: no output in the window.
+    """
+    t1, t2 = default_window(result, window)
+    found = hermite.integral(result, name, t1, t2)
+    if found is None or found[1] <= 0:
+        point = hermite.extremes(result, name, t1, t2)
+        return None if point is None else point[1]
+    return found[0] / found[1]
 
 
 def impact_frequency(result, window=None, contact="contact") -> float | None:

@@ -1,0 +1,214 @@
+"""A variable between the stored instants of a run: cubic Hermite pieces.
+
+A run stores, at each instant, the unknowns ``y`` *and* their rates ``y'``.
+A variable's value and its time derivative at the two ends of an interval
+define one cubic (Hermite); its extrema (the roots of its quadratic
+derivative) and its integral are closed forms.  So a peak or a mean read from
+these pieces is off by the interpolation's error, ``h^4 max|f''''| / 384`` on
+a step ``h``, far below the step's local error for the steps the solver takes
+(it picks ``h`` to keep a polynomial of order up to five within ``rtol``),
+instead of the ``h^2 |f''| / 8`` of the stored points alone (a peak between
+two steps is cut; the trapezoidal rule's error).
+
+The pieces never cross a segment boundary: an event instant is stored at the
+end of one segment and at the start of the next, and the variable (or its
+rate) jumps there.
+
+The rate of a variable comes from its segment's mode: its expression in the
+mode's unknowns (:meth:`CompiledMode.to_mode_expr`), differentiated by the
+chain rule through the unknowns whose rates the run stores exactly, the
+*differential* ones (whose ``y'`` the DAE's residual holds):
+``dF/dt = dF/dt|_y + sum_i dF/dy_i y'_i``.  A variable whose expression in a
+mode involves an algebraic unknown or a derivative (needing a second
+derivative) has no such rate there; on those segments it falls back to the
+stored points joined by straight lines (:func:`pieces` reports
+``"linear"``), with the sampling's error.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+import sympy as sp
+
+from ..assembly.codegen import array_function
+from ..symbols import fast_diff, t as t_sym
+
+_RATES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def rate_function(mode, sym):
+    """``f(t, Y, YP, p) -> (values, rates)`` of the flat symbol ``sym`` in ``mode``,
+    or ``None`` when its rate cannot be formed from the differential unknowns'
+    ``y'`` (cached per mode and symbol)."""
+    cache = _RATES.setdefault(mode, {})
+    if sym not in cache:
+        cache[sym] = _build_rate(mode, sym)
+    return cache[sym]
+
+
+def _build_rate(mode, sym):
+    expr = mode.to_mode_expr(sym, str(sym))
+    refs = dict(mode.refs)
+    params = mode.model.p_index
+    rate = sp.diff(expr, t_sym) if expr.has(t_sym) else sp.S.Zero
+    for s in expr.free_symbols:
+        if s is t_sym or s in params:
+            continue
+        i = mode.y_index.get(s)
+        if i is None or not mode.differential[i]:
+            return None     # a derivative or an algebraic unknown: no exact rate stored
+        rate_sym = sp.Dummy(f"rate_of_{i}")
+        refs[rate_sym] = f"yp[{i}]"
+        rate += fast_diff(expr, s) * rate_sym
+    try:
+        return array_function(refs, [expr, rate], name="value_and_rate")
+    except Exception:       # a form the code printer does not take (a Heaviside of a Max)
+        return None
+
+
+def pieces(result, name):
+    """Per segment of ``result`` with output: ``(t, values, rates or None, how)``.
+
+    ``how`` is ``"hermite"`` with the rates, ``"linear"`` (rates ``None``) where
+    the variable's rate cannot be formed in the segment's mode; a parameter
+    or an input (constant in a segment) has zero rate.
+    """
+    sym = result._symbol(name)
+    out = []
+    for seg in result.segments:
+        t, Y, YP = seg.arrays()
+        if t.size == 0:
+            continue
+        p_index = seg.mode.model.p_index
+        if sym in p_index:
+            out.append((t, np.full(t.shape, seg.p[p_index[sym]]), np.zeros(t.shape),
+                        "hermite"))
+            continue
+        fn = rate_function(seg.mode, sym)
+        if fn is None:
+            values = seg.mode.evaluator([sym])(t, Y, YP, seg.p)[0]
+            out.append((t, values, None, "linear"))
+        else:
+            values, rates = fn(t, Y, YP, seg.p)
+            out.append((t, values, rates, "hermite"))
+    return out
+
+
+def interpolation(result, name) -> str:
+    """How :func:`extremes` and :func:`integral` read ``name`` between the stored
+    instants: ``"hermite"``, ``"linear"`` (no rate in any mode) or ``"mixed"``."""
+    kinds = {how for *_, how in pieces(result, name)}
+    if len(kinds) == 1:
+        return kinds.pop()
+    return "mixed" if kinds else "hermite"
+
+
+def _intervals(parts, t1, t2):
+    """The intervals of all segments that meet ``[t1, t2]``, as arrays: ``t0, h``,
+    ``f0, f1, d0, d1`` (rates 0 and ``linear`` True on the fallback's
+    pieces), and the part ``[sa, sb]`` of each in the unit variable ``s``."""
+    cols = {k: [] for k in ("t0", "h", "f0", "f1", "d0", "d1", "linear")}
+    for t, f, d, how in parts:
+        if t.size < 2:
+            continue
+        h = np.diff(t)
+        keep = (h > 0) & (t[1:] >= t1) & (t[:-1] <= t2)
+        if not keep.any():
+            continue
+        rates = np.zeros(t.shape) if d is None else d
+        cols["t0"].append(t[:-1][keep])
+        cols["h"].append(h[keep])
+        cols["f0"].append(f[:-1][keep])
+        cols["f1"].append(f[1:][keep])
+        cols["d0"].append(rates[:-1][keep])
+        cols["d1"].append(rates[1:][keep])
+        cols["linear"].append(np.full(int(keep.sum()), d is None))
+    if not cols["t0"]:
+        return None
+    iv = {k: np.concatenate(v) for k, v in cols.items()}
+    iv["sa"] = np.clip((t1 - iv["t0"]) / iv["h"], 0.0, 1.0)
+    iv["sb"] = np.clip((t2 - iv["t0"]) / iv["h"], 0.0, 1.0)
+    return iv
+
+
+def _coefficients(iv):
+    """``c0 + c1 s + c2 s^2 + c3 s^3`` on ``s`` in [0, 1] of each interval (the
+    cubic Hermite of the values and the rates times ``h``; a straight line on the
+    fallback's pieces)."""
+    f0, f1, h = iv["f0"], iv["f1"], iv["h"]
+    m0 = np.where(iv["linear"], f1 - f0, h * iv["d0"])
+    m1 = np.where(iv["linear"], f1 - f0, h * iv["d1"])
+    return f0, m0, 3 * (f1 - f0) - 2 * m0 - m1, 2 * (f0 - f1) + m0 + m1
+
+
+def _cubic(c, s):
+    c0, c1, c2, c3 = c
+    return c0 + s * (c1 + s * (c2 + s * c3))
+
+
+def _points_in(parts, t1, t2):
+    """The stored values at instants within ``[t1, t2]`` (segments of one point too)."""
+    vals = [f[(t >= t1) & (t <= t2)] for t, f, _, _ in parts]
+    return np.concatenate(vals) if vals else np.zeros(0)
+
+
+def extremes(result, name, t1, t2):
+    """``(smallest, largest)`` value of ``name`` over ``[t1, t2]`` [its unit], or
+    ``None`` when no output meets the window.
+
+    The extrema of each interval's cubic within the window (its ends, the roots
+    of its derivative), and the stored values inside: error the interpolation's,
+    ``O(h^4)`` (the module docstring); on the ``"linear"`` fallback the largest
+    stored or interpolated value (the sampling's error)."""
+    parts = pieces(result, name)
+    stored = _points_in(parts, t1, t2)
+    iv = _intervals(parts, t1, t2)
+    cands = [stored]
+    if iv is not None:
+        c = _coefficients(iv)
+        sa, sb = iv["sa"], iv["sb"]
+        cands += [_cubic(c, sa), _cubic(c, sb)]
+        # p'(s) = c1 + 2 c2 s + 3 c3 s^2 = 0, inside (sa, sb)
+        a, b, cc = 3 * c[3], 2 * c[2], c[1]
+        disc = b * b - 4 * a * cc
+        real = disc >= 0
+        sq = np.sqrt(np.where(real, disc, 0.0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # the stable pair of roots: q = -(b + sign(b) sqrt(disc)) / 2
+            q = -0.5 * (b + np.where(b >= 0, sq, -sq))
+            r1 = np.where(a != 0, q / a, np.nan)
+            r2 = np.where(q != 0, cc / q, np.nan)
+        for r in (r1, r2):
+            ok = real & np.isfinite(r) & (r > sa) & (r < sb)
+            cands.append(_cubic(tuple(x[ok] for x in c), r[ok]))
+    values = np.concatenate(cands)
+    if values.size == 0:
+        return None
+    return float(values.min()), float(values.max())
+
+
+def integral(result, name, t1, t2):
+    """``(integral of name over [t1, t2], covered length)`` [unit s, s]: the exact
+    integral of the cubics (a full interval ``h/2 (f0 + f1) + h^2/12 (f0' - f1')``,
+    the partial ones at ``t1`` and ``t2`` by the cubic's antiderivative); the
+    covered length is ``t2 - t1`` unless the output does not reach over the
+    window.  ``None`` when no interval meets the window."""
+    parts = pieces(result, name)
+    iv = _intervals(parts, t1, t2)
+    if iv is None:
+        return None
+    h, sa, sb = iv["h"], iv["sa"], iv["sb"]
+    full = (sa == 0) & (sb == 1)
+    lin = iv["linear"]
+    d0 = np.where(lin, 0.0, iv["d0"])
+    d1 = np.where(lin, 0.0, iv["d1"])
+    whole = h / 2 * (iv["f0"] + iv["f1"]) + h * h / 12 * (d0 - d1)
+    c = _coefficients(iv)
+
+    def anti(s):
+        return s * (c[0] + s * (c[1] / 2 + s * (c[2] / 3 + s * c[3] / 4)))
+    part = h * (anti(sb) - anti(sa))
+    total = float(np.sum(np.where(full, whole, part)))
+    return total, float(np.sum(h * (sb - sa)))
