@@ -225,3 +225,42 @@ def test_a_variable_without_a_rate_falls_back_to_straight_lines():
     # the state beside it: its cubics, as good as the 16-times finer instants' cubics
     assert metrics.peak(coarse, "mass.s", window) == pytest.approx(
         metrics.peak(fine, "mass.s", window), rel=1e-7)
+
+
+# ----------------------------------------------------------------------------- scene B
+def _sampled(res, name, window):
+    """(peak, mean) from the stored points alone: the metrics before the cubics."""
+    t = res.t
+    keep = (t >= window[0]) & (t <= window[1])
+    f, tt = res[name][keep], t[keep]
+    return float(f.max()), float(np.trapezoid(f, tt) / (tt[-1] - tt[0]))
+
+
+def test_scene_b_contact_force_to_the_solver_error():
+    """Scene B coupled, 0.6 s at rtol 1e-8, window the second half, against an rtol 1e-11
+    run (its own steps).  The solver's error: the same metric read from the rtol
+    1e-11 run at the rtol 1e-8 run's instants (the sampling then the same).
+    Measured: peak contact force off by 5.7e-5 N (solver: 6.1e-5 N; the stored
+    points alone: 3.1e-3 N), mean contact force by 1.25e-7 N (solver: 1.22e-7 N;
+    stored points alone: 4.9e-4 N; p_over_d is the mean / D, D = 40 N).  Over 1 s:
+    5.7e-5 N (5.9e-5; 3.1e-3) and 1.8e-7 N (1.7e-7; 2.5e-4)."""
+    from vibrolib.scenes import run, self_excited
+    model = self_excited("coupled")
+    res = run(model, 0.6, rtol=1e-8)
+    ref = run(model, 0.6, rtol=1e-11)
+    same = run(model, 0.6, rtol=1e-11, t_eval=np.unique(res.t))
+    window = metrics.default_window(res)
+    assert hermite.interpolation(res, "contact.F") == "hermite"
+    solver_peak, solver_mean = np.abs(np.subtract(_sampled(res, "contact.F", window),
+                                                  _sampled(same, "contact.F", window)))
+    assert 0 < solver_peak < 1e-3 and 0 < solver_mean < 1e-5      # N
+    got = metrics.scene_metrics(model, res)
+    want = metrics.scene_metrics(model, ref)
+    assert abs(got["peak_contact_force"] - want["peak_contact_force"]) < 10 * solver_peak
+    assert abs(got["mean_contact_force"] - want["mean_contact_force"]) < 10 * solver_mean
+    assert got["p_over_d"] == got["mean_contact_force"] / 40.0
+    # the stored points alone are off by far more than 10x the solver's error
+    old_peak, old_mean = _sampled(res, "contact.F", window)
+    ref_peak, ref_mean = _sampled(ref, "contact.F", window)
+    assert abs(old_peak - ref_peak) > 10 * solver_peak
+    assert abs(old_mean - ref_mean) > 10 * solver_mean
