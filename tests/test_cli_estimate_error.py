@@ -122,16 +122,20 @@ def test_the_exact_solver_refuses_scene_b_by_name(capfd):
 
 
 def test_sampling_error_of_a_peak_against_the_closed_form():
-    """A peak read from output instants misses the peak between them: ``sampling``
-    says by how much, the reference read at the run's instants against four times
-    finer ones.  Scene A without slip (D out of reach), 277 output instants over
-    0.3 s: the medium's peak force k3 x3 (194.0 kN at 0.20196 s) falls between two
-    of them (191.9 kN read; 193.8 kN on the finer ones).  The estimate must equal the
-    closed form's own peak on the finer instants less its peak on the run's (no
-    vibrolib in those), to the solver's error; and the sampling error is of
-    another size than the solver's."""
+    """A peak between two output instants is read from the cubic through the values
+    and rates at both (vibrolib/scenes/hermite.py); ``sampling`` says how far that
+    still is, the reference read at the run's instants against four times finer
+    ones.  Scene A without slip (D out of reach), 277 output instants over 0.3 s
+    (9.5 per period of the bit on the medium): the medium's peak force k3 x3
+    (194.0 kN at 0.20196 s, the closed form's crest) falls between two of them.
+    The stored points alone gave 191.9 kN (1.1 % off, a sampling estimate of
+    1.9 kN); the cubics give it within 1e-4 (measured 7.7e-5: 15 N, the cubic's
+    h^4 error on so coarse a grid), and the estimate equals that true error to
+    2 % (its 4x finer cubics are 256 times closer), both closed-form checks with
+    no vibrolib in the closed form.  The solver's error (the reference at the
+    same instants) stays of another, smaller size."""
     import numpy as np
-    from vibrolib.scenes import penetration, run
+    from vibrolib.scenes import metrics, penetration, run
     from vibrolib.work_precision import estimate_errors, refined
     params = dict(D=1e12)
     t_end = 0.3
@@ -142,11 +146,21 @@ def test_sampling_error_of_a_peak_against_the_closed_form():
     ref = SceneAExact(10.0, 5e6, 1e12, 2 * 0.5 * math.sqrt(5e6 * 10.0)).run(
         t_end, impulses=impulse_train(600.0, 10.0, t_end))
 
-    def peak(times):
-        times = times[times >= t_end / 2]          # the metrics' window, second half
-        return 5e6 * float(np.max(ref.evaluate(times)[0]))
-    coarse, fine = peak(grid), peak(refined(grid))
-    assert fine - coarse > 1e-4 * fine                 # the grid misses the peak
-    assert errors["sampling"]["peak_medium_force"] == pytest.approx(fine - coarse, rel=1e-4)
-    assert errors["metrics"]["peak_medium_force"] < 1e-3 * (fine - coarse)
+    def x3(times):
+        return ref.evaluate(times)[0]
+    # the closed form's crest in the window (the second half), to 1e-10
+    times = np.linspace(t_end / 2, t_end, 300001)
+    i = int(np.argmax(x3(times)))
+    crest = 5e6 * float(x3(np.linspace(times[i - 1], times[i + 1], 100001)).max())
+
+    def sampled(times):
+        return 5e6 * float(np.max(x3(times[times >= t_end / 2])))
+    old_sampling = sampled(refined(grid)) - sampled(grid)
+    assert crest - sampled(grid) > 1e-2 * crest               # the grid misses the crest
+    got = metrics.peak(res, "medium.spring.F")
+    assert got == pytest.approx(crest, rel=1e-4)
+    assert errors["sampling"]["peak_medium_force"] == pytest.approx(crest - got, rel=2e-2)
+    assert errors["sampling"]["peak_medium_force"] < 1e-2 * old_sampling
+    assert errors["metrics"]["peak_medium_force"] < 1e-2 * errors["sampling"][
+        "peak_medium_force"]
     assert errors["sampling"]["slip_episodes"] == 0 and errors["sampling_refine"] == 4

@@ -158,7 +158,7 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
     else the same solver at ``rtol / 100`` (``atol / 100``).  It is evaluated at
     the run's own output instants, so that each number is compared with the
     same number computed from the reference: the differences are the solver's
-    errors, not the sampling's (a peak between two outputs is not counted).
+    errors, not the sampling's.
 
     Returns
     -------
@@ -172,10 +172,14 @@ def estimate_errors(model, result, t_end, *, params=None, solver="ida", rtol=1e-
         instants [s] (``None`` when the sequences of events differ);
         ``events_match``; ``sampling``: for every metric, how much the
         reference's value moves from the run's output instants to
-        ``sampling_refine`` (:data:`SAMPLING_REFINE`) times finer ones (peaks,
-        means and the window's end values are read from the output instants:
-        their error from the sampling, which the solver's does not include;
-        ``None`` where a metric is undefined); a ``note`` for the exact solver; ``error`` if the
+        ``sampling_refine`` (:data:`SAMPLING_REFINE`) times finer ones: the
+        error of reading the run between its instants, which the solver's does
+        not include (peaks, minima and means are read from the cubic Hermite
+        pieces through the values and rates at the instants,
+        :mod:`vibrolib.scenes.hermite`, error ``O(h^4)``: at the solver's own
+        steps far below its error, on a coarse ``t_eval`` not; a variable
+        without a rate falls back to straight lines, ``O(h^2)``; ``None`` where
+        a metric is undefined); a ``note`` for the exact solver; ``error`` if the
         reference run failed.
     """
     from .scenes import metrics, run
