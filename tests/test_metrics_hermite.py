@@ -195,16 +195,19 @@ def chain_run(t_eval):
                        atol=1e-13, t_eval=t_eval)
 
 
+@pytest.mark.filterwarnings("ignore::vibrolib.scenes.hermite.SamplingWarning")   # (the fine run)
 def test_a_variable_without_a_rate_falls_back_to_straight_lines():
     """The spring force of the chain has no rate the run stores (:func:`chain_run`):
     it is read from the stored points and straight lines (the
-    sampling's error), and :func:`~vibrolib.scenes.hermite.interpolation` says so; the
+    sampling's error), says so (a SamplingWarning, once per result and variable)
+    and :func:`~vibrolib.scenes.hermite.interpolation` tells it; the
     mass's position, a state, is still read by its cubics.  Against a run on 16
     times finer instants (the straight lines' error falls 256-fold there)."""
     coarse_grid = np.linspace(0.0, 1.0, 401)
     coarse = chain_run(coarse_grid)
     fine = chain_run(np.linspace(0.0, 1.0, 6401))
-    assert hermite.interpolation(coarse, "soft.f") == "linear"
+    with pytest.warns(hermite.SamplingWarning, match=r"soft\.f: no rate .* straight lines"):
+        assert hermite.interpolation(coarse, "soft.f") == "linear"
     assert hermite.interpolation(coarse, "mass.s") == "hermite"
     mode = coarse.segments[0].mode
     assert hermite.rate_function(mode, coarse.model.flat.lookup("soft.f")) is None

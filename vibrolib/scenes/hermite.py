@@ -22,11 +22,13 @@ chain rule through the unknowns whose rates the run stores exactly, the
 mode involves an algebraic unknown or a derivative (needing a second
 derivative) has no such rate there; on those segments it falls back to the
 stored points joined by straight lines (:func:`pieces` reports
-``"linear"``), with the sampling's error.
+``"linear"``), with the sampling's error, and says so once per result and
+variable (a :class:`SamplingWarning`; :func:`interpolation` tells it too).
 """
 
 from __future__ import annotations
 
+import warnings
 import weakref
 
 import numpy as np
@@ -36,6 +38,10 @@ from ..assembly.codegen import array_function
 from ..symbols import fast_diff, t as t_sym
 
 _RATES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+class SamplingWarning(UserWarning):
+    """A variable is read between the stored instants by straight lines, not cubics."""
 
 
 def rate_function(mode, sym):
@@ -76,7 +82,10 @@ def pieces(result, name):
     or an input (constant in a segment) has zero rate.
     """
     sym = result._symbol(name)
-    out = []
+    key = ("__hermite", sym)
+    if key in result._cache:            # (peak and mean of one variable share them)
+        return result._cache[key]
+    out, flat = [], []
     for seg in result.segments:
         t, Y, YP = seg.arrays()
         if t.size == 0:
@@ -90,9 +99,19 @@ def pieces(result, name):
         if fn is None:
             values = seg.mode.evaluator([sym])(t, Y, YP, seg.p)[0]
             out.append((t, values, None, "linear"))
+            if seg.mode.key not in flat:
+                flat.append(seg.mode.key)
         else:
             values, rates = fn(t, Y, YP, seg.p)
             out.append((t, values, rates, "hermite"))
+    if flat:
+        modes = "; ".join(result.model.mode_label(k) for k in flat[:3])
+        warnings.warn(f"{name}: no rate from the states' y' in {modes}"
+                      f"{' and others' if len(flat) > 3 else ''}; its peak, minimum and "
+                      "mean there are read from the stored points and straight lines "
+                      "(the sampling's error, O(h^2), not the solver's)", SamplingWarning,
+                      stacklevel=3)
+    result._cache[key] = out
     return out
 
 
