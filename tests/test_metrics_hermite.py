@@ -181,37 +181,62 @@ class Hardening(PartialCompliant):
         return [self.f - self.k * (self.s_rel + self.a * self.s_rel ** 3)]
 
 
-def chain_run(t_eval):
+def chain_run(t_eval=None):
     """wall -- soft spring -- (massless node) -- hardening spring -- mass: the node's
     force balance ``k x_n = k ((x - x_n) + a (x - x_n)^3)`` is implicit in the
     node; the springs' force is then ``-m der(mass.v)``, the y' of a state in an
-    implicit residual, whose rate would be a second derivative."""
+    implicit residual, whose rate is a second derivative."""
     wall, soft = vl.Fixed("wall"), vl.Spring("soft", k=800.0)
     hard, mass = Hardening("hard", k=800.0, a=1e2), vl.Mass("mass", m=2.0)
     model = vl.assemble(vl.System("chain", components=[wall, soft, hard, mass], connections=[
         vl.connect(wall.flange, soft.flange_a), vl.connect(soft.flange_b, hard.flange_a),
         vl.connect(hard.flange_b, mass.flange_a)]))
-    return vl.simulate(model, t_eval[-1], init={"mass.s": 0.0, "mass.v": 0.5}, rtol=1e-11,
+    return vl.simulate(model, 1.0, init={"mass.s": 0.0, "mass.v": 0.5}, rtol=1e-11,
                        atol=1e-13, t_eval=t_eval)
 
 
-@pytest.mark.filterwarnings("ignore::vibrolib.scenes.hermite.SamplingWarning")   # (the fine run)
-def test_a_variable_without_a_rate_falls_back_to_straight_lines():
-    """The spring force of the chain has no rate the run stores (:func:`chain_run`):
-    it is read from the stored points and straight lines (the
-    sampling's error), says so (a SamplingWarning, once per result and variable)
-    and :func:`~vibrolib.scenes.hermite.interpolation` tells it; the
-    mass's position, a state, is still read by its cubics.  Against a run on 16
-    times finer instants (the straight lines' error falls 256-fold there)."""
-    coarse_grid = np.linspace(0.0, 1.0, 401)
-    coarse = chain_run(coarse_grid)
-    fine = chain_run(np.linspace(0.0, 1.0, 6401))
+CHAIN_WINDOW = (0.2013, 0.8571)
+
+
+def test_a_rate_from_the_differentiated_dae():
+    """The springs' force of the chain needs ``der(der(mass.v))``: its rate comes from
+    the mode's DAE differentiated once.  On 401 instants (64 per period) its peak
+    and mean equal those of a run on its own steps (967 instants) to 1e-8 of
+    the peak (measured 5e-10, 4e-10), and the rate agrees with the values' slope
+    (a central difference on the 401 instants: 1.9e-4 of its largest, the
+    difference's own error)."""
+    coarse = chain_run(np.linspace(0.0, 1.0, 401))
+    fine = chain_run()
+    assert hermite.interpolation(coarse, "soft.f") == "hermite"
+    mode = coarse.segments[0].mode
+    assert mode.to_mode_expr(coarse.model.flat.lookup("soft.f")).has(
+        *[s for s in mode.yp_role])                  # a y' in the force's expression
+    want = metrics.peak(fine, "soft.f", CHAIN_WINDOW)
+    assert metrics.peak(coarse, "soft.f", CHAIN_WINDOW) == pytest.approx(want, rel=1e-8)
+    assert metrics.time_average(coarse, "soft.f", CHAIN_WINDOW) == pytest.approx(
+        metrics.time_average(fine, "soft.f", CHAIN_WINDOW), abs=1e-8 * want)
+    t, f, d, how = hermite.pieces(coarse, "soft.f")[0]       # equal steps of 2.5 ms
+    slope = (f[2:] - f[:-2]) / (t[2:] - t[:-2])
+    assert np.max(np.abs(slope - d[1:-1])) < 2e-3 * np.max(np.abs(d))
+
+
+def test_a_variable_without_a_rate_falls_back_to_straight_lines(monkeypatch):
+    """With the differentiated DAE out of reach (here: no mode small enough for it,
+    ``MAX_IMPLICIT = 0``), the chain's spring force has no rate: it is read from
+    the stored points and straight lines (the sampling's error), says so (a
+    SamplingWarning, once per result and variable) and
+    :func:`~vibrolib.scenes.hermite.interpolation` tells it; the mass's position,
+    a state, is still read by its cubics."""
+    monkeypatch.setattr(hermite, "MAX_IMPLICIT", 0)
+    coarse = chain_run(np.linspace(0.0, 1.0, 401))
     with pytest.warns(hermite.SamplingWarning, match=r"soft\.f: no rate .* straight lines"):
         assert hermite.interpolation(coarse, "soft.f") == "linear"
     assert hermite.interpolation(coarse, "mass.s") == "hermite"
     mode = coarse.segments[0].mode
     assert hermite.rate_function(mode, coarse.model.flat.lookup("soft.f")) is None
-    window = (0.2013, 0.8571)
+    monkeypatch.undo()
+    fine = chain_run()
+    window = CHAIN_WINDOW
     # the peak: the largest stored value (the window's ends are no crests here)
     got = metrics.peak(coarse, "soft.f", window)
     assert got == old_peak(coarse, "soft.f", window)
@@ -225,7 +250,6 @@ def test_a_variable_without_a_rate_falls_back_to_straight_lines():
     trapezoid = np.trapezoid(ff, tt) / (window[1] - window[0])
     assert metrics.time_average(coarse, "soft.f", window) == pytest.approx(trapezoid,
                                                                           rel=1e-12)
-    # the state beside it: its cubics, as good as the 16-times finer instants' cubics
     assert metrics.peak(coarse, "mass.s", window) == pytest.approx(
         metrics.peak(fine, "mass.s", window), rel=1e-7)
 

@@ -5,10 +5,13 @@ A variable's value and its time derivative at the two ends of an interval
 define one cubic (Hermite); its extrema (the roots of its quadratic
 derivative) and its integral are closed forms.  So a peak or a mean read from
 these pieces is off by the interpolation's error, ``h^4 max|f''''| / 384`` on
-a step ``h``, far below the step's local error for the steps the solver takes
-(it picks ``h`` to keep a polynomial of order up to five within ``rtol``),
+a step ``h`` (the mean ``h^4 |f'''(t2) - f'''(t1)| / 720`` over the window),
 instead of the ``h^2 |f''| / 8`` of the stored points alone (a peak between
-two steps is cut; the trapezoidal rule's error).
+two steps is cut; the trapezoidal rule's error).  At the steps the solver
+takes that is below the solver's own error (scene B, rtol 1e-6 and 1e-8: the
+peak and mean contact force 100-1000 times below); on a coarse ``t_eval`` grid
+(a few instants per period) it is not, and ``--estimate-error``'s
+``sampling`` says how large it is.
 
 The pieces never cross a segment boundary: an event instant is stored at the
 end of one segment and at the start of the next, and the variable (or its
@@ -16,14 +19,17 @@ rate) jumps there.
 
 The rate of a variable comes from its segment's mode: its expression in the
 mode's unknowns (:meth:`CompiledMode.to_mode_expr`), differentiated by the
-chain rule through the unknowns whose rates the run stores exactly, the
-*differential* ones (whose ``y'`` the DAE's residual holds):
-``dF/dt = dF/dt|_y + sum_i dF/dy_i y'_i``.  A variable whose expression in a
-mode involves an algebraic unknown or a derivative (needing a second
-derivative) has no such rate there; on those segments it falls back to the
-stored points joined by straight lines (:func:`pieces` reports
-``"linear"``), with the sampling's error, and says so once per result and
-variable (a :class:`SamplingWarning`; :func:`interpolation` tells it too).
+chain rule, ``dF/dt = dF/dt|_y + sum_i dF/dy_i y'_i + sum_j dF/dy'_j y''_j``.
+The ``y'`` of the *differential* unknowns are stored and exact (the DAE's
+residual holds them); where the expression also needs the rate of an
+algebraic unknown or a second derivative, those come from the mode's DAE
+differentiated once, a linear system at each instant (:func:`_second_rates`).
+A variable for which neither works in a mode (the second derivative of an
+algebraic unknown, a mode of more than :data:`MAX_IMPLICIT` unknowns, a
+singular system) falls back there to the stored points joined by straight
+lines (:func:`pieces` reports ``"linear"``), with the sampling's error, and
+says so once per result and variable (a :class:`SamplingWarning`;
+:func:`interpolation` tells it too).
 """
 
 from __future__ import annotations
@@ -45,33 +51,129 @@ class SamplingWarning(UserWarning):
 
 
 def rate_function(mode, sym):
-    """``f(t, Y, YP, p) -> (values, rates)`` of the flat symbol ``sym`` in ``mode``,
-    or ``None`` when its rate cannot be formed from the differential unknowns'
-    ``y'`` (cached per mode and symbol)."""
+    """``f(t, Y, YP, p) -> (values, rates)`` of the flat symbol ``sym`` in ``mode``
+    (``Y``, ``YP`` one column per instant), or ``None`` when its rate cannot be
+    formed (cached per mode and symbol; see the module docstring)."""
     cache = _RATES.setdefault(mode, {})
     if sym not in cache:
         cache[sym] = _build_rate(mode, sym)
     return cache[sym]
 
 
+def _yp_column(mode, refs, s):
+    """The column ``j`` of ``y'`` a symbol of a mode expression stands for, or None."""
+    ref = refs.get(s)
+    if isinstance(ref, str) and ref.startswith("yp["):
+        return int(ref[3:-1])
+    return None
+
+
 def _build_rate(mode, sym):
+    """The chain rule through the unknowns: ``dF/dt|_y + sum_i dF/dy_i y'_i +
+    sum_j dF/dy'_j y''_j``.  ``y'_i`` of a differential unknown is stored; the
+    rates of the algebraic unknowns and the ``y''`` of the differential ones,
+    where the expression needs them, come from the mode's DAE differentiated
+    once (:func:`_second_rates`)."""
     expr = mode.to_mode_expr(sym, str(sym))
     refs = dict(mode.refs)
     params = mode.model.p_index
     rate = sp.diff(expr, t_sym) if expr.has(t_sym) else sp.S.Zero
+    implicit = []           # (coefficient, column of the solved rates)
     for s in expr.free_symbols:
         if s is t_sym or s in params:
             continue
         i = mode.y_index.get(s)
-        if i is None or not mode.differential[i]:
-            return None     # a derivative or an algebraic unknown: no exact rate stored
-        rate_sym = sp.Dummy(f"rate_of_{i}")
-        refs[rate_sym] = f"yp[{i}]"
-        rate += fast_diff(expr, s) * rate_sym
+        if i is not None and mode.differential[i]:
+            rate_sym = sp.Dummy(f"rate_of_{i}")
+            refs[rate_sym] = f"yp[{i}]"
+            rate += fast_diff(expr, s) * rate_sym
+            continue
+        j = _yp_column(mode, refs, s) if i is None else i
+        if j is None or (i is None and not mode.differential[j]):
+            return None     # not a mode symbol, or the second derivative of an algebraic one
+        implicit.append((fast_diff(expr, s), j))
+    solve = _second_rates(mode) if implicit else None
+    if implicit and solve is None:
+        return None
     try:
-        return array_function(refs, [expr, rate], name="value_and_rate")
+        fn = array_function(refs, [expr, rate] + [c for c, _ in implicit],
+                            name="value_and_rate")
     except Exception:       # a form the code printer does not take (a Heaviside of a Max)
         return None
+    if not implicit:
+        return fn
+    columns = [j for _, j in implicit]
+
+    def value_and_rate(t, Y, YP, p):
+        out = fn(t, Y, YP, p)
+        solved = solve(t, Y, YP, p)
+        if solved is None:
+            raise np.linalg.LinAlgError
+        return out[0], out[1] + np.einsum("kn,kn->n", out[2:], solved[columns])
+    return value_and_rate
+
+
+MAX_IMPLICIT = 40
+"""Largest mode (unknowns) whose DAE :func:`_second_rates` differentiates (its
+matrix has ``n^2`` entries at every instant)."""
+
+
+def _second_rates(mode):
+    """``f(t, Y, YP, p) -> X`` (``n`` rows, one column per instant): the rate of
+    each algebraic unknown and the second derivative of each differential one,
+    from ``dF/dt = F_t + F_y y' + F_y' y'' = 0`` with the stored ``y'`` of the
+    differential unknowns; the matrix (the columns ``F_z`` of the algebraic
+    unknowns and ``F_y'`` of the differential ones) is the one an index-1 DAE
+    keeps regular.  ``None`` for a mode larger than :data:`MAX_IMPLICIT` or whose
+    equations hold the rate of an algebraic unknown (cached per mode)."""
+    cache = _RATES.setdefault(mode, {})
+    if "__second" in cache:
+        return cache["__second"]
+    cache["__second"] = None
+    n = mode.n
+    if n == 0 or n > MAX_IMPLICIT:
+        return None
+    refs = dict(mode.refs)
+    params = mode.model.p_index
+    entries, rhs = {}, []
+    for i, eq in enumerate(mode.equations):
+        known = -sp.diff(eq, t_sym) if eq.has(t_sym) else sp.S.Zero
+        for s in eq.free_symbols:
+            if s is t_sym or s in params:
+                continue
+            d = fast_diff(eq, s)
+            j = mode.y_index.get(s)
+            if j is not None and mode.differential[j]:
+                rate_sym = sp.Dummy(f"rate_of_{j}")
+                refs[rate_sym] = f"yp[{j}]"
+                known -= d * rate_sym
+                continue
+            if j is None:
+                j = _yp_column(mode, refs, s)
+                if j is None or not mode.differential[j]:
+                    return None
+            entries[(i, j)] = entries.get((i, j), sp.S.Zero) + d
+        rhs.append(known)
+    keys = sorted(entries)
+    try:
+        fn = array_function(refs, [entries[k] for k in keys] + rhs, name="second_rates")
+    except Exception:
+        return None
+    rows = np.array([i for i, _ in keys], dtype=np.int64)
+    cols = np.array([j for _, j in keys], dtype=np.int64)
+
+    def solve(t, Y, YP, p):
+        values = fn(t, Y, YP, p)
+        m = np.size(t)
+        A = np.zeros((m, n, n))
+        A[:, rows, cols] = values[:len(keys)].T
+        b = values[len(keys):].T
+        try:
+            return np.linalg.solve(A, b[:, :, None])[:, :, 0].T
+        except np.linalg.LinAlgError:
+            return None
+    cache["__second"] = solve
+    return solve
 
 
 def pieces(result, name):
@@ -96,13 +198,17 @@ def pieces(result, name):
                         "hermite"))
             continue
         fn = rate_function(seg.mode, sym)
+        if fn is not None:
+            try:
+                values, rates = fn(t, Y, YP, seg.p)
+            except np.linalg.LinAlgError:   # a singular differentiated DAE somewhere
+                fn = None
         if fn is None:
             values = seg.mode.evaluator([sym])(t, Y, YP, seg.p)[0]
             out.append((t, values, None, "linear"))
             if seg.mode.key not in flat:
                 flat.append(seg.mode.key)
         else:
-            values, rates = fn(t, Y, YP, seg.p)
             out.append((t, values, rates, "hermite"))
     if flat:
         modes = "; ".join(result.model.mode_label(k) for k in flat[:3])
