@@ -18,12 +18,14 @@ Cost: the metrics of one Fig. 13 run (coupled, 15 Hz, 2 s, rtol 1e-8, atol
 Hermite reads, medians of ``repeat`` calls, each on a result whose cache of
 variables is emptied first; the first Hermite call (it generates the rate
 functions of each mode, once per model) is listed apart.  The run itself is
-listed for scale.  BLAS threads pinned to one.
+listed for scale.  BLAS threads pinned to one.  The error table is also
+written to ``benchmarks/metrics_hermite.csv``.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import os
 import statistics
 import time
@@ -37,6 +39,7 @@ from vibrolib.scenes import metrics, run, self_excited  # noqa: E402
 from vibrolib.ui import c_stdout_to  # noqa: E402
 
 NAMES = {"peak": "peak_contact_force", "mean": "mean_contact_force", "p/d": "p_over_d"}
+CSV = os.path.join(os.path.dirname(os.path.abspath(__file__)), "metrics_hermite.csv")
 
 
 def sampled(res, window, D):
@@ -88,6 +91,11 @@ def error_table():
             rows.append((rtol, key, abs(got_s[key] - want_s[key]),
                          abs(got_h[key] - want_h[key]), abs(got_s[key] - solver[key]),
                          abs(want_h[key])))
+    with open(CSV, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["rtol", "metric", "sampled_error", "hermite_error", "solver_error",
+                    "value"])
+        w.writerows(rows)
     lines = ["| rtol | metric | sampled: error | hermite: error | solver's error | value |",
              "|---|---|---|---|---|---|"]
     for rtol, key, es, eh, ev, v in rows:

@@ -236,7 +236,7 @@ def _intervals(parts, t1, t2):
     pieces), and the part ``[sa, sb]`` of each in the unit variable ``s``."""
     cols = {k: [] for k in ("t0", "h", "f0", "f1", "d0", "d1", "linear")}
     for t, f, d, how in parts:
-        if t.size < 2:
+        if t.size < 2 or t[-1] < t1 or t[0] > t2:
             continue
         h = np.diff(t)
         keep = (h > 0) & (t[1:] >= t1) & (t[:-1] <= t2)
@@ -275,7 +275,7 @@ def _cubic(c, s):
 
 def _points_in(parts, t1, t2):
     """The stored values at instants within ``[t1, t2]`` (segments of one point too)."""
-    vals = [f[(t >= t1) & (t <= t2)] for t, f, _, _ in parts]
+    vals = [f[(t >= t1) & (t <= t2)] for t, f, _, _ in parts if t[-1] >= t1 and t[0] <= t2]
     return np.concatenate(vals) if vals else np.zeros(0)
 
 
