@@ -278,6 +278,9 @@ def test_scene_b_contact_force_to_the_solver_error():
     same = run(model, 0.6, rtol=1e-11, t_eval=np.unique(res.t))
     window = metrics.default_window(res)
     assert hermite.interpolation(res, "contact.F") == "hermite"
+    # a state's rate is its der(): the striker's position moves at its velocity
+    rates = np.concatenate([d for _, _, d, _ in hermite.pieces(res, "striker.s")])
+    np.testing.assert_array_equal(rates, res["striker.v"])
     solver_peak, solver_mean = np.abs(np.subtract(_sampled(res, "contact.F", window),
                                                   _sampled(same, "contact.F", window)))
     assert 0 < solver_peak < 1e-3 and 0 < solver_mean < 1e-5      # N

@@ -20,8 +20,10 @@ rate) jumps there.
 The rate of a variable comes from its segment's mode: its expression in the
 mode's unknowns (:meth:`CompiledMode.to_mode_expr`), differentiated by the
 chain rule, ``dF/dt = dF/dt|_y + sum_i dF/dy_i y'_i + sum_j dF/dy'_j y''_j``.
-The ``y'`` of the *differential* unknowns are stored and exact (the DAE's
-residual holds them); where the expression also needs the rate of an
+The rate of a *differential* unknown is the right side ``g(t, y)`` of its row
+``der(y_i) = g`` where the mode has one (a position's rate is then exactly
+its velocity), else its stored ``y'`` (which the DAE's residual holds, to the
+corrector's tolerance); where the expression also needs the rate of an
 algebraic unknown or a second derivative, those come from the mode's DAE
 differentiated once, a linear system at each instant (:func:`_second_rates`).
 A variable for which neither works in a mode (the second derivative of an
@@ -70,7 +72,8 @@ def _yp_column(mode, refs, s):
 
 def _build_rate(mode, sym):
     """The chain rule through the unknowns: ``dF/dt|_y + sum_i dF/dy_i y'_i +
-    sum_j dF/dy'_j y''_j``.  ``y'_i`` of a differential unknown is stored; the
+    sum_j dF/dy'_j y''_j``.  ``y'_i`` of a differential unknown is its explicit
+    right side or the stored ``y'`` (:func:`_explicit_rates`); the
     rates of the algebraic unknowns and the ``y''`` of the differential ones,
     where the expression needs them, come from the mode's DAE differentiated
     once (:func:`_second_rates`)."""
@@ -79,11 +82,15 @@ def _build_rate(mode, sym):
     params = mode.model.p_index
     rate = sp.diff(expr, t_sym) if expr.has(t_sym) else sp.S.Zero
     implicit = []           # (coefficient, column of the solved rates)
+    explicit = _explicit_rates(mode)
     for s in expr.free_symbols:
         if s is t_sym or s in params:
             continue
         i = mode.y_index.get(s)
         if i is not None and mode.differential[i]:
+            if i in explicit:
+                rate += fast_diff(expr, s) * explicit[i]
+                continue
             rate_sym = sp.Dummy(f"rate_of_{i}")
             refs[rate_sym] = f"yp[{i}]"
             rate += fast_diff(expr, s) * rate_sym
@@ -113,6 +120,17 @@ def _build_rate(mode, sym):
     return value_and_rate
 
 
+def _explicit_rates(mode):
+    """``{i: g(t, y, p)}`` for each differential unknown ``y_i`` with a row ``der(y_i) =
+    g`` in its mode (the vector field at the stored state, not the corrector's y')."""
+    out = {}
+    for d, i in mode.yp_role.items():
+        g = mode._explicit_yp.get(d)
+        if g is not None:
+            out[i] = g
+    return out
+
+
 MAX_IMPLICIT = 40
 """Largest mode (unknowns) whose DAE :func:`_second_rates` differentiates (its
 matrix has ``n^2`` entries at every instant)."""
@@ -135,6 +153,7 @@ def _second_rates(mode):
         return None
     refs = dict(mode.refs)
     params = mode.model.p_index
+    explicit = _explicit_rates(mode)
     entries, rhs = {}, []
     for i, eq in enumerate(mode.equations):
         known = -sp.diff(eq, t_sym) if eq.has(t_sym) else sp.S.Zero
@@ -144,6 +163,9 @@ def _second_rates(mode):
             d = fast_diff(eq, s)
             j = mode.y_index.get(s)
             if j is not None and mode.differential[j]:
+                if j in explicit:
+                    known -= d * explicit[j]
+                    continue
                 rate_sym = sp.Dummy(f"rate_of_{j}")
                 refs[rate_sym] = f"yp[{j}]"
                 known -= d * rate_sym
@@ -201,7 +223,10 @@ def pieces(result, name):
         if fn is not None:
             try:
                 values, rates = fn(t, Y, YP, seg.p)
-            except np.linalg.LinAlgError:   # a singular differentiated DAE somewhere
+            # a singular differentiated DAE somewhere, or a derivative the generated
+            # code cannot evaluate (a Heaviside of a Max); the values alone are read
+            # below as every variable is (an error in them is raised there)
+            except Exception:
                 fn = None
         if fn is None:
             values = seg.mode.evaluator([sym])(t, Y, YP, seg.p)[0]
