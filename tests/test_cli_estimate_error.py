@@ -164,3 +164,19 @@ def test_sampling_error_of_a_peak_against_the_closed_form():
     assert errors["metrics"]["peak_medium_force"] < 1e-2 * errors["sampling"][
         "peak_medium_force"]
     assert errors["sampling"]["slip_episodes"] == 0 and errors["sampling_refine"] == 4
+
+
+def test_sampling_error_of_scene_b_below_the_solvers():
+    """Scene B coupled, 0.6 s at rtol 1e-8 on the solver's own steps: the contact
+    force's peak and mean, read from the Hermite cubics, move by less between the
+    run's instants and four times finer ones than a tenth of the solver's error
+    (measured: peak 1.8e-6 N against 5.4e-5 N, mean 2.5e-9 N against 1.0e-7 N;
+    over 1 s with the stored points alone the sampling was 4.8e-3 N against
+    6.4e-5 N and 1.2e-4 N against 1.9e-7 N, 75 and 600 times the solver's)."""
+    from vibrolib.scenes import run, self_excited
+    from vibrolib.work_precision import estimate_errors
+    model = self_excited("coupled")
+    res = run(model, 0.6, rtol=1e-8)
+    errors = estimate_errors(model, res, 0.6, rtol=1e-8)
+    for key in ("peak_contact_force", "mean_contact_force", "p_over_d"):
+        assert 0 < errors["sampling"][key] < 0.1 * errors["metrics"][key], key
