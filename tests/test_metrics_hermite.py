@@ -10,7 +10,8 @@ and rates there, never across an event.  Checked against closed forms:
   amplitude (measured 2.1e-7; the stored points alone: 6.6e-4 off), the mean
   over 8.7 periods, not aligned to the instants, within 1e-8 of the amplitude
   (measured 2.9e-9; the cubic's error ``h^4 |f'''(t2) - f'''(t1)| / 720`` over the
-  window sets it: 1e-8 needs some 60 instants per period);
+  window sets it: 1e-8 needs some 60 instants per period); on IDA's own
+  steps both within the trajectory's own error;
 * a mass hitting a wall through a linear Kelvin-Voigt contact (the closed
   forms of tests/test_contact.py), on a coarse grid: the force jumps at touch
   (to ``c v0``) and at separation (from ``-c v0 r``, ``r`` the restitution):
@@ -70,6 +71,25 @@ def test_peak_of_an_oscillation_between_the_stored_instants():
     assert old_peak(res, "spring.f", window) < AMP * (1 - 3e-4)
     # a state, read the same way: x = v0 / w sin(w t)
     assert metrics.peak(res, "mass.s", window) == pytest.approx(V0_OSC / W_OSC, rel=1e-6)
+
+
+@pytest.mark.parametrize("rtol", [1e-8, 1e-10])
+def test_on_the_solvers_own_steps_the_peak_is_as_good_as_the_trajectory(rtol):
+    """On IDA's own steps (150 and 670 per period) the peak and the mean are within
+    the trajectory's own largest error, relative to the amplitude (measured: 1.4e-6
+    and 2.4e-8; peak 2.4e-7 and 1.4e-9; mean 1.1e-8 and 1.3e-10); the stored
+    points alone missed the crest by 1.5e-7 at rtol 1e-10, 6 times the
+    trajectory's error."""
+    res = vl.simulate(oscillator(), 10 * T_OSC, init={"mass.s": 0.0, "mass.v": V0_OSC},
+                      rtol=rtol, atol=1e-2 * rtol)
+    x = V0_OSC / W_OSC
+    trajectory = np.max(np.abs(res["mass.s"] - x * np.sin(W_OSC * res.t))) / x
+    t1, t2 = window = (1.03 * T_OSC, 9.71 * T_OSC)
+    exact = -AMP / W_OSC * (math.cos(W_OSC * t1) - math.cos(W_OSC * t2)) / (t2 - t1)
+    assert abs(metrics.peak(res, "spring.f", window) / AMP - 1) < trajectory
+    assert abs(metrics.time_average(res, "spring.f", window) - exact) / AMP < trajectory
+    if rtol == 1e-10:
+        assert abs(old_peak(res, "spring.f", window) / AMP - 1) > 3 * trajectory
 
 
 def test_mean_over_a_window_not_aligned_to_the_instants():
