@@ -65,10 +65,14 @@ def peak(result, name, window=None) -> float | None:
     Between the stored instants ``name`` is the cubic Hermite of its values and
     rates at both ends (:mod:`~vibrolib.scenes.hermite`, never across an event):
     the error is the solver's plus the interpolation's, ``h^4 |f''''| / 384`` on a
-    step ``h``, well below the solver's own at the steps it takes.  A variable
-    without a rate in some mode (:func:`~vibrolib.scenes.hermite.interpolation`
-    says ``"linear"`` or ``"mixed"``) is read there from the stored points and
-    straight lines between them, with the sampling's error ``h^2 |f''| / 8``.
+    step ``h``, below the solver's own at the steps it takes (not on a coarse
+    ``t_eval``: 9 instants per period leave 1e-4).  An event instant inside the
+    window or at its end counts with both values stored there (before and
+    after).  A variable without a rate in some mode
+    (:func:`~vibrolib.scenes.hermite.interpolation` says ``"linear"`` or
+    ``"mixed"``, with a :class:`~vibrolib.scenes.hermite.SamplingWarning`) is
+    read there from the stored points and straight lines between them, with the
+    sampling's error ``h^2 |f''| / 8``.
     """
     t1, t2 = default_window(result, window)
     found = hermite.extremes(result, name, t1, t2)
