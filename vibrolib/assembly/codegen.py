@@ -143,6 +143,8 @@ class Program:
         red_jy = reduced[n_r:n_r + n_j]
         red_jyp = reduced[n_r + n_j:]
         red_comb = [a + cj * b if b != 0 else a for a, b in zip(red_jy, red_jyp)]
+        # kept for the C callbacks (``ccode.py``), printed from the same CSE
+        self.residual_plan = (replacements, red_res, red_comb)
         head = ["    y = y.tolist()", "    yp = yp.tolist()", "    p = p.tolist()"]
         res_src = "\n".join(["def residual(t, y, yp, p, out):"] + head
                             + self._body(replacements, red_res)
@@ -200,7 +202,9 @@ class Program:
                          f"{scale} if s[{k}] != 0.0 else 1.0")
         total = " + ".join(f"(_r{i} - s[{i}])" for i in range(len(reduced)))
         lines.append(f"    return {total}")
-        return compile_source("\n".join(lines), name)
+        fn = compile_source("\n".join(lines), name)
+        fn.plan = (replacements, reduced)     # for the C callbacks (``ccode.py``)
+        return fn
 
 
 def array_function(refs: dict, exprs, name="evaluate"):

@@ -157,6 +157,7 @@ class CompiledMode:
         prog = Program(refs)
         self.residual, self.jacobian, self.jacobian_parts = prog.residual_and_jacobian(
             self.equations, jy, jyp)
+        self.residual_plan = prog.residual_plan   # the CSE, for the C callbacks
         self.nnz = len(keys)
         # linear mode: F = dF/dy y + dF/dy' y' + c(t, p), the Jacobian free of y, y', t
         unknown = set(self.y_index) | set(self.yp_role) | set(self.links) | {t}

@@ -26,12 +26,15 @@ Three choices that make the runs cheaper or more accurate than a direct port:
 from __future__ import annotations
 
 import math
+import time as _time
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix
 from sksundae.ida import IDA
 
+from ..assembly import cbuild, ccode
 from ..assembly.codegen import Program
 
 from . import sundials
@@ -98,6 +101,50 @@ def _root_function(mode):
     return fn
 
 
+class CompiledCallbacks:
+    """The C callbacks of one mode (:mod:`vibrolib.assembly.ccode`), or the reason
+    there are none (``lib`` None): the addresses of ``vl_res``, ``vl_jac`` and
+    ``vl_roots`` (None where the mode has no guards)."""
+
+    def __init__(self, lib=None, reason=None):
+        self.lib, self.reason = lib, reason
+        self.res = self.jac = self.roots = None
+        if lib is not None:
+            import ctypes
+            self.res = ctypes.cast(lib.vl_res, ctypes.c_void_p).value
+            self.jac = ctypes.cast(lib.vl_jac, ctypes.c_void_p).value
+            if hasattr(lib, "vl_roots"):
+                self.roots = ctypes.cast(lib.vl_roots, ctypes.c_void_p).value
+
+
+def compiled_callbacks(mode) -> CompiledCallbacks:
+    """The mode's compiled callbacks, generated and compiled on first use (the time
+    spent joins ``mode.compile_time``), cached on the mode; never raises."""
+    cc = mode.__dict__.get("_ida_c")
+    if cc is not None:
+        return cc
+    reason = cbuild.disabled_reason()
+    if reason is None:
+        t0 = _time.perf_counter()
+        try:
+            plan = getattr(_root_function(mode), "plan", None) if mode.guards else None
+            src = ccode.mode_source(mode.refs, mode.residual_plan, plan, mode.directions,
+                                    RELEASE_MARGIN)
+        except ccode.UnprintableError as exc:
+            cc = CompiledCallbacks(None, str(exc))
+        except Exception as exc:  # noqa: BLE001 - the Python callbacks still work
+            cc = CompiledCallbacks(None, f"the C source could not be generated ({exc})")
+        else:
+            lib, reason = cbuild.build(src, "vibrolib_mode")
+            cc = CompiledCallbacks(lib, reason)
+            cc.source = src
+        mode.compile_time += _time.perf_counter() - t0
+    else:
+        cc = CompiledCallbacks(None, reason)
+    mode._ida_c = cc
+    return cc
+
+
 def choose_linear_solver(mode, requested: str = "auto") -> str:
     """``dense`` for small systems, ``band`` for narrow bands, ``sparse`` otherwise."""
     if requested != "auto":
@@ -115,7 +162,11 @@ def choose_linear_solver(mode, requested: str = "auto") -> str:
 
 
 class IDASolver(Integrator):
-    """One IDA instance for one compiled mode; reinitialised at every restart."""
+    """One IDA instance for one compiled mode; reinitialised at every restart.
+
+    ``callbacks`` says which callbacks IDA calls: ``"C"`` (compiled, see
+    :func:`compiled_callbacks`) or ``"Python (<reason>)"``.
+    """
 
     name = "ida"
     label = "IDA"
@@ -155,7 +206,7 @@ class IDASolver(Integrator):
             varies = mode.offset_varies
 
             def resfn(t, y, yp, res):
-                self.nres += 1
+                self._nres += 1
                 res[:] = self._A @ y + self._B @ yp
                 if cidx.size:
                     if varies:
@@ -163,18 +214,18 @@ class IDASolver(Integrator):
                     res[cidx] += cvals
         else:
             def resfn(t, y, yp, res):
-                self.nres += 1
+                self._nres += 1
                 residual(t, y, yp, p, res)
 
         # the Jacobian's values on the pattern (rows, cols), in CSC order
         if self.linear:
             def jacvals(t, y, yp, cj, vals):
-                self.njac += 1
+                self._njac += 1
                 np.multiply(self._jyp, cj, out=vals)
                 vals += self._jy
         else:
             def jacvals(t, y, yp, cj, vals):
-                self.njac += 1
+                self._njac += 1
                 jacobian(t, y, yp, p, cj, vals)
         # scikit-sundae's form (the fallback): a dense matrix, or the values
         buf = np.zeros(mode.nnz)
@@ -237,22 +288,75 @@ class IDASolver(Integrator):
         self._record_buf = None       # rows of record(): times, y, y' by step
         self.native = None            # sundials.NativeIDA: our own IDA memory
         self.ida = None               # sksundae.ida.IDA where the native calls fail
+        compiled, self.callbacks = None, None
         if sundials.available():
+            compiled, self.callbacks = self._compiled(mode)
             try:
                 self.native = sundials.NativeIDA(
                     self.n, resfn, jacvals, rows, cols, self.linsolver, mode.lband,
                     mode.uband, rtol * self.wscale, self.atol * self.wscale * np.ones(self.n),
                     ~mode.differential,
                     max_step=max_step, first_step=first_step, events=self.eventsfn,
-                    directions=self.eventsfn.direction if self.eventsfn is not None else ())
+                    directions=self.eventsfn.direction if self.eventsfn is not None else (),
+                    compiled=compiled, params=p,
+                    shifts=shift if mode.guards else None)
             except OSError:
                 self.native = None
+        if self.native is None or not self.native.compiled["res"]:
+            if self.callbacks is None or self.callbacks == "C":
+                self.callbacks = "Python (scikit-sundae's IDA)" if self.native is None \
+                    else "Python"
         if self.native is None:
             with warnings.catch_warnings():
                 # scikit-sundae notes that our analytic Jacobian replaces its sparse
                 # finite differences: that is the intent
                 warnings.filterwarnings("ignore", message="Custom sparse Jacobian")
                 self.ida = IDA(resfn, **options)
+
+    def _compiled(self, mode):
+        """``(callbacks for NativeIDA or None, description)``: the residual and the
+        Jacobian in C except where they stay Python (the sparse products of a large
+        linear mode, the sparse linear solver's matrix), the roots in C wherever the
+        mode compiled."""
+        cc = compiled_callbacks(mode)
+        if cc.lib is None:
+            return None, f"Python ({cc.reason})"
+        if self.linear or self.linsolver == "sparse":
+            why = "sparse products of a linear mode" if self.linear else "sparse linear solver"
+            return SimpleNamespace(res=None, jac=None, roots=cc.roots), f"Python ({why})"
+        return SimpleNamespace(res=cc.res, jac=cc.jac, roots=cc.roots), "C"
+
+    # evaluations: the Python callbacks' counts plus the compiled ones' (IDA's user data)
+    @property
+    def nres(self) -> int:
+        nat = self.__dict__.get("native")
+        return self._nres + (int(nat.data.nres) if nat is not None else 0)
+
+    @nres.setter
+    def nres(self, value):
+        self._nres = value
+
+    @property
+    def njac(self) -> int:
+        nat = self.__dict__.get("native")
+        return self._njac + (int(nat.data.njac) if nat is not None else 0)
+
+    @njac.setter
+    def njac(self, value):
+        self._njac = value
+
+    @property
+    def nonfinite_guard_t(self):
+        """The time a guard was not finite (the compiled roots' report, else the
+        Python one's), or None."""
+        nat = self.__dict__.get("native")
+        if nat is not None and nat.data.nonfinite:
+            return float(nat.data.nonfinite_t)
+        return self._nonfinite_guard_t
+
+    @nonfinite_guard_t.setter
+    def nonfinite_guard_t(self, value):
+        self._nonfinite_guard_t = value
 
     @staticmethod
     def reinitialize(mode, t, y, yp, p, rtol, atol):

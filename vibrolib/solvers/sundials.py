@@ -50,6 +50,38 @@ ERR_FN = ctypes.CFUNCTYPE(None, _int, ctypes.c_char_p, ctypes.c_char_p, ctypes.c
                           _int, _vp, _vp)
 
 
+class CallbackData(ctypes.Structure):
+    """IDA's user data for the compiled callbacks and the C record loop: the
+    ``vl_data`` struct of :data:`vibrolib.assembly.ccode.HEADER`, field by field."""
+
+    _fields_ = [("vdata", _vp), ("mdata", _vp), ("p", _vp), ("s", _vp), ("jflat", _vp),
+                ("nres", ctypes.c_long), ("njac", ctypes.c_long), ("halt", _int),
+                ("err", _int), ("err_t", _d), ("nonfinite", _int), ("nonfinite_t", _d)]
+
+
+_RECORD = None       # the C record loop (ctypes function), or False if unavailable
+RECORD_REASON = None
+"""Why the C record loop is not used (``None`` while it is, or not tried yet)."""
+
+
+def _record_fn():
+    """The C record loop ``vl_record`` (compiled once, cached on disk), or None."""
+    global _RECORD, RECORD_REASON
+    if _RECORD is None:
+        from ..assembly import cbuild, ccode
+        lib, RECORD_REASON = cbuild.build(ccode.RECORD_SOURCE, "vibrolib_record")
+        if lib is None:
+            _RECORD = False
+        else:
+            fn = lib.vl_record
+            fn.argtypes = [ctypes.POINTER(CallbackData), _vp, _vp, _d, _int, _int,
+                           _vp, _vp, _vp, _vp, _vp, _vp, _vp,
+                           ctypes.POINTER(_int), ctypes.POINTER(_d)]
+            fn.restype = _int
+            _RECORD = fn
+    return _RECORD or None
+
+
 def _libdirs():
     import sksundae
     root = os.path.dirname(os.path.dirname(sksundae.__file__))
@@ -152,6 +184,7 @@ def _load():
         _sig(lib, "IDASetStopTime", [vp, d])
         _sig(lib, "IDAClearStopTime", [vp])
         _sig(lib, "IDASetMaxNumSteps", [vp, ctypes.c_long])
+        _sig(lib, "IDASetUserData", [vp, vp])
         _LIBS.update(core=core, dense_m=dense_m, band_m=band_m, sparse_m=sparse_m,
                      dense_s=dense_s, band_s=band_s)
         _LIB, _NVEC = lib, nv
@@ -173,6 +206,12 @@ def _superlumt():
 def available() -> bool:
     """Whether the native calls can be used (the libraries and their symbols found)."""
     return _load()
+
+
+def _rows_ok(a, m, n):
+    """Whether ``a`` holds ``m`` contiguous float rows of ``n`` (the C loop's layout)."""
+    return (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.c_contiguous
+            and a.size == m * n and a.shape[0] == m)
 
 
 def _array(ptr, n):
@@ -218,17 +257,28 @@ class NativeIDA:
         0: no cap, IDA's own estimate.
     events : callable ``events(t, y, yp, g)`` or None
         Root functions; ``directions`` their directions (+1, -1, 0).
+    compiled : object or None
+        Compiled callbacks (:mod:`vibrolib.assembly.ccode`): attributes ``res``,
+        ``jac``, ``roots``, each the address of a C function with IDA's signature or
+        None (then the Python function above is used).  They read ``params`` (the
+        parameter vector) and ``shifts`` (the root functions' shifts, written in
+        place by the caller) through :attr:`data`, IDA's user data.
     """
 
     def __init__(self, n, residual, jacobian, rows, cols, linsolver, lband, uband, rtol,
                  atol, algebraic, max_step=0.0, first_step=0.0, events=None,
-                 directions=(), max_num_steps=None):
+                 directions=(), max_num_steps=None, compiled=None, params=None,
+                 shifts=None):
         if not _load():
             raise OSError(_FAILED)
         if n < 1:
             raise OSError("IDA needs at least one unknown")
         self.n = n
         self.max_steps = MAX_NUM_STEPS   # IDASetMaxNumSteps as last set
+        # IDA's user data: counters and flags of the compiled callbacks, the halt
+        # flag of a batch of record() (Python callbacks set it too)
+        self.data = CallbackData()
+        self._data_ref = ctypes.byref(self.data)
         self.halt = False                # set by a callback: end a batch of record()
         self.recorded = 0                # rows filled by record() before an exception
         self._exc = None
@@ -256,9 +306,17 @@ class NativeIDA:
         if not mem:
             raise OSError("IDACreate failed")
         self.mem = _vp(mem)
-        self._cb_res = RES_FN(self._residual_cb(residual))
-        self._cb_jac = JAC_FN(self._jacobian_cb(jacobian, len(rows)))
+        c_res = c_jac = c_roots = None
+        if compiled is not None:
+            c_res, c_roots = compiled.res, compiled.roots
+            c_jac = compiled.jac if self._kind != "sparse" else None
+            self._set_data(params, shifts)
+        self.compiled = {"res": bool(c_res), "jac": bool(c_jac), "roots": False}
+        self._cb_res = RES_FN(c_res) if c_res else RES_FN(self._residual_cb(residual))
+        self._cb_jac = JAC_FN(c_jac) if c_jac else JAC_FN(self._jacobian_cb(jacobian,
+                                                                           len(rows)))
         check = self._check
+        check(_LIB.IDASetUserData(self.mem, self._data_ref), "IDASetUserData")
         check(_LIB.IDAInit(self.mem, self._cb_res, 0.0, self._yy, self._ypv), "IDAInit")
         self._tol_data[:] = atol
         check(_LIB.IDASVtolerances(self.mem, float(rtol), self._tol), "IDASVtolerances")
@@ -270,7 +328,11 @@ class NativeIDA:
         check(_LIB.IDASetMaxOrd(self.mem, 5), "IDASetMaxOrd")
         self.nroots = len(directions) if events is not None else 0
         if self.nroots:
-            self._cb_root = ROOT_FN(self._events_cb(events, self.nroots))
+            if c_roots and shifts is not None:
+                self._cb_root = ROOT_FN(c_roots)
+                self.compiled["roots"] = True
+            else:
+                self._cb_root = ROOT_FN(self._events_cb(events, self.nroots))
             check(_LIB.IDARootInit(self.mem, self.nroots, self._cb_root), "IDARootInit")
             self._dirs = (ctypes.c_int * self.nroots)(*[int(x) for x in directions])
             check(_LIB.IDASetRootDirection(self.mem, self._dirs), "IDASetRootDirection")
@@ -287,7 +349,40 @@ class NativeIDA:
         self._l = ctypes.c_long()
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
+        self._flag = _int()
+        self._flag_ref = ctypes.byref(self._flag)
+        self._solve_addr = ctypes.cast(_LIB.IDASolve, _vp).value
         self.stop = None              # the stop time IDA holds (None: none)
+
+    @property
+    def halt(self) -> bool:
+        """Set by a callback: :meth:`record` ends its batch after the current step."""
+        return bool(self.data.halt)
+
+    @halt.setter
+    def halt(self, value) -> None:
+        self.data.halt = 1 if value else 0
+
+    def _set_data(self, params, shifts):
+        """Fill :attr:`data` for the compiled callbacks (the arrays are kept alive
+        here; ``shifts`` must be the caller's own array, written in place)."""
+        d = self.data
+        d.vdata = ctypes.cast(_NVEC.N_VGetArrayPointer_Serial, _vp).value
+        if self._kind == "dense":
+            d.mdata = ctypes.cast(_LIBS["dense_m"].SUNDenseMatrix_Data, _vp).value
+        elif self._kind == "band":
+            d.mdata = ctypes.cast(_LIBS["band_m"].SUNBandMatrix_Data, _vp).value
+        self._p_c = np.ascontiguousarray(params, dtype=float)
+        d.p = self._p_c.ctypes.data
+        if shifts is not None:
+            if not (isinstance(shifts, np.ndarray) and shifts.dtype == np.float64
+                    and shifts.flags.c_contiguous):
+                raise OSError("the shifts must be a contiguous float array")
+            self._shifts_c = shifts
+            d.s = shifts.ctypes.data
+        if self._jflat is not None:
+            self._jflat_c = np.ascontiguousarray(self._jflat, dtype=np.int32)
+            d.jflat = self._jflat_c.ctypes.data
 
     # -- set-up ---------------------------------------------------------------------
     @staticmethod
@@ -355,6 +450,7 @@ class NativeIDA:
                 return 0
             except BaseException as exc:   # noqa: BLE001 - raised again after IDASolve
                 self._exc = exc
+                self.data.err = 1
                 return -1
         return cb
 
@@ -381,6 +477,7 @@ class NativeIDA:
                 return 0
             except BaseException as exc:   # noqa: BLE001
                 self._exc = exc
+                self.data.err = 1
                 return -1
         return cb
 
@@ -405,6 +502,7 @@ class NativeIDA:
                 return 0
             except BaseException as exc:   # noqa: BLE001
                 self._exc = exc
+                self.data.err = 1
                 return -1
         return cb
 
@@ -423,8 +521,13 @@ class NativeIDA:
 
     def _raise_pending(self):
         exc, self._exc = self._exc, None
+        err, self.data.err = self.data.err, 0
         if exc is not None:
             raise exc
+        if err:
+            what = "residual" if err == 2 else "Jacobian"
+            # as a domain error of the Python functions (math.sqrt(-1) raises there)
+            raise FloatingPointError(f"the {what} is not finite at t = {self.data.err_t!r} s")
 
     # -- life cycle -------------------------------------------------------------------
     def __del__(self):
@@ -499,7 +602,7 @@ class NativeIDA:
             self.stop = tstop
         flag = _LIB.IDASolve(self.mem, tout, self._tret_ref, self._yret, self._ypret,
                              IDA_NORMAL if normal else IDA_ONE_STEP)
-        if self._exc is not None:
+        if self._exc is not None or self.data.err:
             self._raise_pending()
         t = self._tret.value
         if flag == 1 or t == tstop:
@@ -515,19 +618,36 @@ class NativeIDA:
         call (a failed call fills no row; its state stays in :attr:`y`).  An
         exception of a callback is raised after the ``k`` rows before it are
         filled (:attr:`recorded` holds ``k`` then).  A callback that sets :attr:`halt`
-        ends the batch after the step it was called in."""
+        ends the batch after the step it was called in.
+
+        The loop runs in C (``vl_record``, :mod:`vibrolib.assembly.ccode`) where it
+        could be compiled, else here; the same IDA calls either way."""
         self.recorded = 0
         if tstop != self.stop:
             if _LIB.IDASetStopTime(self.mem, tstop) != 0:
                 raise ValueError(f"IDASetStopTime refused {tstop!r}")
             self.stop = tstop
+        fn = _record_fn()
+        m = len(T)
+        if fn is not None and _rows_ok(T, m, 1) and _rows_ok(Y, m, self.n) \
+                and _rows_ok(YP, m, self.n):
+            k = fn(self._data_ref, self.mem, self._solve_addr, tstop, m, self.n,
+                   T.ctypes.data, Y.ctypes.data, YP.ctypes.data, self._yret, self._ypret,
+                   self.y.ctypes.data, self.yp.ctypes.data, self._flag_ref, self._tret_ref)
+            flag, t = self._flag.value, self._tret.value
+            if self._exc is not None or self.data.err:
+                self.recorded = k
+                self._raise_pending()
+            if flag >= 0 and (flag == 1 or t == tstop):
+                self.stop = None          # IDA deactivates a stop time once reached
+            return k, flag, t
         solve, mem, tref, tret = _LIB.IDASolve, self.mem, self._tret_ref, self._tret
         yret, ypret, y, yp = self._yret, self._ypret, self.y, self.yp
         flag, t = 0, float("nan")
         self.halt = False
         for k in range(len(T)):
             flag = solve(mem, tstop, tref, yret, ypret, IDA_ONE_STEP)
-            if self._exc is not None:
+            if self._exc is not None or self.data.err:
                 self.recorded = k
                 self._raise_pending()
             t = tret.value

@@ -1,0 +1,237 @@
+"""C source of IDA's callbacks for one compiled mode.
+
+The residual, the Jacobian values and the root functions are printed from the
+same common-subexpression elimination as the Python functions of
+:mod:`~vibrolib.assembly.codegen` (``mode.residual_plan``, the root function's
+``plan``), with the same care: floats exactly (``repr``), ``sign`` as
+``_copysign_sign`` (0 at 0), ``DiracDelta`` as 0, powers as the Python printer
+writes them (``pow`` for integer and non-integer exponents alike: CPython's
+``float ** int`` calls the same ``pow``).  The functions have IDA's own
+signatures and read everything else from a ``vl_data`` struct passed as IDA's
+user data: the accessors of the vectors' and the matrix's data (function
+pointers taken from the loaded SUNDIALS libraries, so that nothing here needs
+the SUNDIALS headers), the parameters, the guard shifts, the Jacobian's flat
+indices, evaluation counters and the flags the integrator reads after a call.
+
+:data:`HEADER` is the struct as C declares it;
+:class:`vibrolib.solvers.sundials.CallbackData` mirrors it for ctypes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+
+from .codegen import _needed
+
+HEADER = r"""
+#include <math.h>
+#include <string.h>
+
+typedef struct {
+    double *(*vdata)(void *);   /* N_VGetArrayPointer_Serial */
+    double *(*mdata)(void *);   /* SUNDenseMatrix_Data or SUNBandMatrix_Data */
+    const double *p;            /* parameters */
+    const double *s;            /* shifts of the root functions */
+    const int *jflat;           /* the Jacobian pattern's flat indices in the matrix data */
+    long nres;                  /* residual evaluations */
+    long njac;                  /* Jacobian evaluations */
+    int halt;                   /* end a batch of vl_record after this step */
+    int err;                    /* 1 a Python callback raised, 2 residual, 3 Jacobian not finite */
+    double err_t;
+    int nonfinite;              /* a guard was not finite (at nonfinite_t) */
+    double nonfinite_t;
+} vl_data;
+"""
+
+ERR_PYTHON, ERR_RESIDUAL, ERR_JACOBIAN = 1, 2, 3
+"""Values of ``vl_data.err``."""
+
+
+class UnprintableError(ValueError):
+    """An expression the C printer cannot print (the Python callbacks are used)."""
+
+
+class _CPrinter(C99CodePrinter):
+    """C99 with the model's array references and the Python printers' conventions."""
+
+    def __init__(self, refs):
+        super().__init__({"order": "none"})
+        self.refs = refs
+
+    def _print_Symbol(self, expr):
+        ref = self.refs.get(expr)
+        return ref if ref is not None else super()._print_Symbol(expr)
+
+    _print_Dummy = _print_Symbol
+
+    def _print_Float(self, expr):
+        value = float(expr)
+        if not math.isfinite(value):
+            raise UnprintableError(f"the constant {value} has no exact C literal here")
+        text = repr(value)
+        # 1e-05 is a double literal already; 5.0 too; a bare integer text cannot occur
+        return text
+
+    def _print_DiracDelta(self, expr):
+        # as the Python printers: zero wherever it is defined (the jump needs an event)
+        return "0.0"
+
+    def _print_sign(self, expr):
+        return f"vl_sign({self._print(expr.args[0])})"
+
+    def _print_Pow(self, expr, rational=False):
+        # as _ScalarPrinter/PythonCodePrinter: sqrt for 1/2, 1/sqrt for -1/2, 1/x for -1,
+        # pow() otherwise (CPython's ** on floats is libm's pow)
+        base, exp = expr.base, expr.exp
+        b = self.parenthesize(base, 1000) if exp == -1 else self._print(base)
+        if exp == sp.S.Half:
+            return f"sqrt({self._print(base)})"
+        if exp == -sp.S.Half:
+            return f"1.0/sqrt({self._print(base)})"
+        if exp == -1:
+            return f"1.0/{b}"
+        return f"pow({self._print(base)}, {self._print(exp)})"
+
+    def _print_Integer(self, expr):
+        # doubles throughout: no integer division can arise from a printed constant
+        return f"{int(expr)}.0"
+
+    def _print_Rational(self, expr):
+        return f"{int(expr.p)}.0/{int(expr.q)}.0"
+
+    def doprint_checked(self, expr) -> str:
+        self._not_supported = set()
+        text = self.doprint(expr)
+        if self._not_supported:
+            names = ", ".join(sorted(str(e.func) for e in self._not_supported))
+            raise UnprintableError(f"no C form for {names}")
+        return text
+
+
+_PRELUDE = HEADER + r"""
+static inline double vl_sign(double x) { return x == 0 ? 0.0 : copysign(1.0, x); }
+"""
+
+
+def _body(printer, replacements, used):
+    out = []
+    for i in _needed(replacements, used):
+        sym, expr = replacements[i]
+        out.append(f"    const double {sym} = {printer.doprint_checked(expr)};")
+    return out
+
+
+def mode_source(refs, residual_plan, root_plan=None, directions=(), margin=0.0) -> str:
+    """C source of ``vl_res``, ``vl_jac`` and (with ``root_plan``) ``vl_roots``.
+
+    Parameters
+    ----------
+    refs : dict
+        Symbol -> array reference (``y[i]``, ``yp[i]``, ``p[k]``, ``t``).
+    residual_plan : tuple
+        ``(replacements, residuals, jacobian_values)`` of the mode's CSE.
+    root_plan : tuple or None
+        ``(replacements, reduced)``: the guards then their rates, as in
+        :meth:`~vibrolib.assembly.codegen.Program.root_function`.
+    directions, margin
+        As for the Python root function.
+
+    Raises
+    ------
+    UnprintableError
+        If an expression has no C form here.
+    """
+    pr = _CPrinter(refs)
+    repl, res, jac = residual_plan
+    lines = [_PRELUDE]
+    head = ["    vl_data *ud = (vl_data *)udv;",
+            "    const double *y = ud->vdata(yv), *yp = ud->vdata(ypv), *p = ud->p;",
+            "    (void)t; (void)y; (void)yp; (void)p;"]
+    lines.append("int vl_res(double t, void *yv, void *ypv, void *rv, void *udv)\n{")
+    lines += head
+    lines.append("    double *out = ud->vdata(rv);")
+    lines.append("    ud->nres++;")
+    lines += _body(pr, repl, res)
+    lines += [f"    out[{i}] = {pr.doprint_checked(e)};" for i, e in enumerate(res)]
+    # a residual that is not finite fails the call, as a domain error of the Python
+    # functions does (math.sqrt of a negative number raises there)
+    lines.append(f"    for (int i = 0; i < {len(res)}; i++)")
+    lines.append("        if (!isfinite(out[i])) { ud->err = 2; ud->err_t = t; return -1; }")
+    lines.append("    return 0;\n}\n")
+    lines.append("int vl_jac(double t, double cj, void *yv, void *ypv, void *rv, void *J,"
+                 " void *udv, void *t1, void *t2, void *t3)\n{")
+    lines += head
+    lines += ["    double *a = ud->mdata(J);", "    const int *f = ud->jflat;",
+              "    (void)cj; (void)rv; (void)t1; (void)t2; (void)t3;", "    ud->njac++;"]
+    lines += _body(pr, repl, jac)
+    for i, e in enumerate(jac):
+        lines.append(f"    a[f[{i}]] = {pr.doprint_checked(e)};")
+        lines.append(f"    if (!isfinite(a[f[{i}]])) {{ ud->err = 3; ud->err_t = t; "
+                     "return -1; }")
+    lines.append("    return 0;\n}\n")
+    if root_plan is not None:
+        lines.append(_roots(pr, root_plan, directions, margin))
+    return "\n".join(lines) + "\n"
+
+
+def _roots(pr, plan, directions, margin):
+    """``vl_roots``: the same values as ``Program.root_function`` (its docstring)."""
+    repl, reduced = plan
+    n = len(reduced)
+    lines = ["int vl_roots(double t, void *yv, void *ypv, double *out, void *udv)\n{",
+             "    vl_data *ud = (vl_data *)udv;",
+             "    const double *y = ud->vdata(yv), *yp = ud->vdata(ypv), *p = ud->p;",
+             "    const double *s = ud->s;",
+             "    (void)t; (void)y; (void)yp; (void)p;"]
+    lines += _body(pr, repl, reduced)
+    for i, e in enumerate(reduced):
+        lines.append(f"    const double _r{i} = {pr.doprint_checked(e)};")
+    for i in range(n):
+        lines.append(f"    out[{i}] = _r{i} - s[{i}];")
+    scale = repr(1.0 + float(margin))
+    for k, d in enumerate(directions):
+        lines.append(f"    out[{n + k}] = s[{k}] != 0.0 ? {float(d)!r} * _r{k} + "
+                     f"fabs(s[{k}]) * {scale} : 1.0;")
+    total = " + ".join(f"(_r{i} - s[{i}])" for i in range(n)) if n else "0.0"
+    lines.append(f"    const double total = {total};")
+    # a NaN guard never changes sign: the loop must stop the run (as in ida.py)
+    lines.append("    if (!isfinite(total)) { ud->nonfinite = 1; ud->nonfinite_t = t; "
+                 "ud->halt = 1; }")
+    lines.append("    return 0;\n}\n")
+    return "\n".join(lines)
+
+
+RECORD_SOURCE = HEADER + r"""
+typedef int (*vl_solve_fn)(void *, double, double *, void *, void *, int);
+
+/* IDA_ONE_STEP calls towards tstop, the end of each step copied into the rows
+   T[k], Y[k*n..], YP[k*n..], until a root, the stop, a failure, a halt request
+   or maxk rows (NativeIDA.record in sundials.py states the contract). */
+int vl_record(vl_data *ud, void *mem, vl_solve_fn solve, double tstop, int maxk, int n,
+              double *T, double *Y, double *YP, void *yret, void *ypret,
+              const double *y, const double *yp, int *flag_out, double *t_out)
+{
+    int flag = 0, k;
+    double t = NAN;
+    size_t row = (size_t)n * sizeof(double);
+    ud->halt = 0;
+    for (k = 0; k < maxk; k++) {
+        flag = solve(mem, tstop, &t, yret, ypret, 2 /* IDA_ONE_STEP */);
+        if (ud->err || flag < 0)
+            break;
+        T[k] = t;
+        memcpy(Y + (size_t)k * n, y, row);
+        memcpy(YP + (size_t)k * n, yp, row);
+        if (flag != 0 || t == tstop || ud->halt) {
+            k++;
+            break;
+        }
+    }
+    *flag_out = flag;
+    *t_out = t;
+    return k;
+}
+"""
