@@ -69,11 +69,12 @@ class _CPrinter(C99CodePrinter):
 
     def _print_Float(self, expr):
         value = float(expr)
-        if not math.isfinite(value):
-            raise UnprintableError(f"the constant {value} has no exact C literal here")
-        text = repr(value)
-        # 1e-05 is a double literal already; 5.0 too; a bare integer text cannot occur
-        return text
+        if math.isnan(value):
+            return "NAN"
+        if math.isinf(value):      # (the Python printers' ``inf``: math.inf)
+            return "INFINITY" if value > 0 else "(-INFINITY)"
+        # repr is exact and always a double literal (0.1, 5.0, 1e-05)
+        return repr(value)
 
     def _print_DiracDelta(self, expr):
         # as the Python printers: zero wherever it is defined (the jump needs an event)
@@ -104,7 +105,10 @@ class _CPrinter(C99CodePrinter):
 
     def doprint_checked(self, expr) -> str:
         self._not_supported = set()
-        text = self.doprint(expr)
+        try:
+            text = self.doprint(expr)
+        except NotImplementedError as exc:   # sympy's strict printers raise this
+            raise UnprintableError(f"no C form for {str(exc).splitlines()[0]}") from exc
         if self._not_supported:
             names = ", ".join(sorted(str(e.func) for e in self._not_supported))
             raise UnprintableError(f"no C form for {names}")
@@ -234,4 +238,8 @@ int vl_record(vl_data *ud, void *mem, vl_solve_fn solve, double tstop, int maxk,
     *t_out = t;
     return k;
 }
+
+/* The identity as a vector or matrix accessor: the tests call the callbacks with
+   plain arrays in place of N_Vectors and SUNMatrices. */
+double *vl_identity(void *v) { return (double *)v; }
 """

@@ -158,6 +158,8 @@ class _Run:
                 st.residual_evals += s.nres
                 st.jacobian_evals += s.njac
             st.events = len(res.events)
+            kinds = {getattr(s, "callbacks", None) for s in self.solvers.values()} - {None}
+            st.callbacks = "; ".join(sorted(kinds))
             st.modes_compiled = len(model._modes) - compiled0
             st.compile_time_s = sum(m.compile_time for m in model._modes.values()) - compile0
             st.runtime_s = _time.perf_counter() - wall0
@@ -326,8 +328,12 @@ class _Run:
             if offsets_live:
                 offsets_live = self.restart.release(mode, solver, t, y, yp)
             if solver.nonfinite_guard_t is not None:
-                self.diag.nonfinite_guards(mode, self.guards.values(mode, t, y, yp), t, y, yp,
-                                           res)
+                try:
+                    g = self.guards.values(mode, t, y, yp)
+                except (ArithmeticError, ValueError, TypeError):
+                    # (compiled guards give NaN where Python's math raises)
+                    g = np.full(len(mode.guards), np.nan)
+                self.diag.nonfinite_guards(mode, g, t, y, yp, res)
             if self.progress is not None and _time.perf_counter() - last_progress > 0.2:
                 self.call_progress(t)
                 last_progress = _time.perf_counter()

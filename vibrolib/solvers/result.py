@@ -180,6 +180,8 @@ class Stats:
     modes_compiled: int = 0
     compile_time_s: float = 0.0
     runtime_s: float = 0.0
+    #: IDA's callbacks: "C" (compiled) or "Python (<why>)"; several modes' joined by "; "
+    callbacks: str = ""
 
     def as_dict(self):
         return dict(self.__dict__)

@@ -60,16 +60,18 @@ class CallbackData(ctypes.Structure):
 
 
 _RECORD = None       # the C record loop (ctypes function), or False if unavailable
+_RECORD_LIB = None   # its library (also holds ``vl_identity``, for the tests)
 RECORD_REASON = None
 """Why the C record loop is not used (``None`` while it is, or not tried yet)."""
 
 
 def _record_fn():
     """The C record loop ``vl_record`` (compiled once, cached on disk), or None."""
-    global _RECORD, RECORD_REASON
+    global _RECORD, _RECORD_LIB, RECORD_REASON
     if _RECORD is None:
         from ..assembly import cbuild, ccode
         lib, RECORD_REASON = cbuild.build(ccode.RECORD_SOURCE, "vibrolib_record")
+        _RECORD_LIB = lib
         if lib is None:
             _RECORD = False
         else:
