@@ -480,8 +480,14 @@ def test_nan_guard_square_root_is_named():
     res = info.value.result
     assert_partial(res)
     # the partial run ends at the last step before s = 0 (t = 1 s): IDA at most doubles
-    # its step in this free motion, so that step ends in (0.5 s, 1 s)
-    assert 0.5 < res.t[-1] < 1.0
+    # its step in this free motion, so that step ends in (0.5 s, 1 s).  That holds for
+    # the Python callbacks, where math.sqrt raises inside the step reaching s < 0; the
+    # compiled ones get NaN there, the step completes, and the run halts at its end
+    # (t in (1 s, 2 s)): tests/test_ida_compiled.py
+    if res.stats.callbacks == "C":
+        assert 1.0 < res.t[-1] < 2.0 and res["bit.s"][-1] < 0 < res["bit.s"][-2]
+    else:
+        assert 0.5 < res.t[-1] < 1.0
 
 
 def test_nan_guard_logarithm_is_named():
