@@ -90,49 +90,84 @@ class _Caller:
 
 def _ulps(c, py):
     """Differences in units of the last place of the Python value."""
+    same = (c == py) | (np.isnan(c) & np.isnan(py))      # also equal infinities
     scale = np.maximum(np.abs(py), np.finfo(float).tiny)
-    return np.abs(c - py) / (EPS * scale)
+    with np.errstate(invalid="ignore"):
+        d = np.abs(c - py) / (EPS * scale)
+    return np.where(same, 0.0, np.where(np.isnan(d), np.inf, d))
 
 
-def test_compiled_functions_equal_the_python_ones(visited):
-    """Residual, Jacobian values and root functions of every mode entered: C and
-    Python within 4 ulps at 200 random points per mode (measured: bit-identical)."""
-    model = visited
-    rng = np.random.default_rng(7)
+def _compare(model, modes, rng, per_mode=200):
+    """Largest difference C - Python in ulps over random points of ``modes``, and the
+    number of points compared (a point where the Python residual raises a domain
+    error has no reference and is left out)."""
     p = model.defaults
-    worst = 0.0
-    points = 0
-    for mode in model._modes.values():
+    worst, points = 0.0, 0
+    for mode in modes:
         if not mode.n:
             continue
         c = _Caller(mode, p)
         roots_py = ida_mod._root_function(mode) if mode.guards else None
         n, m = mode.n, len(c.s)
-        for _ in range(200):
+        before = points
+        for _ in range(per_mode):
             y = rng.uniform(-1, 1, n) * 10.0 ** rng.uniform(-6, 1, n)
             yp = rng.uniform(-1, 1, n) * 10.0 ** rng.uniform(-4, 2, n)
             t, cj = rng.uniform(0, 2), 10.0 ** rng.uniform(0, 6)
             r_py, r_c = np.zeros(n), np.zeros(n)
             try:
-                mode.residual(t, y, yp, model.defaults, r_py)
+                mode.residual(t, y, yp, p, r_py)
             except (ValueError, ArithmeticError):
-                continue          # a domain error of the Python function: no reference
+                continue
             assert c.residual(t, y, yp, r_c) == (0 if np.isfinite(r_py).all() else -1)
             j_py, j_c = np.zeros(mode.nnz), np.zeros(mode.nnz)
-            mode.jacobian(t, y, yp, model.defaults, cj, j_py)
-            assert c.jacobian(t, y, yp, cj, j_c) == 0
-            worst = max(worst, _ulps(r_c, r_py).max(initial=0), _ulps(j_c, j_py).max(initial=0))
+            mode.jacobian(t, y, yp, p, cj, j_py)
+            # a value that is not finite fails the C call (as a domain error fails
+            # the Python one); the values are compared where both are finite
+            finite = np.isfinite(j_py).all()
+            assert c.jacobian(t, y, yp, cj, j_c) == (0 if finite else -1)
+            worst = max(worst, _ulps(r_c, r_py).max(initial=0),
+                        _ulps(j_c, j_py).max(initial=0) if finite else 0.0)
             if roots_py is not None:
                 c.s[:] = np.where(rng.random(m) < 0.5, 0.0, rng.normal(size=m) * 1e-6)
                 g_py, g_c = np.zeros(m + len(mode.guards)), np.zeros(m + len(mode.guards))
-                roots_py(t, y, yp, model.defaults, c.s, g_py)
+                roots_py(t, y, yp, p, c.s, g_py)
                 assert c.root(t, y, yp, g_c) == 0
                 worst = max(worst, _ulps(g_c, g_py).max(initial=0))
             points += 1
+        # both counted their calls
+        assert c.data.nres >= points - before and c.data.njac > 0
+    return worst, points
+
+
+def test_compiled_functions_equal_the_python_ones(visited):
+    """Residual, Jacobian values and root functions of every mode a short run of the
+    scene enters: C and Python within 4 ulps at 200 random points per mode
+    (measured: bit-identical, 0 ulps)."""
+    worst, points = _compare(visited, list(visited._modes.values()),
+                             np.random.default_rng(7))
     assert points > 400
     assert worst <= ULPS
-    # both counted their calls
-    assert c.data.nres > 0 and c.data.njac > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_every_mode_combination_compiles_to_the_python_values(scene):
+    """As above for every combination of component modes that compiles (scene B
+    coupled: 27 of 36, rigid: 9 of 9, scene A: 3 of 4; the others are singular and
+    refused by assembly): 50 random points each (about 20 s with a cold cache)."""
+    import itertools
+    from vibrolib.errors import VibrolibError
+    model = SCENES[scene][0]()
+    modes = []
+    for key in itertools.product(*[list(c.modes()) for c in model.flat.hybrid]):
+        try:
+            modes.append(model.mode(tuple(key)))
+        except VibrolibError:
+            continue
+    assert len(modes) >= 3
+    worst, points = _compare(model, modes, np.random.default_rng(11), per_mode=50)
+    assert points > 100 and worst <= ULPS
 
 
 def test_sign_is_zero_at_zero_and_floats_are_exact():
