@@ -413,3 +413,35 @@ def test_concurrent_compiles_of_one_source_are_safe(tmp_path):
     assert all(p.returncode == 0 for p in procs), [e for _, e in outs]
     files = os.listdir(tmp_path)
     assert len(files) == 1 and files[0].startswith("vibrolib_test-"), files
+
+
+@pytest.mark.parametrize("scene", ["B coupled", "B rigid"])
+def test_stepping_through_dismissed_extremum_roots_changes_nothing(scene, monkeypatch):
+    """The C record loop steps through the extremum roots the loop would dismiss
+    (ida.IDASolver.record with t_end): the same trajectory bit for bit, the same
+    events and steps as with every root returned to the loop, and it did pass some
+    (measured on 2 s of scene B coupled: about 1370 of 1700 returns)."""
+    build, t_end = RUNS[scene]
+    model = build()
+    passed = []
+    orig = ida_mod.IDASolver.record
+
+    def counting(self, tstop, max_steps=500, t_end=None):
+        out = orig(self, tstop, max_steps, t_end)
+        if self._skip is not None:
+            passed.append(self._skip.passed)
+        return out
+    monkeypatch.setattr(ida_mod.IDASolver, "record", counting)
+    a = run(model, t_end)
+
+    def returning(self, tstop, max_steps=500, t_end=None):
+        return orig(self, tstop, max_steps, None)
+    monkeypatch.setattr(ida_mod.IDASolver, "record", returning)
+    b = run(model, t_end)
+    # (measured over 0.6 s: coupled 224 extremum roots passed, rigid 1: its guards'
+    # extrema come mostly while shifted or on the firing side)
+    assert a.stats.callbacks == "C" and max(passed) > (20 if "coupled" in scene else 0)
+    assert a.stats.steps == b.stats.steps and _log(a)[0] == _log(b)[0]
+    assert np.array_equal(_log(a)[1], _log(b)[1]) and np.array_equal(a.t, b.t)
+    assert all(np.array_equal(p.arrays()[1], q.arrays()[1])
+               for p, q in zip(a.segments, b.segments))

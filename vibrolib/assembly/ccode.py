@@ -210,13 +210,67 @@ def _roots(pr, plan, directions, margin):
 
 RECORD_SOURCE = HEADER + r"""
 typedef int (*vl_solve_fn)(void *, double, double *, void *, void *, int);
+typedef int (*vl_roots_fn)(double, void *, void *, double *, void *);
+typedef int (*vl_rootinfo_fn)(void *, int *);
+
+/* What vl_record needs to step through an extremum root that the hybrid loop would
+   dismiss (IDASolver.record): the compiled roots, IDAGetRootInfo, the layout of the
+   root functions (m guards, then nrates rates of the guards rate_index[], then the
+   band exits), the guards' directions, work buffers, and the end of the run. */
+typedef struct {
+    vl_roots_fn roots;
+    vl_rootinfo_fn rootinfo;
+    int m, nrates, nroots;
+    const int *rate_index;
+    const double *dirs;
+    double *g;
+    int *info;
+    double t_end, t_end_rounding;
+    long passed;                /* extremum roots stepped through */
+} vl_skip;
+
+/* Whether the root return at t has only extremum roots, each of a guard that is on
+   its non-firing side there (d g < 0: guards.missed_crossing finds no crossing
+   then), no guard shifted, and t not at the end of the run: the loop would go on
+   at once with the same IDA call. */
+static int vl_dismissed(vl_skip *sk, vl_data *ud, void *mem, double t, void *yret,
+                        void *ypret)
+{
+    int i, any = 0;
+    if (!(sk->t_end - t > sk->t_end_rounding))
+        return 0;
+    for (i = 0; i < sk->m; i++)
+        if (ud->s[i] != 0.0)
+            return 0;
+    if (sk->rootinfo(mem, sk->info) != 0)
+        return 0;
+    for (i = 0; i < sk->m; i++)
+        if (sk->info[i] != 0)
+            return 0;
+    for (i = sk->m + sk->nrates; i < sk->nroots; i++)
+        if (sk->info[i] != 0)
+            return 0;
+    if (sk->roots(t, yret, ypret, sk->g, ud) != 0 || ud->halt)
+        return 0;
+    for (i = 0; i < sk->nrates; i++) {
+        if (sk->info[sk->m + i] == 0)
+            continue;
+        int k = sk->rate_index[i];
+        if (!(sk->dirs[k] * sk->g[k] < 0.0))
+            return 0;
+        any = 1;
+    }
+    return any;
+}
 
 /* IDA_ONE_STEP calls towards tstop, the end of each step copied into the rows
    T[k], Y[k*n..], YP[k*n..], until a root, the stop, a failure, a halt request
-   or maxk rows (NativeIDA.record in sundials.py states the contract). */
+   or maxk rows (NativeIDA.record in sundials.py states the contract); with sk,
+   the dismissed extremum roots (vl_dismissed) do not end the batch. */
 int vl_record(vl_data *ud, void *mem, vl_solve_fn solve, double tstop, int maxk, int n,
               double *T, double *Y, double *YP, void *yret, void *ypret,
-              const double *y, const double *yp, int *flag_out, double *t_out)
+              const double *y, const double *yp, int *flag_out, double *t_out,
+              vl_skip *sk)
 {
     int flag = 0, k;
     double t = NAN;
@@ -229,6 +283,11 @@ int vl_record(vl_data *ud, void *mem, vl_solve_fn solve, double tstop, int maxk,
         T[k] = t;
         memcpy(Y + (size_t)k * n, y, row);
         memcpy(YP + (size_t)k * n, yp, row);
+        if (flag == 2 && sk != NULL && t != tstop && !ud->halt
+                && vl_dismissed(sk, ud, mem, t, yret, ypret)) {
+            sk->passed++;
+            continue;
+        }
         if (flag != 0 || t == tstop || ud->halt) {
             k++;
             break;

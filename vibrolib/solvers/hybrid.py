@@ -229,7 +229,7 @@ class _Run:
                         min(t_stop, float(self.t_eval[eval_k]))
                     r = solver.advance(tout, t_stop, self._allowance())
                 elif recording:
-                    T, Y, YP, r, exc = solver.record(t_stop, self._allowance())
+                    T, Y, YP, r, exc = solver.record(t_stop, self._allowance(), self.t_end)
                     # (counted here: a batch that fails has taken its steps too)
                     steps = solver.steps
                     res.stats.steps += steps - solver.counted_steps

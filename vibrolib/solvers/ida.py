@@ -38,6 +38,7 @@ from ..assembly import cbuild, ccode
 from ..assembly.codegen import Program
 
 from . import sundials
+from .schedule import rounding
 from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator,
                          StepResult, register)
 
@@ -302,6 +303,10 @@ class IDASolver(Integrator):
                     shifts=shift if mode.guards else None)
             except OSError:
                 self.native = None
+        self._skip = None             # sundials.SkipData: extremum roots record() passes
+        if self.native is not None and mode.rate_index:
+            self._skip = self.native.extremum_skip(len(mode.guards), mode.rate_index,
+                                                   mode.directions)
         if self.native is None or not self.native.compiled["res"]:
             if self.callbacks is None or self.callbacks == "C":
                 self.callbacks = "Python (scikit-sundae's IDA)" if self.native is None \
@@ -491,7 +496,7 @@ class IDASolver(Integrator):
         """Whether :meth:`record` can take several steps per call (native calls)."""
         return self.native is not None
 
-    def record(self, tstop, max_steps=500):
+    def record(self, tstop, max_steps=500, t_end=None):
         """Up to ``max_steps`` internal steps towards ``tstop``, each step's end kept:
         the output of a run that stores every step, without a return to the loop
         per step (the same IDA calls as :meth:`step` repeated, so the same steps).
@@ -500,7 +505,15 @@ class IDASolver(Integrator):
         (rows by step, fresh arrays), the last call's result ``r`` as :meth:`step`
         returns it (a root, the stop, a failure, or the last step allowed), and
         an exception a callback raised (then ``r`` is ``None``; the rows are the
-        steps before it)."""
+        steps before it).
+
+        With ``t_end`` (the run's end) and compiled roots, a root return of
+        extremum roots only, each of a guard on its non-firing side there (no guard
+        shifted, ``t_end`` not reached), does not end the batch: the loop would
+        dismiss it (``guards.missed_crossing`` needs the guard past zero at its
+        extremum) and ask for the same steps again; its state is a row like any
+        step's.  Same IDA calls, same steps, fewer returns (scene B: about 1500 of
+        1700 per Fig. 13 run)."""
         n = self.n
         at = self._at_stop(float(tstop))
         if at is not None:
@@ -513,7 +526,10 @@ class IDASolver(Integrator):
         nat = self.native
         nat.set_max_steps(100000)
         try:
-            k, flag, t = nat.record(float(tstop), T, Y, YP)
+            skip = self._skip if t_end is not None else None
+            if skip is not None:
+                skip.t_end, skip.t_end_rounding = float(t_end), rounding(float(t_end))
+            k, flag, t = nat.record(float(tstop), T, Y, YP, skip)
         except BaseException as exc:   # noqa: BLE001 - the caller raises it
             k = nat.recorded
             return T[:k].copy(), Y[:k].copy(), YP[:k].copy(), None, exc

@@ -15,7 +15,7 @@ event::
     r = solver.step(t_stop)          # one step (or more); never past t_stop
     r = solver.advance(t_out, t_stop, max_steps)   # optional (``advances``): up to
                                      # t_out, or an earlier root or stop
-    T, Y, YP, r, exc = solver.record(t_stop, max_steps)   # optional (``records_steps``):
+    T, Y, YP, r, exc = solver.record(t_stop, max_steps, t_end)  # optional (``records_steps``):
                                      # several steps, each kept (no output grid)
     r.t, r.y, r.yp, r.status         # status: SUCCESS, TSTOP_RETURN, ROOT_RETURN or < 0
     solver.root_flags(r)             # after ROOT_RETURN: one entry per root function
@@ -143,11 +143,13 @@ class Integrator:
         :attr:`advances` is true."""
         raise NotImplementedError
 
-    def record(self, tstop, max_steps):
+    def record(self, tstop, max_steps, t_end=None):
         """Up to ``max_steps`` steps towards ``tstop``, each step's end kept: ``(T, Y,
         YP, r, exc)``, the steps before the last (rows by step), the last call's
         result as :meth:`step` returns it, and an exception raised on the way (then
-        ``r`` is ``None``); only where :attr:`records_steps` is true."""
+        ``r`` is ``None``); only where :attr:`records_steps` is true.  With the
+        run's end ``t_end`` it may step through root returns the loop would dismiss
+        (IDA: extremum roots of guards on their non-firing side)."""
         raise NotImplementedError
 
     def interpolate(self, t) -> StepResult:

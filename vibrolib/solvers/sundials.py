@@ -59,6 +59,16 @@ class CallbackData(ctypes.Structure):
                 ("err", _int), ("err_t", _d), ("nonfinite", _int), ("nonfinite_t", _d)]
 
 
+class SkipData(ctypes.Structure):
+    """``vl_skip`` of :data:`vibrolib.assembly.ccode.RECORD_SOURCE`: what the C record
+    loop needs to step through the extremum roots the hybrid loop would dismiss."""
+
+    _fields_ = [("roots", _vp), ("rootinfo", _vp), ("m", _int), ("nrates", _int),
+                ("nroots", _int), ("rate_index", _vp), ("dirs", _vp), ("g", _vp),
+                ("info", _vp), ("t_end", _d), ("t_end_rounding", _d),
+                ("passed", ctypes.c_long)]
+
+
 _RECORD = None       # the C record loop (ctypes function), or False if unavailable
 _RECORD_LIB = None   # its library (also holds ``vl_identity``, for the tests)
 RECORD_REASON = None
@@ -78,7 +88,7 @@ def _record_fn():
             fn = lib.vl_record
             fn.argtypes = [ctypes.POINTER(CallbackData), _vp, _vp, _d, _int, _int,
                            _vp, _vp, _vp, _vp, _vp, _vp, _vp,
-                           ctypes.POINTER(_int), ctypes.POINTER(_d)]
+                           ctypes.POINTER(_int), ctypes.POINTER(_d), _vp]
             fn.restype = _int
             _RECORD = fn
     return _RECORD or None
@@ -611,7 +621,23 @@ class NativeIDA:
             self.stop = None          # IDA deactivates a stop time once reached
         return flag, t
 
-    def record(self, tstop: float, T, Y, YP) -> tuple[int, int, float]:
+    def extremum_skip(self, m, rate_index, directions):
+        """A :class:`SkipData` for :meth:`record` (compiled roots only; else None):
+        ``m`` guards, the guards ``rate_index`` whose rates are root functions
+        ``m ..``, the guards' ``directions``."""
+        if not self.compiled.get("roots") or self.data.s is None:
+            return None
+        sk = SkipData()
+        keep = self._skip_arrays = (np.ascontiguousarray(rate_index, dtype=np.int32),
+                                    np.ascontiguousarray(directions, dtype=float),
+                                    np.zeros(self.nroots), np.zeros(self.nroots, np.int32))
+        sk.roots = ctypes.cast(self._cb_root, _vp).value
+        sk.rootinfo = ctypes.cast(_LIB.IDAGetRootInfo, _vp).value
+        sk.m, sk.nrates, sk.nroots = int(m), len(rate_index), self.nroots
+        sk.rate_index, sk.dirs, sk.g, sk.info = (a.ctypes.data for a in keep)
+        return sk
+
+    def record(self, tstop: float, T, Y, YP, skip=None) -> tuple[int, int, float]:
         """Internal steps one after another towards ``tstop`` (IDA_ONE_STEP), the end
         of each stored in the rows of ``T``, ``Y``, ``YP`` (preallocated), until a
         root return, the stop, a failure, or the rows run out.
@@ -621,6 +647,13 @@ class NativeIDA:
         exception of a callback is raised after the ``k`` rows before it are
         filled (:attr:`recorded` holds ``k`` then).  A callback that sets :attr:`halt`
         ends the batch after the step it was called in.
+
+        With ``skip`` (:meth:`extremum_skip`, its ``t_end`` and ``t_end_rounding``
+        set), a root return of extremum roots only, each of a guard on its
+        non-firing side there, with no guard shifted and the end of the run not
+        reached, does not end the batch (its row is kept): the hybrid loop would
+        dismiss it and make the same next IDA call (``guards.missed_crossing``).
+        Only the C loop does this; the Python loop ignores ``skip``.
 
         The loop runs in C (``vl_record``, :mod:`vibrolib.assembly.ccode`) where it
         could be compiled, else here; the same IDA calls either way."""
@@ -635,7 +668,8 @@ class NativeIDA:
                 and _rows_ok(YP, m, self.n):
             k = fn(self._data_ref, self.mem, self._solve_addr, tstop, m, self.n,
                    T.ctypes.data, Y.ctypes.data, YP.ctypes.data, self._yret, self._ypret,
-                   self.y.ctypes.data, self.yp.ctypes.data, self._flag_ref, self._tret_ref)
+                   self.y.ctypes.data, self.yp.ctypes.data, self._flag_ref, self._tret_ref,
+                   ctypes.addressof(skip) if skip is not None else None)
             flag, t = self._flag.value, self._tret.value
             if self._exc is not None or self.data.err:
                 self.recorded = k
