@@ -438,8 +438,7 @@ def test_stepping_through_dismissed_extremum_roots_changes_nothing(scene, monkey
         return orig(self, tstop, max_steps, None)
     monkeypatch.setattr(ida_mod.IDASolver, "record", returning)
     b = run(model, t_end)
-    # (measured over 0.6 s: coupled 224 extremum roots passed, rigid 1: its guards'
-    # extrema come mostly while shifted or on the firing side)
+    # (measured over 0.6 s: coupled 224 extremum roots passed, rigid 1)
     assert a.stats.callbacks == "C" and max(passed) > (20 if "coupled" in scene else 0)
     assert a.stats.steps == b.stats.steps and _log(a)[0] == _log(b)[0]
     assert np.array_equal(_log(a)[1], _log(b)[1]) and np.array_equal(a.t, b.t)
