@@ -7,7 +7,10 @@ The cases are the first two of Fig. 13 (scene B coupled, 15 Hz, k3 = 1 MN/m,
 D = 22 N, 2 s; zeta from c3 and the default zeta), run through
 ``vibrolib.sweep.sweep`` as the figure runs them, at rtol 1e-8, atol 1e-10.
 CPU time (``time.process_time``) per run, the median of ``--repeat`` runs after a
-warm-up, with ``VIBROLIB_COMPILE=1`` (C) and ``=0`` (Python), alternating; the
+warm-up, alternating three paths (:data:`PATHS`): Python callbacks and the
+Python record loop (the state before the compiled callbacks), Python callbacks in
+the C record loop (``VIBROLIB_COMPILE=0`` after the loop was loaded), and the
+compiled callbacks (``VIBROLIB_COMPILE=1``); the
 cost of one IDA step is the run's CPU time over its steps (the whole run: IDA and
 the hybrid loop).  ``error x4``: the final plug position against the same case at
 rtol 1e-11 (C callbacks), relative.  Then the compile time of each mode the cases
@@ -32,7 +35,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 from vibrolib import figures  # noqa: E402
 from vibrolib.assembly import cbuild  # noqa: E402
 from vibrolib.scenes import base  # noqa: E402
-from vibrolib.solvers import ida  # noqa: E402
+from vibrolib.solvers import ida, sundials  # noqa: E402
 from vibrolib.sweep import sweep  # noqa: E402
 from vibrolib.ui import c_stdout_to  # noqa: E402
 
@@ -41,6 +44,9 @@ RTOL, ATOL, RTOL_REF = 1e-8, 1e-10, 1e-11
 
 
 _SAVED: dict = {}     # id(mode) -> its compiled callbacks, kept while Python runs
+PATHS = ("Python, Python loop", "Python, C loop", "C")
+"""Python callbacks and record loop (before the compiled callbacks), Python callbacks
+in the C record loop, compiled callbacks in the C record loop."""
 
 
 def _switch(path: str) -> None:
@@ -49,10 +55,13 @@ def _switch(path: str) -> None:
     forgot them would print its C source again: a once-per-process cost that is
     not the run's)."""
     os.environ["VIBROLIB_COMPILE"] = "1" if path == "C" else "0"
+    if sundials._RECORD:
+        _SAVED["record"] = sundials._RECORD
+    sundials._RECORD = False if path == "Python, Python loop" else _SAVED.get("record")
     for model in base._MODELS.values():
         for mode in model._modes.values():
             cc = mode.__dict__.pop("_ida_c", None)
-            if path == "Python" and cc is not None and cc.lib is not None:
+            if path != "C" and cc is not None and cc.lib is not None:
                 _SAVED[id(mode)] = cc
             elif path == "C" and id(mode) in _SAVED:
                 mode._ida_c = _SAVED[id(mode)]
@@ -103,18 +112,18 @@ def main(argv=None):
     with c_stdout_to("stderr"):
         _switch("C")
         refs = [_run(c, RTOL_REF, ATOL * 1e-3)[1]["x4"] for c in cases]
-        for path in ("C", "Python"):         # warm-up: modes compiled, objects loaded
+        for path in PATHS:                   # warm-up: modes compiled, objects loaded
             _switch(path)
             _run(cases[0])
         for k, case in enumerate(cases):
-            cpu = {"C": [], "Python": []}
+            cpu = {path: [] for path in PATHS}
             rows = {}
             for _ in range(args.repeat):
-                for path in ("C", "Python"):
+                for path in PATHS:
                     _switch(path)
                     t, rows[path] = _run(case)
                     cpu[path].append(t)
-            for path in ("Python", "C"):
+            for path in PATHS:
                 med = statistics.median(cpu[path])
                 row = rows[path]
                 table.append(dict(
@@ -124,11 +133,11 @@ def main(argv=None):
                     residual_evals=int(row["residual_evals"]),
                     jacobian_evals=int(row["jacobian_evals"]), events=int(row["events"]),
                     error_x4=abs(row["x4"] - refs[k]) / abs(refs[k]),
-                    speedup=statistics.median(cpu["Python"]) / med))
+                    speedup=statistics.median(cpu[PATHS[0]]) / med))
         n_modes, cold, warm, gen = _compile_times()
     print(f"| case | callbacks | CPU s (median of {args.repeat}) | steps | us/step "
           "| residuals | Jacobians | events | error x4 (rel., vs rtol 1e-11) | "
-          "speed-up vs Python |")
+          "speed-up vs Python, Python loop |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in table:
         print(f"| {r['case']} | {r['callbacks']} | {r['cpu_s']:.3f} | {r['steps']} | "
