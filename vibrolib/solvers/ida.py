@@ -9,7 +9,9 @@ keeping each (``record``, when every step is output); outputs, events and stop
 times are all handled by the caller.  IDA's memory is our own
 (:class:`~vibrolib.solvers.sundials.NativeIDA`, through ctypes: the callbacks get
 numpy views of IDA's vectors, no conversion per call); ``sksundae.ida.IDA`` is
-the fallback where the libraries cannot be driven directly.
+the fallback where the libraries cannot be driven directly.  The callbacks are
+the mode's compiled C functions where they compiled (:func:`compiled_callbacks`),
+else the generated Python ones (``callbacks`` says which, and why).
 
 Three choices that make the runs cheaper or more accurate than a direct port:
 

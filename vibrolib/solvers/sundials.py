@@ -15,7 +15,10 @@ scikit-sundae would) and registers :mod:`ctypes` callbacks that hand the model's
 functions numpy *views* of IDA's vectors, made once per vector and cached by
 its address (IDA passes the same few work vectors every time).  A Python
 exception inside a callback is kept, the callback returns a failure flag, and
-the exception is raised again when ``IDASolve`` returns.  If the libraries or a
+the exception is raised again when ``IDASolve`` returns.  Where the mode's
+callbacks are compiled (:mod:`vibrolib.assembly.ccode`), their addresses are
+registered instead, with :class:`CallbackData` as IDA's user data; the batches
+of :meth:`NativeIDA.record` run in C (``vl_record``) with either kind.  If the libraries or a
 symbol cannot be found, :func:`available` is false and the integrator falls
 back to ``sksundae.ida.IDA`` (see ``ida.py``).
 """
