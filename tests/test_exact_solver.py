@@ -277,26 +277,31 @@ def test_free_oscillator():
 
 
 def test_long_advance_returns_every_max_windows(monkeypatch):
-    """8000 periods without an event (160 000 grid steps of h = 2^-6 s): the windows
-    grow from 64 grid steps, doubling while none holds a root, to 512 (WINDOW_GROWTH),
-    so 315 windows in all; with MAX_WINDOWS set to 100 the solver returns to the loop
-    (which checks for an interrupt at each return) after every 100 of them: 4 returns.
-    The phase w t reaches 5e4 rad, whose rounding (5.5e-12) bounds the comparison
-    with cos/sin."""
+    """8000 periods without an event: 160 000 grid steps of h = 2^-6 s, 2500 blocks
+    of WINDOW = 64 steps.  The windows grow from one block, doubling while none
+    holds a root, to WINDOW_GROWTH = 8 blocks; the solver returns to the loop (which
+    checks for an interrupt at each return) once MAX_WINDOWS = 1000 blocks are
+    scanned: 3 returns, as when every window was one block (the time between
+    returns and the windows kept per return stay bounded).  The phase w t reaches
+    5e4 rad, whose rounding (5.5e-12) bounds the comparison with cos/sin."""
     from vibrolib.solvers import exact as exact_module
-    monkeypatch.setattr(exact_module, "MAX_WINDOWS", 100)
     calls = counted_steps(monkeypatch)
+    scanned = []
+    scan = exact_module.ExactSolver._scan_window
+
+    def counted_scan(self, tau_stop):
+        blocks = scan(self, tau_stop)
+        scanned.append(blocks)
+        return blocks
+
+    monkeypatch.setattr(exact_module.ExactSolver, "_scan_window", counted_scan)
     w, T = math.sqrt(400.0), 2500.0
     t = np.linspace(0, T, 5001)
     res = vl.simulate(oscillator(), T, init={"mass.s": 0.01, "mass.v": -0.3}, t_eval=t,
                       **EXACT)
-    steps, windows, span = T / 2.0 ** -6, 0, exact_module.WINDOW
-    while steps > 0:
-        steps -= span
-        windows += 1
-        span = min(2 * span, exact_module.WINDOW * exact_module.WINDOW_GROWTH)
-    assert windows == 315
-    assert calls["n"] == math.ceil(windows / 100)
+    assert sum(scanned) == 2500 and max(scanned) == exact_module.WINDOW_GROWTH
+    assert scanned[:4] == [1, 2, 4, 8]
+    assert calls["n"] == 3 == math.ceil(2500 / exact_module.MAX_WINDOWS)
     want = 0.01 * np.cos(w * t) - 0.3 / w * np.sin(w * t)
     np.testing.assert_allclose(on_grid(res, "mass.s", t), want, rtol=0, atol=1e-11 * 0.02)
 
@@ -421,3 +426,45 @@ def test_non_polynomial_force_refused():
 def test_unknown_solver_lists_exact():
     with pytest.raises(vl.ParameterError, match="exact"):
         vl.simulate(oscillator(), 0.1, solver="exactly")
+
+
+@pytest.mark.parametrize("case", ["impulse", "sweep"])
+def test_grown_windows_find_the_switches_of_one_block_windows(monkeypatch, case):
+    """The windows' growth (WINDOW_GROWTH) changes how many grid intervals one
+    vectorised scan covers, not the grid or the polynomials: with growth off
+    (windows of WINDOW intervals, as before it) the same switches in the same order,
+    their instants within 1e-13 s, x3 and x4 within 1e-13 of the motion's scale.
+    Blows at 2 Hz on a preloaded medium (a yield and an arrest each, then half a
+    second of ringing in contact), and a sweep that is far from resonance most of
+    the time (40-200 Hz at 40 Hz/s through 112.5 Hz); in both the windows grow to
+    WINDOW_GROWTH blocks."""
+    from vibrolib.scenes import SweepPenetration, model_for, parameter_values, run
+    from vibrolib.solvers import exact as exact_module
+    if case == "impulse":
+        from vibrolib.scenes import penetration
+        model, t_end = penetration("impulse"), 2.0
+        params = dict(f=2.0, I=600.0, W=5e4, zeta=0.05)
+        times = np.linspace(0.0, t_end, 4001)
+    else:
+        model, t_end = model_for(SweepPenetration), 4.0
+        params = dict(k3=5e6, rate=40.0, f0=40.0, zeta=0.1, W=6.5e4, F0=1e4, D=1e5)
+        times = model.system.output_times(parameter_values(model.system, params), t_end,
+                                          per_cycle=16)
+    blocks = []
+    scan = exact_module.ExactSolver._scan_window
+    monkeypatch.setattr(exact_module.ExactSolver, "_scan_window",
+                        lambda self, tau_stop: blocks.append(scan(self, tau_stop)) or blocks[-1])
+    grown = run(model, t_end, params=params, t_eval=times, solver="exact", rtol=1e-10,
+                max_step=0.0)
+    assert max(blocks) == exact_module.WINDOW_GROWTH        # the windows did grow
+    monkeypatch.setattr(exact_module, "WINDOW_GROWTH", 1)
+    plain = run(model, t_end, params=params, t_eval=times, solver="exact", rtol=1e-10,
+                max_step=0.0)
+    got = [(e.t, e.component, e.guard) for e in grown.events]
+    want = [(e.t, e.component, e.guard) for e in plain.events]
+    assert [g[1:] for g in got] == [w[1:] for w in want] and len(want) >= 8
+    assert max(abs(a[0] - b[0]) for a, b in zip(got, want)) < 1e-13
+    scale = max(np.abs(plain["bit.s"]).max(), params.get("D", 1e5) / params.get("k3", 5e6))
+    for name in ("bit.s", "medium.plug.s"):
+        assert np.abs(on_grid(grown, name, times) - on_grid(plain, name, times)).max() \
+            < 1e-13 * scale

@@ -222,9 +222,10 @@ def test_a_rate_from_the_differentiated_dae():
     """The springs' force of the chain needs ``der(der(mass.v))``: its rate comes from
     the mode's DAE differentiated once.  On 401 instants (64 per period) its peak
     and mean equal those of a run on its own steps (967 instants) to 1e-8 of
-    the peak (measured 5e-10, 4e-10), and the rate agrees with the values' slope
-    (a central difference on the 401 instants: 1.9e-4 of its largest, the
-    difference's own error)."""
+    the peak (measured 5e-10, 4e-10), and the rate is the closed form's: with the
+    node at ``x_n = f / k`` and ``u = x - x_n``, ``k x_n = k (u + a u^3)`` gives
+    ``f' = k (1 + 3 a u^2) v / (2 + 3 a u^2)`` (to 1e-12 of its largest; measured
+    2.8e-16)."""
     coarse = chain_run(np.linspace(0.0, 1.0, 401))
     fine = chain_run()
     assert hermite.interpolation(coarse, "soft.f") == "hermite"
@@ -235,9 +236,11 @@ def test_a_rate_from_the_differentiated_dae():
     assert metrics.peak(coarse, "soft.f", CHAIN_WINDOW) == pytest.approx(want, rel=1e-8)
     assert metrics.time_average(coarse, "soft.f", CHAIN_WINDOW) == pytest.approx(
         metrics.time_average(fine, "soft.f", CHAIN_WINDOW), abs=1e-8 * want)
-    t, f, d, how = hermite.pieces(coarse, "soft.f")[0]       # equal steps of 2.5 ms
-    slope = (f[2:] - f[:-2]) / (t[2:] - t[:-2])
-    assert np.max(np.abs(slope - d[1:-1])) < 2e-3 * np.max(np.abs(d))
+    t, f, d, how = hermite.pieces(coarse, "soft.f")[0]
+    x, v = coarse["mass.s"][:t.size], coarse["mass.v"][:t.size]
+    u = x - f / 800.0
+    want = 800.0 * (1 + 3e2 * u * u) * v / (2 + 3e2 * u * u)
+    assert np.max(np.abs(d - want)) < 1e-12 * np.max(np.abs(want))
 
 
 def test_a_variable_without_a_rate_falls_back_to_straight_lines(monkeypatch):
@@ -314,3 +317,28 @@ def test_scene_b_contact_force_to_the_solver_error():
     ref_peak, ref_mean = _sampled(ref, "contact.F", window)
     assert abs(old_peak - ref_peak) > 10 * solver_peak
     assert abs(old_mean - ref_mean) > 10 * solver_mean
+
+
+def test_a_mode_code_is_read_as_constant_between_events():
+    """``metrics`` takes a hybrid component's mode code (``medium.plug.mode``: 0
+    stuck, 1 slipping) as every other name: constant between events, so its mean
+    over a window is the fraction of the window spent slipping, which the event
+    log gives exactly (yield to arrest), and its peak 1 where it slips."""
+    from vibrolib.scenes import penetration, run
+    res = run(penetration("impulse"), 0.5, solver="exact", max_step=0.0,
+              t_eval=np.linspace(0.0, 0.5, 501))
+    assert res.mode_codes("medium.plug") == {0: "stuck", 1: "slipping"}
+    t1, t2 = 0.05, 0.45
+    slips = [(e.t, e.guard) for e in res.events if e.component == "medium.plug"]
+    slipping, start = 0.0, None
+    for te, guard in slips:
+        if guard == "yield":
+            start = te
+        elif guard == "arrest" and start is not None:
+            slipping += max(0.0, min(te, t2) - max(start, t1))
+            start = None
+    assert slipping > 0
+    assert metrics.peak(res, "medium.plug.mode", (t1, t2)) == 1.0
+    assert metrics.minimum(res, "medium.plug.mode", (t1, t2)) == 0.0
+    assert metrics.time_average(res, "medium.plug.mode", (t1, t2)) == pytest.approx(
+        slipping / (t2 - t1), rel=1e-12)

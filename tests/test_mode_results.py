@@ -71,15 +71,23 @@ def test_variables_read_over_many_segments_are_each_segments_own():
     evaluating each segment alone, for every variable and a derived expression."""
     import numpy as np
     from vibrolib.scenes import penetration, run
+    # pulses: the edges change an input, so one mode holds segments of two parameter
+    # vectors (grouped apart)
+    pulses = run(penetration("pulse"), 0.5)
+    sets = {}
+    for seg in pulses.segments:
+        sets.setdefault(seg.mode.key, set()).add(seg.p.tobytes())
+    assert max(len(v) for v in sets.values()) >= 2
     res = run(penetration("impulse"), 0.5, solver="exact", max_step=0.0,
               t_eval=np.linspace(0.0, 0.5, 1001))
     modes = {seg.mode.key for seg in res.segments}
     assert len(res.segments) >= 15 and len(modes) >= 2
-    for name in res.names():
-        sym = res._symbol(name)
-        parts = [seg.mode.evaluator([sym])(*seg.arrays(), seg.p)[0]
-                 for seg in res.segments if seg.t]
-        assert np.array_equal(res[name], np.concatenate(parts)), name
+    for run_ in (res, pulses):
+        for name in run_.names():
+            sym = run_._symbol(name)
+            parts = [seg.mode.evaluator([sym])(*seg.arrays(), seg.p)[0]
+                     for seg in run_.segments if seg.t]
+            assert np.array_equal(run_[name], np.concatenate(parts)), name
     expr = res._symbol("bit.v") ** 2 * res._symbol("m1") / 2
     parts = [seg.mode.expression_evaluator([expr])(*seg.arrays(), seg.p)[0]
              for seg in res.segments if seg.t]

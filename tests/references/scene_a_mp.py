@@ -1,7 +1,8 @@
-"""Scene A under a sine force, in closed form at 40 significant digits (mpmath).
+"""Scene A under a sine force at 40 significant digits (mpmath): in closed form, and
+for a linear sweep by a Taylor-series ODE solver.
 
 The same equations as :class:`references.scene_a.SceneA` (SCENES.md; no vibrolib
-inside, no ODE solver)::
+inside; under a sine no ODE solver either)::
 
     open      m x'' + c x' = W + F0 sin(w t)                 (psi = x - x4 < 0)
     stuck     m x'' + c x' + k (x - x4) = W + F0 sin(w t)    (0 <= k psi < D)
@@ -12,7 +13,8 @@ roots, particular part from the complex amplitude; critical damping by its own
 formula), every switch is a root of a closed form: a sign scan of the guard and
 of its rate on a grid of 64 points per period (of the forcing and of the mode),
 a maximum between two points located on the rate, then the crossing refined by
-bisection to 1e-30 s.  No guard is shifted: the switching rules are those of
+bisection to 1e-30 s (a swept mode: the same on mpmath's Taylor-series solution,
+see :class:`SceneASinePrecise`).  No guard is shifted: the switching rules are those of
 the mathematics (a guard fires where it crosses zero).  Why it exists: the
 DOP853 reference (rtol 1e-12, guards shifted by hairs of 1e-15 m and 1e-10 m/s
 so that it cannot chatter) is accurate to ~1e-12 per switch; under a cascade of
@@ -31,9 +33,16 @@ DPS = 40
 
 class SceneASinePrecise:
     """Parameters in SI units as floats (taken exactly: the double values are the
-    case); ``run(t_end)`` from ``x0`` at rest, ``x4 = 0``."""
+    case); ``run(t_end)`` from ``x0`` at rest, ``x4 = 0``.
 
-    def __init__(self, m1, k3, D, zeta, W, F0, f):
+    ``rate`` [Hz/s] nonzero makes the force a linear sweep ``F0 sin(2 pi (f t +
+    rate t^2 / 2))`` (the crosscheck's sweeps), which has no elementary closed form:
+    each mode is then integrated by mpmath's Taylor-series solver
+    (:func:`mpmath.odefun`, to the working precision, no step-size control to
+    trust), 0.1-0.3 s of CPU per ms of motion (a crosscheck sweep of 0.3 s: 1.5 to
+    7 min)."""
+
+    def __init__(self, m1, k3, D, zeta, W, F0, f, rate=0.0):
         with mp.workdps(DPS):
             self.m, self.k, self.D = mp.mpf(m1), mp.mpf(k3), mp.mpf(D)
             # the dashpot as the scene computes it, in double: the case is its value
@@ -41,10 +50,13 @@ class SceneASinePrecise:
             self.c = mp.mpf(2.0 * zeta * math.sqrt(k3 * m1))
             self.W, self.F0 = mp.mpf(W), mp.mpf(F0)
             self.w = 2 * mp.pi * mp.mpf(f)
+            self.f0, self.rate = mp.mpf(f), mp.mpf(rate)
 
     # -- one mode from (t0, x0, v0) -------------------------------------------------------
     def _piece(self, mode, t0, x0, v0, x4):
         """``(x(t), v(t), a(t))`` of ``mode`` from the state at ``t0`` (absolute time)."""
+        if self.rate != 0:
+            return self._swept_piece(mode, t0, x0, v0, x4)
         m, k, c, w = self.m, self.k, self.c, self.w
         F_const = self.W - (self.D if mode == "slipping" else 0)
         kk = k if mode == "stuck" else mp.mpf(0)
@@ -113,6 +125,32 @@ class SceneASinePrecise:
         return ((lambda t: xp(t) + xh(t - t0)), (lambda t: vp(t) + vh(t - t0)),
                 (lambda t: ap(t) + ah(t - t0)))
 
+    def _swept_piece(self, mode, t0, x0, v0, x4):
+        """The mode under the sweep by mpmath's Taylor-series ODE solver from ``t0``."""
+        m, k, c, D, W, F0 = self.m, self.k, self.c, self.D, self.W, self.F0
+        f0, rate = self.f0, self.rate
+
+        def acc(t, x, v):
+            F = W + F0 * mp.sin(2 * mp.pi * (f0 * t + rate * t * t / 2)) - c * v
+            if mode == "stuck":
+                F -= k * (x - x4)
+            elif mode == "slipping":
+                F -= D
+            return F / m
+
+        sol = mp.odefun(lambda t, y: [y[1], acc(t, y[0], y[1])], t0, [x0, v0])
+
+        def X(t):
+            return sol(t)[0]
+
+        def V(t):
+            return sol(t)[1]
+
+        def A(t):
+            x, v = sol(t)
+            return acc(t, x, v)
+        return X, V, A
+
     def _guards(self, mode, X, V, A, x4):
         """``[(name, g, g', direction, target)]`` of ``mode``."""
         k, D = self.k, self.D
@@ -123,9 +161,9 @@ class SceneASinePrecise:
                     ("separate", lambda t: X(t) - x4, V, -1, "open")]
         return [("arrest", V, A, -1, "stuck")]
 
-    def _period(self, mode):
+    def _period(self, mode, t_end):
         m, k, c = self.m, self.k, self.c
-        T = 2 * mp.pi / self.w
+        T = 1 / (self.f0 + abs(self.rate) * t_end)     # the sweep's shortest period
         if mode == "stuck":
             T = min(T, 2 * mp.pi / mp.sqrt(k / m))
         return min(T, m / c) if c > 0 else T
@@ -144,18 +182,26 @@ class SceneASinePrecise:
         return b
 
     def _first_switch(self, mode, t0, t1, X, V, A, x4):
-        best = None
-        n = int(mp.ceil((t1 - t0) / (self._period(mode) / 64))) + 1
+        """The first switch after ``t0`` (before ``t1``): ``(t, name, target)`` or None.
+        All guards are scanned together, point by point, so that nothing past the
+        first interval with a switch is evaluated (a swept piece is integrated only
+        as far as it is looked at)."""
+        n = int(mp.ceil((t1 - t0) / (self._period(mode, t1) / 64))) + 1
+        guards = []
         for name, g, dg, d, target in self._guards(mode, X, V, A, x4):
             f = lambda t, g=g, d=d: d * g(t)                   # noqa: E731
             df = lambda t, dg=dg, d=d: d * dg(t)               # noqa: E731
             # (a guard born on its surface at the restart may round to either side
             # of zero: it fires only once it crosses, as in first_crossing)
-            ta, fa, ra = t0, min(f(t0), 0), df(t0)
-            hit = None
-            for i in range(1, n + 1):
-                tb = t0 + (t1 - t0) * i / n
+            guards.append([name, target, f, df, min(f(t0), 0), df(t0)])
+        ta = t0
+        for i in range(1, n + 1):
+            tb = t0 + (t1 - t0) * i / n
+            best = None
+            for gd in guards:
+                name, target, f, df, fa, ra = gd
                 fb, rb = f(tb), df(tb)
+                hit = None
                 if fa <= 0 < fb:
                     hit = self._bisect(f, ta, tb, fa)
                 elif fa <= 0 and fb <= 0 and ra > 0 > rb:
@@ -163,18 +209,20 @@ class SceneASinePrecise:
                     tm = self._bisect(df, ta, tb, ra)
                     if f(tm) > 0:
                         hit = self._bisect(f, ta, tm, fa)
-                if hit is not None:
-                    break
-                ta, fa, ra = tb, fb, rb
-            if hit is not None and (best is None or hit < best[0]):
-                best = (hit, name, target)
-        return best
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, name, target)
+                gd[4], gd[5] = fb, rb
+            if best is not None:
+                return best
+            ta = tb
+        return None
 
     def run(self, t_end, x0):
         """Events ``[(t, name)]`` (floats) and ``pieces`` for :meth:`evaluate`."""
         with mp.workdps(DPS):
             t, x, v, x4 = mp.mpf(0), mp.mpf(x0), mp.mpf(0), mp.mpf(0)
-            mode = "stuck" if self.W < self.D else "slipping"
+            # (as SceneA and the scene: the bit at the surface, x0 = 0, starts open)
+            mode = "open" if x <= 0 else ("stuck" if self.W < self.D else "slipping")
             self.events, self.pieces = [], []
             t_end = mp.mpf(t_end)
             while t < t_end:

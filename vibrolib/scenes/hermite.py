@@ -8,8 +8,9 @@ these pieces is off by the interpolation's error, ``h^4 max|f''''| / 384`` on
 a step ``h`` (the mean ``h^4 |f'''(t2) - f'''(t1)| / 720`` over the window),
 instead of the ``h^2 |f''| / 8`` of the stored points alone (a peak between
 two steps is cut; the trapezoidal rule's error).  At the steps the solver
-takes that is below the solver's own error (scene B, rtol 1e-6 and 1e-8: the
-peak and mean contact force 100-1000 times below); on a coarse ``t_eval`` grid
+takes that is below the solver's own error (scene B, 1 s, ``--estimate-error``:
+at rtol 1e-6 the peak contact force 10 and the mean 50 times below, at rtol 1e-8
+78 and 900 times); on a coarse ``t_eval`` grid
 (a few instants per period) it is not, and ``--estimate-error``'s
 ``sampling`` says how large it is.
 
@@ -203,8 +204,20 @@ def pieces(result, name):
 
     ``how`` is ``"hermite"`` with the rates, ``"linear"`` (rates ``None``) where
     the variable's rate cannot be formed in the segment's mode; a parameter
-    or an input (constant in a segment) has zero rate.
+    or an input (constant in a segment) has zero rate, and so has a hybrid
+    component's mode code (``"medium.plug.mode"``: constant between events).
     """
+    if name.endswith(".mode") and result._hybrid_component(name[:-5]) is not None:
+        key = ("__hermite", name)
+        if key not in result._cache:
+            codes, out, at = result[name].astype(float), [], 0
+            for seg in result.segments:
+                if seg.t:
+                    t = seg.arrays()[0]
+                    out.append((t, codes[at:at + t.size], np.zeros(t.size), "hermite"))
+                    at += t.size
+            result._cache[key] = out
+        return result._cache[key]
     sym = result._symbol(name)
     key = ("__hermite", sym)
     if key in result._cache:            # (peak and mean of one variable share them)

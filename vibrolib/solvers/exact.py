@@ -88,8 +88,9 @@ the rates at its ends (guards not affine in the state keep the rate test of
 ``step`` scans window after window to the first root or the stop (one return
 per event, at most ``MAX_WINDOWS`` windows per call); a segment's first window
 has ``WINDOW`` grid intervals, each window without a root is followed by one
-twice as long, up to ``WINDOW_GROWTH`` times (a sweep far from resonance, where
-nothing switches for thousands of periods, costs few vectorised scans).  A restart offset is
+twice as long, up to ``WINDOW_GROWTH * WINDOW`` intervals (a sweep far from
+resonance, where nothing switches for thousands of periods, costs few vectorised
+scans).  A restart offset is
 dropped inside the scan at the first grid instant where its guard is beyond its
 band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
 that a guard which leaves its band and comes back within one advance fires
@@ -147,7 +148,9 @@ _EPS = float(np.finfo(float).eps)
 
 MAX_WINDOWS = 1000
 """Windows scanned per call of :meth:`ExactSolver.step` without a root at most (the
-loop checks for an interrupt at every return)."""
+loop checks for an interrupt at every return), counted in blocks of ``WINDOW``
+intervals (a grown window counts as the blocks it holds: the time between
+returns, and the windows kept for the outputs of one call, stay bounded)."""
 
 TAYLOR_TOL = 1e-20
 """Bound of the truncated remainder of the Taylor propagators (:meth:`ExactSolver._taylor`)."""
@@ -900,8 +903,7 @@ class ExactSolver(Integrator):
                 self.tcur = self.t0 + tau_f
                 Y, YP = self._ys(np.array([tau_f]), self._wfront[None, :])
                 return StepResult(self.tcur, Y[0], YP[0], SUCCESS)
-            self._scan_window(tau_stop)
-            windows += 1
+            windows += self._scan_window(tau_stop)
 
     def _from_grid(self, W, delta, h, ladder):
         """States ``W`` (points by N) advanced by ``0 <= delta <= h`` each: the Taylor
@@ -917,7 +919,8 @@ class ExactSolver(Integrator):
     def _scan_window(self, tau_stop):
         """Grid and scan of the next window from the frontier (``self._window``
         steps of ``h``, see :data:`WINDOW_GROWTH`, never past ``tau_stop``); stores
-        the first root found."""
+        the first root found.  Returns the window's length in blocks of ``WINDOW``
+        intervals (at least 1)."""
         tau_a, w_a = self._front, self._wfront
         h = self._grid_step(tau_stop)
         span = self._window
@@ -994,6 +997,7 @@ class ExactSolver(Integrator):
             self._front, self._wfront = float(taus[-1]), W[-1]
             if XS is not None:
                 self._xfront = XS[-1]
+        return max(1, -(-k // WINDOW))
 
     # -- sweeps on the Taylor polynomials -----------------------------------------------
     def _sweep_data(self, h):
@@ -1688,8 +1692,14 @@ class ExactSolver(Integrator):
             peak = np.flatnonzero((rk[:-1] > 0) & (rk[1:] < 0) & (sk[:-1] <= 0) & (sk[1:] <= 0))
             peak = peak[peak < first]
             if peak.size:
-                span = float(sk.max() - sk.min())
-                tol = 1e-2 * span + 1e-300
+                # the screen's tolerance: 1 % of the guard's range over the block of
+                # WINDOW intervals around each maximum (the same whatever the
+                # window's length, see WINDOW_GROWTH)
+                block = peak // WINDOW
+                tol = np.empty(peak.size)
+                for b in np.unique(block).tolist():
+                    part = sk[b * WINDOW:(b + 1) * WINDOW + 1]
+                    tol[block == b] = 1e-2 * float(part.max() - part.min()) + 1e-300
                 dt = np.diff(taus)[peak]
                 est = self._hermite_max(sk[peak], sk[peak + 1], rk[peak] * dt,
                                         rk[peak + 1] * dt)
