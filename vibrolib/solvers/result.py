@@ -246,31 +246,54 @@ class Result:
                 self._cache[key] = self._over_segments(lambda mode: mode.evaluator([sym]))
         return self._cache[key]
 
+    def _groups(self):
+        """``(total, [(segment, T, Y, YP, where)])``: the output of the segments of
+        each mode and parameter set in one block of columns, and where its instants
+        go in the whole ``t`` (built on the first read, after the run; each segment's
+        :meth:`Segment.arrays` then are views into its group's block, not copies)."""
+        got = self._cache.get("__groups")
+        if got is not None:
+            return got
+        index: dict = {}
+        total = 0
+        for seg in self.segments:
+            k = len(seg.t)
+            if k:
+                index.setdefault((id(seg.mode), seg.p.tobytes()), (seg, []))[1].append(
+                    (total, seg))
+                total += k
+        groups = []
+        for seg0, members in index.values():
+            if len(members) == 1:
+                at, seg = members[0]
+                T, Y, YP = seg.arrays()
+                groups.append((seg, T, Y, YP, slice(at, at + T.size)))
+                continue
+            n = seg0.mode.n
+            T = np.array([x for _, seg in members for x in seg.t], dtype=float)
+            Y = np.array([r for _, seg in members for r in seg.y], dtype=float).reshape(
+                T.size, n).T
+            YP = np.array([r for _, seg in members for r in seg.yp], dtype=float).reshape(
+                T.size, n).T
+            a = 0
+            for _, seg in members:
+                b = a + len(seg.t)
+                seg._arrays = (T[a:b], Y[:, a:b], YP[:, a:b])
+                a = b
+            where = np.concatenate([np.arange(at, at + len(seg.t)) for at, seg in members])
+            groups.append((seg0, T, Y, YP, where))
+        got = self._cache["__groups"] = (total, groups)
+        return got
+
     def _over_segments(self, function_of):
         """One function of the states (``function_of(mode)`` gives it per compiled mode:
         ``f(t, Y, YP, p)`` -> rows) over every output instant, in order.  Segments of
         the same mode and parameters are evaluated at once (a run of thousands of
-        events has thousands of segments but few modes)."""
-        groups: dict = {}
-        total = 0
-        for seg in self.segments:
-            t, Y, YP = seg.arrays()
-            if t.size:
-                groups.setdefault((id(seg.mode), seg.p.tobytes()), (seg, []))[1].append(
-                    (total, t, Y, YP))
-                total += t.size
+        events has thousands of segments but few modes: :meth:`_groups`)."""
+        total, groups = self._groups()
         out = np.empty(total)
-        for seg, parts in groups.values():
-            fn = function_of(seg.mode)
-            if len(parts) == 1:
-                at, t, Y, YP = parts[0]
-                out[at:at + t.size] = fn(t, Y, YP, seg.p)[0]
-                continue
-            T = np.concatenate([q[1] for q in parts])
-            values = fn(T, np.concatenate([q[2] for q in parts], axis=1),
-                        np.concatenate([q[3] for q in parts], axis=1), seg.p)[0]
-            where = np.concatenate([np.arange(at, at + t.size) for at, t, _, _ in parts])
-            out[where] = values
+        for seg, T, Y, YP, where in groups:
+            out[where] = function_of(seg.mode)(T, Y, YP, seg.p)[0]
         return out
 
     # -- modes of the hybrid components ----------------------------------------------
