@@ -71,35 +71,51 @@ def _yp_column(mode, refs, s):
     return None
 
 
+def _chain(mode, expr, refs, explicit):
+    """``(known, implicit)``: the time derivative of ``expr`` (a mode expression) by
+    the chain rule, split into what the stored state gives, ``dF/dt|_y + sum_i
+    dF/dy_i y'_i`` over the differential unknowns (``y'_i`` their explicit right
+    side, else the stored ``y'``, entered in ``refs``), and ``[(dF/ds, j)]`` for the
+    symbols whose rate must be solved for: an algebraic unknown ``j`` (its rate)
+    and the ``y'`` of a differential unknown ``j`` (its second derivative).
+    ``None`` where ``expr`` holds a symbol of no unknown or the rate of an
+    algebraic one (its second derivative is not available)."""
+    params = mode.model.p_index
+    known = sp.diff(expr, t_sym) if expr.has(t_sym) else sp.S.Zero
+    implicit = []
+    for s in expr.free_symbols:
+        if s is t_sym or s in params:
+            continue
+        d = fast_diff(expr, s)
+        i = mode.y_index.get(s)
+        if i is not None and mode.differential[i]:
+            if i in explicit:
+                known += d * explicit[i]
+                continue
+            rate_sym = sp.Dummy(f"rate_of_{i}")
+            refs[rate_sym] = f"yp[{i}]"
+            known += d * rate_sym
+            continue
+        j = _yp_column(mode, refs, s) if i is None else i
+        if j is None or (i is None and not mode.differential[j]):
+            return None
+        implicit.append((d, j))
+    return known, implicit
+
+
 def _build_rate(mode, sym):
-    """The chain rule through the unknowns: ``dF/dt|_y + sum_i dF/dy_i y'_i +
-    sum_j dF/dy'_j y''_j``.  ``y'_i`` of a differential unknown is its explicit
-    right side or the stored ``y'`` (:func:`_explicit_rates`); the
+    """The chain rule through the unknowns (:func:`_chain`): ``dF/dt|_y + sum_i
+    dF/dy_i y'_i + sum_j dF/dy'_j y''_j``.  ``y'_i`` of a differential unknown is
+    its explicit right side or the stored ``y'`` (:func:`_explicit_rates`); the
     rates of the algebraic unknowns and the ``y''`` of the differential ones,
     where the expression needs them, come from the mode's DAE differentiated
     once (:func:`_second_rates`)."""
     expr = mode.to_mode_expr(sym, str(sym))
     refs = dict(mode.refs)
-    params = mode.model.p_index
-    rate = sp.diff(expr, t_sym) if expr.has(t_sym) else sp.S.Zero
-    implicit = []           # (coefficient, column of the solved rates)
-    explicit = _explicit_rates(mode)
-    for s in expr.free_symbols:
-        if s is t_sym or s in params:
-            continue
-        i = mode.y_index.get(s)
-        if i is not None and mode.differential[i]:
-            if i in explicit:
-                rate += fast_diff(expr, s) * explicit[i]
-                continue
-            rate_sym = sp.Dummy(f"rate_of_{i}")
-            refs[rate_sym] = f"yp[{i}]"
-            rate += fast_diff(expr, s) * rate_sym
-            continue
-        j = _yp_column(mode, refs, s) if i is None else i
-        if j is None or (i is None and not mode.differential[j]):
-            return None     # not a mode symbol, or the second derivative of an algebraic one
-        implicit.append((fast_diff(expr, s), j))
+    chained = _chain(mode, expr, refs, _explicit_rates(mode))
+    if chained is None:
+        return None         # not a mode symbol, or the second derivative of an algebraic one
+    rate, implicit = chained
     solve = _second_rates(mode) if implicit else None
     if implicit and solve is None:
         return None
@@ -153,30 +169,17 @@ def _second_rates(mode):
     if n == 0 or n > MAX_IMPLICIT:
         return None
     refs = dict(mode.refs)
-    params = mode.model.p_index
     explicit = _explicit_rates(mode)
     entries, rhs = {}, []
     for i, eq in enumerate(mode.equations):
-        known = -sp.diff(eq, t_sym) if eq.has(t_sym) else sp.S.Zero
-        for s in eq.free_symbols:
-            if s is t_sym or s in params:
-                continue
-            d = fast_diff(eq, s)
-            j = mode.y_index.get(s)
-            if j is not None and mode.differential[j]:
-                if j in explicit:
-                    known -= d * explicit[j]
-                    continue
-                rate_sym = sp.Dummy(f"rate_of_{j}")
-                refs[rate_sym] = f"yp[{j}]"
-                known -= d * rate_sym
-                continue
-            if j is None:
-                j = _yp_column(mode, refs, s)
-                if j is None or not mode.differential[j]:
-                    return None
+        # dF_i/dt = known + sum_j d_j x_j = 0 for the solved rates x
+        chained = _chain(mode, eq, refs, explicit)
+        if chained is None:
+            return None
+        known, implicit = chained
+        for d, j in implicit:
             entries[(i, j)] = entries.get((i, j), sp.S.Zero) + d
-        rhs.append(known)
+        rhs.append(-known)
     keys = sorted(entries)
     try:
         fn = array_function(refs, [entries[k] for k in keys] + rhs, name="second_rates")
@@ -223,31 +226,61 @@ def pieces(result, name):
     if key in result._cache:            # (peak and mean of one variable share them)
         return result._cache[key]
     out, flat = [], []
-    for seg in result.segments:
-        t, Y, YP = seg.arrays()
-        if t.size == 0:
-            continue
-        p_index = seg.mode.model.p_index
-        if sym in p_index:
-            out.append((t, np.full(t.shape, seg.p[p_index[sym]]), np.zeros(t.shape),
-                        "hermite"))
-            continue
-        fn = rate_function(seg.mode, sym)
+    if result.segments and sym in result.segments[0].mode.model.p_index:
+        k = result.segments[0].mode.model.p_index[sym]
+        for seg in result.segments:
+            if seg.t:
+                t = seg.arrays()[0]
+                out.append((t, np.full(t.shape, seg.p[k]), np.zeros(t.shape), "hermite"))
+        result._cache[key] = out
+        return out
+    # the values and rates of all segments of a mode and parameter set at once
+    # (Result._groups), then cut into the segments' pieces
+    total, groups = result._groups()
+    values, rates = np.empty(total), np.empty(total)
+    linear = np.zeros(total, dtype=bool)
+    for seg0, T, Y, YP, where in groups:
+        fn = rate_function(seg0.mode, sym)
+        got = None
         if fn is not None:
             try:
-                values, rates = fn(t, Y, YP, seg.p)
-            # a singular differentiated DAE somewhere, or a derivative the generated
-            # code cannot evaluate (a Heaviside of a Max); the values alone are read
-            # below as every variable is (an error in them is raised there)
+                got = fn(T, Y, YP, seg0.p)
+            # a singular differentiated DAE at some instant, or a derivative the
+            # generated code cannot evaluate (a Heaviside of a Max): segment by
+            # segment below, so that only the segments where it fails fall back
             except Exception:
-                fn = None
-        if fn is None:
-            values = seg.mode.evaluator([sym])(t, Y, YP, seg.p)[0]
-            out.append((t, values, None, "linear"))
-            if seg.mode.key not in flat:
-                flat.append(seg.mode.key)
+                got = None
+        if got is not None:
+            values[where], rates[where] = got
+            continue
+        at = np.arange(total)[where] if isinstance(where, slice) else where
+        start = 0
+        for seg in _members(result, seg0):
+            t, Ys, YPs = seg.arrays()
+            idx = at[start:start + t.size]
+            start += t.size
+            try:
+                v, r = fn(t, Ys, YPs, seg.p) if fn is not None else (None, None)
+            except Exception:
+                v = None
+            if v is None:
+                values[idx] = seg.mode.evaluator([sym])(t, Ys, YPs, seg.p)[0]
+                linear[idx] = True
+                if seg.mode.key not in flat:
+                    flat.append(seg.mode.key)
+            else:
+                values[idx], rates[idx] = v, r
+    at = 0
+    for seg in result.segments:
+        if not seg.t:
+            continue
+        t = seg.arrays()[0]
+        b = at + t.size
+        if linear[at]:
+            out.append((t, values[at:b], None, "linear"))
         else:
-            out.append((t, values, rates, "hermite"))
+            out.append((t, values[at:b], rates[at:b], "hermite"))
+        at = b
     if flat:
         modes = "; ".join(result.model.mode_label(k) for k in flat[:3])
         warnings.warn(f"{name}: no rate from the states' y' in {modes}"
@@ -257,6 +290,13 @@ def pieces(result, name):
                       stacklevel=3)
     result._cache[key] = out
     return out
+
+
+def _members(result, seg0):
+    """The segments (with output) of ``seg0``'s mode and parameter set, in order."""
+    key = (id(seg0.mode), seg0.p.tobytes())
+    return [seg for seg in result.segments
+            if seg.t and (id(seg.mode), seg.p.tobytes()) == key]
 
 
 def interpolation(result, name) -> str:
