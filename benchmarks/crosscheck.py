@@ -33,8 +33,8 @@ error, the largest event-time difference [s] and the median CPU time per case
 [s].  A failure is printed with its parameters (and with ``--failures`` written
 as JSON lines).  A scene-A case where exact and IDA report the same switches
 and the reference other ones is counted as "ref?", not as a failure.  A sine
-case that fails against DOP853 is judged again on the 40-digit closed form of
-tests/references/scene_a_mp.py (:func:`precise_case`; the table says how many).
+or sweep case that fails against DOP853 is judged again on the 40-digit solution
+of tests/references/scene_a_mp.py (:func:`precise_case`; the table says how many).
 What the
 first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
 
@@ -223,15 +223,18 @@ def check_b(rtol, case):
 
 
 def precise_case(case):
-    """A sine case with the 40-digit closed form (tests/references/scene_a_mp.py) as
-    its reference, on the same grid: where a solver fails against DOP853 (rtol
+    """A sine or sweep case with the 40-digit solution (tests/references/scene_a_mp.py:
+    closed forms, or mpmath's Taylor-series solver under a sweep, 1.5 to 7 minutes
+    for 0.3 s) as its reference, on the same grid: where a solver fails against
+    DOP853 (rtol
     1e-12, guards shifted by hairs), the precise reference judges instead (seed 14,
     sine case 34: a cascade of 9 flights multiplies every difference of a touch
     instant by ~2.5; DOP853 ends 3.2e-10 of the motion's scale from the 40-digit
     solution, the exact solver 9.7e-14)."""
     params, t_end, grid, *_ = case
+    f, rate = (params["f"], 0.0) if "f" in params else (params["f0"], params["rate"])
     ref = SceneASinePrecise(M1, params["k3"], params["D"], params["zeta"], params["W"],
-                            params["F0"], params["f"])
+                            params["F0"], f, rate=rate)
     ref.run(t_end, min(params["W"], params["D"]) / params["k3"])
     X, X4 = (np.asarray(a) for a in ref.evaluate(grid))
     return params, t_end, grid, X, X4, list(ref.events)
@@ -306,8 +309,9 @@ def collect(families, args):
                                  error=f"{lost} reference(s) timed out"))
         cases = [c for c in cases if c is not None]
         by_label = {label: [check(c) for c in cases] for label, check in configs}
-        if family == "sine":
-            # a failure against DOP853 is judged again on the 40-digit closed form
+        if family in ("sine", "sweep"):
+            # a failure against DOP853 is judged again on the 40-digit solution (a
+            # sweep's takes minutes: mpmath's Taylor-series solver)
             for k in sorted({k for res in by_label.values() for k, r in enumerate(res)
                              if not r["ok"]}):
                 precise = _limited(lambda: precise_case(cases[k]))
