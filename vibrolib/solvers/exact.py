@@ -1694,11 +1694,14 @@ class ExactSolver(Integrator):
             if peak.size:
                 # the screen's tolerance: 1 % of the guard's range over the block of
                 # WINDOW intervals around each maximum (the same whatever the
-                # window's length, see WINDOW_GROWTH)
+                # window's length, see WINDOW_GROWTH; a short last block, as the
+                # first window's extra points make, takes the WINDOW intervals
+                # before its end, never fewer points than a window had)
                 block = peak // WINDOW
                 tol = np.empty(peak.size)
                 for b in np.unique(block).tolist():
-                    part = sk[b * WINDOW:(b + 1) * WINDOW + 1]
+                    lo = max(0, min(b * WINDOW, npts - WINDOW - 1))
+                    part = sk[lo:lo + WINDOW + 1]
                     tol[block == b] = 1e-2 * float(part.max() - part.min()) + 1e-300
                 dt = np.diff(taus)[peak]
                 est = self._hermite_max(sk[peak], sk[peak + 1], rk[peak] * dt,
