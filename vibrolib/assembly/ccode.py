@@ -24,7 +24,7 @@ import math
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from .codegen import _needed
+from .codegen import cse_lines
 
 HEADER = r"""
 #include <math.h>
@@ -121,11 +121,8 @@ static inline double vl_sign(double x) { return x == 0 ? 0.0 : copysign(1.0, x);
 
 
 def _body(printer, replacements, used):
-    out = []
-    for i in _needed(replacements, used):
-        sym, expr = replacements[i]
-        out.append(f"    const double {sym} = {printer.doprint_checked(expr)};")
-    return out
+    return cse_lines(replacements, used, lambda sym, expr:
+                     f"    const double {sym} = {printer.doprint_checked(expr)};")
 
 
 def mode_source(refs, residual_plan, root_plan=None, directions=(), margin=0.0) -> str:

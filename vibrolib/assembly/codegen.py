@@ -97,6 +97,13 @@ def _needed(replacements, exprs):
     return sorted(need)
 
 
+def cse_lines(replacements, used, line):
+    """One line per CSE replacement that ``used`` needs, in order: ``line(symbol,
+    expression)`` prints it (a Python assignment here, a C declaration in
+    :mod:`.ccode`)."""
+    return [line(*replacements[i]) for i in _needed(replacements, used)]
+
+
 class Program:
     """Generates the numeric functions of one compiled mode."""
 
@@ -105,11 +112,8 @@ class Program:
         self.printer = _ScalarPrinter(refs)
 
     def _body(self, replacements, used):
-        lines = []
-        for i in _needed(replacements, used):
-            sym, expr = replacements[i]
-            lines.append(f"    {sym} = {self.printer.doprint(expr)}")
-        return lines
+        return cse_lines(replacements, used,
+                         lambda sym, expr: f"    {sym} = {self.printer.doprint(expr)}")
 
     def _tuple(self, exprs):
         items = ", ".join(self.printer.doprint(e) for e in exprs)
