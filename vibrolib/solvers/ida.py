@@ -164,6 +164,25 @@ def choose_linear_solver(mode, requested: str = "auto") -> str:
     return "sparse"
 
 
+class _Evaluations:
+    """A solver's count of evaluations (``nres``, ``njac``): what its Python callbacks
+    counted (kept in ``_nres``, ``_njac``; assigning sets it) plus what the compiled
+    ones counted (the field of the same name in IDA's user data)."""
+
+    def __set_name__(self, owner, name):
+        self.name, self.slot = name, "_" + name
+
+    def __get__(self, solver, owner=None):
+        if solver is None:
+            return self
+        nat = solver.__dict__.get("native")
+        own = getattr(solver, self.slot)
+        return own + (int(getattr(nat.data, self.name)) if nat is not None else 0)
+
+    def __set__(self, solver, value):
+        setattr(solver, self.slot, value)
+
+
 class IDASolver(Integrator):
     """One IDA instance for one compiled mode; reinitialised at every restart.
 
@@ -334,23 +353,8 @@ class IDASolver(Integrator):
         return SimpleNamespace(res=cc.res, jac=cc.jac, roots=cc.roots), "C"
 
     # evaluations: the Python callbacks' counts plus the compiled ones' (IDA's user data)
-    @property
-    def nres(self) -> int:
-        nat = self.__dict__.get("native")
-        return self._nres + (int(nat.data.nres) if nat is not None else 0)
-
-    @nres.setter
-    def nres(self, value):
-        self._nres = value
-
-    @property
-    def njac(self) -> int:
-        nat = self.__dict__.get("native")
-        return self._njac + (int(nat.data.njac) if nat is not None else 0)
-
-    @njac.setter
-    def njac(self, value):
-        self._njac = value
+    nres = _Evaluations()
+    njac = _Evaluations()
 
     @property
     def nonfinite_guard_t(self):
