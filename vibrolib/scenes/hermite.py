@@ -226,8 +226,8 @@ def pieces(result, name):
     if key in result._cache:            # (peak and mean of one variable share them)
         return result._cache[key]
     out, flat = [], []
-    if result.segments and sym in result.segments[0].mode.model.p_index:
-        k = result.segments[0].mode.model.p_index[sym]
+    if sym in result.model.p_index:
+        k = result.model.p_index[sym]
         for seg in result.segments:
             if seg.t:
                 t = seg.arrays()[0]
@@ -239,7 +239,7 @@ def pieces(result, name):
     total, groups = result._groups()
     values, rates = np.empty(total), np.empty(total)
     linear = np.zeros(total, dtype=bool)
-    for seg0, T, Y, YP, where in groups:
+    for seg0, T, Y, YP, where, members in groups:
         fn = rate_function(seg0.mode, sym)
         got = None
         if fn is not None:
@@ -255,7 +255,7 @@ def pieces(result, name):
             continue
         at = np.arange(total)[where] if isinstance(where, slice) else where
         start = 0
-        for seg in _members(result, seg0):
+        for seg in members:
             t, Ys, YPs = seg.arrays()
             idx = at[start:start + t.size]
             start += t.size
@@ -290,13 +290,6 @@ def pieces(result, name):
                       stacklevel=3)
     result._cache[key] = out
     return out
-
-
-def _members(result, seg0):
-    """The segments (with output) of ``seg0``'s mode and parameter set, in order."""
-    key = (id(seg0.mode), seg0.p.tobytes())
-    return [seg for seg in result.segments
-            if seg.t and (id(seg.mode), seg.p.tobytes()) == key]
 
 
 def interpolation(result, name) -> str:

@@ -238,8 +238,8 @@ class Result:
         sym = self._symbol(name)
         key = sym
         if key not in self._cache:
-            if any(sym in seg.mode.model.p_index for seg in self.segments[:1]):
-                k = self.segments[0].mode.model.p_index[sym]
+            if sym in self.model.p_index:
+                k = self.model.p_index[sym]
                 parts = [np.full(len(seg.t), seg.p[k]) for seg in self.segments]
                 self._cache[key] = np.concatenate(parts) if parts else np.zeros(0)
             else:
@@ -247,10 +247,11 @@ class Result:
         return self._cache[key]
 
     def _groups(self):
-        """``(total, [(segment, T, Y, YP, where)])``: the output of the segments of
-        each mode and parameter set in one block of columns, and where its instants
-        go in the whole ``t`` (built on the first read, after the run; each segment's
-        :meth:`Segment.arrays` then are views into its group's block, not copies)."""
+        """``(total, [(segment, T, Y, YP, where, members)])``: the output of the
+        ``members`` (segments, in order) of each mode and parameter set in one block
+        of columns, and where its instants go in the whole ``t`` (built on the first
+        read, after the run; each segment's :meth:`Segment.arrays` then are views
+        into its group's block, not copies)."""
         got = self._cache.get("__groups")
         if got is not None:
             return got
@@ -267,7 +268,7 @@ class Result:
             if len(members) == 1:
                 at, seg = members[0]
                 T, Y, YP = seg.arrays()
-                groups.append((seg, T, Y, YP, slice(at, at + T.size)))
+                groups.append((seg, T, Y, YP, slice(at, at + T.size), [seg]))
                 continue
             n = seg0.mode.n
             T = np.array([x for _, seg in members for x in seg.t], dtype=float)
@@ -281,7 +282,7 @@ class Result:
                 seg._arrays = (T[a:b], Y[:, a:b], YP[:, a:b])
                 a = b
             where = np.concatenate([np.arange(at, at + len(seg.t)) for at, seg in members])
-            groups.append((seg0, T, Y, YP, where))
+            groups.append((seg0, T, Y, YP, where, [seg for _, seg in members]))
         got = self._cache["__groups"] = (total, groups)
         return got
 
@@ -292,7 +293,7 @@ class Result:
         events has thousands of segments but few modes: :meth:`_groups`)."""
         total, groups = self._groups()
         out = np.empty(total)
-        for seg, T, Y, YP, where in groups:
+        for seg, T, Y, YP, where, _ in groups:
             out[where] = function_of(seg.mode)(T, Y, YP, seg.p)[0]
         return out
 
