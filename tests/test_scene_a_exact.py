@@ -157,12 +157,9 @@ def test_the_reference_turns_a_rounding_dip_at_a_pulse_edge_into_no_separation()
     without end); the free motion's dip, v^2 / (2 a), is ~1e-34 m, far inside the rounding of
     psi: no separation.  The reference now logs one touch, as vibrolib's exact solver
     and IDA do, and the trajectories agree to 1e-10 of the motion's scale.  (Without
-    the fix the reference never returns: it is stopped after 60 s, a failure.)"""
-    import signal
+    the fix the reference never returns: a budget of 1000 events stops it, a
+    failure.)"""
     from vibrolib.scenes import penetration, run
-
-    def alarm(signum, frame):
-        raise TimeoutError("the reference did not finish in 60 s (it chatters)")
     P = dict(k3=3266977.762971906, D=198110.73988940637, zeta=1.035226298702804, W=0.0,
              F0=179059.14742585612, tau=0.002, f=12.88315105041113)
     blows, m1 = 7, 10.0
@@ -170,13 +167,7 @@ def test_the_reference_turns_a_rounding_dip_at_a_pulse_edge_into_no_separation()
     times = [n / P["f"] for n in range(1, blows + 1)]
     edges = sorted([(t, P["F0"]) for t in times] + [(t + P["tau"], 0.0) for t in times])
     ref = SceneAExact(m1, P["k3"], P["D"], 2 * P["zeta"] * math.sqrt(P["k3"] * m1))
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(60)
-    try:
-        ref.run(t_end, force_edges=edges)
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
+    ref.run(t_end, force_edges=edges, max_events=1000)
     assert [n for _, n in ref.events] == ["touch"]
     grid = np.linspace(0.0, t_end, 601)
     X, _, X4 = ref.evaluate(grid)

@@ -210,11 +210,14 @@ class SceneAExact:
         a = (F - self.c * v) / self.m
         return a > 0 and psi - v * v / (2 * a) >= -eps
 
-    def run(self, t_end, x0=0.0, v0=0.0, x4=0.0, impulses=(), force_edges=(), mode=None):
+    def run(self, t_end, x0=0.0, v0=0.0, x4=0.0, impulses=(), force_edges=(), mode=None,
+            max_events=None):
         """Solve from t = 0 to ``t_end``.
 
         ``impulses``: (time, I [N s]); ``force_edges``: (time, force added to W
         from that time on).  Instants at ``t_end`` are not applied (left limit).
+        ``max_events``: raise RuntimeError once more events than that are logged
+        (a test's budget against a reference that would chatter without end).
         Returns self, with ``events`` (time, name) and ``pieces``.
         """
         k, D, m = self.k, self.D, self.m
@@ -238,6 +241,8 @@ class SceneAExact:
             "slipping": [("arrest", -1, "stuck")],
         }
         while True:
+            if max_events is not None and len(self.events) > max_events:
+                raise RuntimeError(f"reference: more than {max_events} events by t = {t!r} s")
             while k_inst < len(instants) and instants[k_inst] <= t:
                 ti = instants[k_inst]
                 if ti in edges:
