@@ -195,6 +195,9 @@ RUNS = {
     "B coupled": (lambda: self_excited("coupled", f=15.0, k3=1e6, D=22.0), 0.6),
     "B rigid": (lambda: self_excited("rigid", f=15.0), 0.6),
     "A impulse": (lambda: penetration("impulse"), 0.3),
+    # the pulse edges write the force into the parameter vector in place: the compiled
+    # functions must read that array, not a copy taken at the start
+    "A pulse": (lambda: penetration("pulse"), 0.3),
 }
 
 

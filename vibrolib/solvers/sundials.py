@@ -387,8 +387,13 @@ class NativeIDA:
             d.mdata = ctypes.cast(_LIBS["dense_m"].SUNDenseMatrix_Data, _vp).value
         elif self._kind == "band":
             d.mdata = ctypes.cast(_LIBS["band_m"].SUNBandMatrix_Data, _vp).value
-        self._p_c = np.ascontiguousarray(params, dtype=float)
-        d.p = self._p_c.ctypes.data
+        # (the caller's own array: the loop writes a time event's inputs into it in
+        # place, and a copy would leave the compiled functions with the old values)
+        if not (isinstance(params, np.ndarray) and params.dtype == np.float64
+                and params.flags.c_contiguous):
+            raise OSError("the parameters must be a contiguous float array")
+        self._p_c = params
+        d.p = params.ctypes.data
         if shifts is not None:
             if not (isinstance(shifts, np.ndarray) and shifts.dtype == np.float64
                     and shifts.flags.c_contiguous):
