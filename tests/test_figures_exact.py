@@ -86,3 +86,28 @@ def test_rop_figure_case_exact_against_ida():
     assert rows["exact"]["x4"] == pytest.approx(rows["ida"]["x4"], rel=1e-6)
     assert rows["exact"]["slip_episodes"] == rows["ida"]["slip_episodes"]
     assert rows["exact"]["steps"] == 0 and rows["ida"]["steps"] > 0
+
+
+@pytest.mark.parametrize("solver", ["exact", "ida"])
+def test_sweep_samples_are_every_requested_instant_once(solver):
+    # through the resonance with plug slips: events between and on sample instants
+    from vibrolib.scenes import SweepPenetration, model_for, parameter_values, run
+    model = model_for(SweepPenetration)
+    params = dict(k3=5e6, rate=40.0, f0=100.0, zeta=0.1, W=6.5e4, F0=1e4, D=1e5)
+    t_end = 0.5
+    times = model.system.output_times(parameter_values(model.system, params), t_end,
+                                      per_cycle=16)
+    res = run(model, t_end, params=params, rtol=1e-10, atol=1e-12, t_eval=times,
+              solver=solver, **figures._grid_only(solver))
+    assert len(res.events) > 10
+    t, x3, x4, v3 = figures._phase_samples(res, times)
+    assert np.array_equal(t, times)
+    # each sample is the state at its instant: a run that ends there agrees (the
+    # sample right before each of the first events, where a later root's state
+    # would show)
+    before = np.searchsorted(times, [e.t for e in res.events[:4]]) - 1
+    for k in before:
+        end = run(model, float(times[k]), params=params, rtol=1e-10, atol=1e-12,
+                  solver=solver, **figures._grid_only(solver))
+        assert x3[k] == pytest.approx(end.final("bit.s"), rel=1e-7, abs=1e-12)
+        assert v3[k] == pytest.approx(end.final("bit.v"), rel=1e-6, abs=1e-9)

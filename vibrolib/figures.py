@@ -159,28 +159,18 @@ def job_sweep(key, k3, rate, f0, f1, zeta=SWEEP["zeta"], c3=None, solver=SCENE_A
 
 
 def _phase_samples(res, times):
-    """``(t, x3, x4, v3)`` at the requested sample instants only.
+    """``(t, x3, x4, v3)`` at the requested sample instants only, one state each.
 
-    Besides the samples, the result holds the event and root instants.  A
-    sample that IDA's interpolation answered with the state of a root found
-    later in the same step (a known defect of ``simulate``'s ``t_eval``
-    handling: the state equals the next root's to round-off, while a true
-    sample half a millisecond away differs by ~1e-3 m/s) is dropped; the
-    per-cycle fit does not need every sample.
+    Besides the samples the result holds the instants of events (stored twice,
+    before and after the switch); where a sample falls on an event, the state
+    before it is taken.  Every sample is the state *at* its instant
+    (``tests/test_output_samples.py``), so none is dropped.
     """
-    t, x3, x4, v3 = res.t, res["bit.s"], res["medium.plug.s"], res["bit.v"]
-    is_sample = np.isin(t, times)
-    bad = np.zeros(t.size, bool)
-    v_scale = 1e-9 * max(np.max(np.abs(v3)), 1e-12)
-    s_scale = 1e-12 * max(np.max(np.abs(x3)), 1e-12)
-    for k in np.flatnonzero(is_sample[:-1] & ~is_sample[1:]):
-        if abs(v3[k] - v3[k + 1]) < v_scale and abs(x3[k] - x3[k + 1]) < s_scale \
-                and t[k + 1] > t[k]:
-            bad[k] = True
-    keep = is_sample & ~bad
-    t, x3, x4, v3 = t[keep], x3[keep], x4[keep], v3[keep]
-    _, first = np.unique(t, return_index=True)
-    return t[first], x3[first], x4[first], v3[first]
+    t = res.t
+    keep = np.flatnonzero(np.isin(t, times))
+    _, first = np.unique(t[keep], return_index=True)
+    keep = keep[first]
+    return t[keep], res["bit.s"][keep], res["medium.plug.s"][keep], res["bit.v"][keep]
 
 
 def job_history(key, excitation, t_end, names, solver=SCENE_A_SOLVER, dt=HISTORY_DT,
