@@ -54,8 +54,11 @@ first runs (2026-12-16, 150 impulse/pulse and 300 sine/sweep cases) found:
   5.4 kN, F0 = 45.8 kN, f0 = 94.2 Hz, 48.1 Hz/s, 0.3 s): each flight
   multiplies a difference of the touch instant by about 3, so IDA at rtol
   1e-10 (1.3e-10 s at the first touches) ends 3e-5 s and 2e-3 of x3 away, and
-  even the exact solver 1.9e-7; a global error a tolerance cannot bound,
-  which ``vibrolib simulate --estimate-error`` shows;
+  even the exact solver 1.9e-7 from DOP853; a global error a tolerance
+  cannot bound, which ``vibrolib simulate --estimate-error`` shows.  Judged
+  again on the 40-digit solution (2026-12-17, the parameters as printed here,
+  35 switches): exact 2.3e-12 of the motion's scale (switches within 1.2e-13
+  s), IDA at rtol 1e-10 7.1e-7 (3.7e-8 s): the 1.9e-7 was DOP853's own error;
 * (seed 7, 30 cases per family, the same day, later) an impulse case (k3 =
   2.761 MN/m, D = 109.9 kN, zeta = 0.426, W = 29.7 kN, 364.5 N s at 58.2 Hz)
   where the exact solver logged a yield and an arrest more, both at an
