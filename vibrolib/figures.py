@@ -3,8 +3,9 @@
 ``vibrolib figures --out DIR [--quick]`` (or :func:`render_all`) writes
 ``fig03.png`` ... ``fig15.png``.  Each figure is computed from the scenes of
 :mod:`vibrolib.scenes` in *jobs* (one simulation each, run in up to two worker
-processes), then drawn with matplotlib's Agg backend.  What each figure shows
-and how it maps to the paper is in the README and in :data:`FIGURES`.
+processes), then drawn with matplotlib's Agg backend (by the same workers).
+What each figure shows and how it maps to the paper is in the README and in
+:data:`FIGURES`.
 
 ``quick=True`` keeps every figure but coarsens it: faster sweeps over a
 narrower band, fewer points on the ROP curves, shorter runs; the titles say
@@ -797,10 +798,6 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
     study.  Which solver made each figure: :meth:`Figure.accuracy` (also in
     each PNG's ``Description``).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     settings = QUICK if quick else FULL
     numbers = _select(only)
     tasks, studies = {}, {}
@@ -866,21 +863,43 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
                     if done_fraction.get(key, 1.0) < 1.0:
                         done_fraction[key] = fraction
                 report()
+            results.update(study_rows)
+            # drawn on the workers too (Agg rendering and PNG encoding, about 0.5 s a
+            # figure): each gets the data of its own runs and studies only
+            drawn = [pool.submit(_draw, n, _data_of(n, settings, results), settings,
+                                 out_dir) for n in numbers]
+            written = [fut.result() for fut in drawn]
         except BaseException:
             _stop_pool(pool)           # Ctrl-C or a failed study: no queued job runs on
             raise
         pool.shutdown(wait=True)
+        bar.close()
+        return written
     bar.close()
     results.update(study_rows)
+    return [_draw(n, results, settings, out_dir) for n in numbers]
+
+
+def _data_of(n, settings, results) -> dict:
+    """The results figure ``n`` is drawn from: those of its jobs and studies."""
+    figure = FIGURES[n]
+    return {key: results[key] for key in (*figure.jobs(settings), *figure.sweeps(settings))}
+
+
+def _draw(n, data, settings, out_dir) -> str:
+    """Draw figure ``n`` from ``data`` and write ``out_dir/figNN.png``; returns the path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure = FIGURES[n]
     os.makedirs(out_dir, exist_ok=True)
-    written = []
-    for n in numbers:
-        figure = FIGURES[n]
-        fig = plt.figure(figsize=(8.0, 5.2 if n not in (12,) else 8.0), dpi=110)
-        figure.draw(fig, results, settings)
+    fig = plt.figure(figsize=(8.0, 5.2 if n not in (12,) else 8.0), dpi=110)
+    try:
+        figure.draw(fig, data, settings)
         path = os.path.join(out_dir, f"fig{n:02d}.png")
         fig.savefig(path, metadata={"Title": f"Fig. {n}: {figure.title}",
                                     "Description": figure.accuracy()})
+    finally:
         plt.close(fig)
-        written.append(path)
-    return written
+    return path
