@@ -56,18 +56,26 @@ def hermite(model, res):
     return {k: out[v] for k, v in NAMES.items()}
 
 
+def _inside(result, name, window):
+    """The output instants within the window and the values of ``name`` there."""
+    t1, t2 = metrics.default_window(result, window)
+    times, values = result.t, result[name]
+    keep = (times >= t1) & (times <= t2)
+    return times[keep], values[keep]
+
+
 def sampled_metrics(model, res):
     """``scene_metrics`` with the sampled reads (the functions before, swapped in)."""
     saved = metrics.peak, metrics.minimum, metrics.time_average
 
     def peak(result, name, window=None):
-        return float(np.max(metrics._inside(result, name, window)[1]))
+        return float(np.max(_inside(result, name, window)[1]))
 
     def minimum(result, name, window=None):
-        return float(np.min(metrics._inside(result, name, window)[1]))
+        return float(np.min(_inside(result, name, window)[1]))
 
     def time_average(result, name, window=None):
-        t, v = metrics._inside(result, name, window)
+        t, v = _inside(result, name, window)
         return float(np.trapezoid(v, t) / (t[-1] - t[0]))
     metrics.peak, metrics.minimum, metrics.time_average = peak, minimum, time_average
     try:

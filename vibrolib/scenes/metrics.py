@@ -51,14 +51,6 @@ def event_times(result, component, guard, window=None) -> np.ndarray:
                      if e.component == component and e.guard == guard and t1 <= e.t <= t2])
 
 
-def _inside(result, name, window):
-    """The output instants within the window and the values of ``name`` there."""
-    t1, t2 = default_window(result, window)
-    times, values = result.t, result[name]
-    keep = (times >= t1) & (times <= t2)
-    return times[keep], values[keep]
-
-
 def peak(result, name, window=None) -> float | None:
     """Largest value of ``name`` over the window [its unit] (None: no output there).
 
