@@ -316,10 +316,11 @@ def test_event_records_hold_the_states_at_the_event():
     assert other != e and other.state_after == {}
 
 
-def test_segment_flat_rows_follow_the_stored_rows():
-    """``Segment.flat_y`` (one concatenation of the blocks added) is the stored rows
-    in order, also after the loop removes rows from ``y`` when it rewinds a step;
-    ``Tolerances.remember`` takes each unknown's largest magnitude from it."""
+def test_segment_rows_follow_the_stored_rows():
+    """A segment keeps its rows in the blocks they were added in; ``rows``,
+    ``flat_y``, ``arrays`` and ``y`` give them in order, also after the loop removes
+    instants when it rewinds a step (``drop_after``, inside a block and across
+    blocks); ``Tolerances.remember`` takes each unknown's largest magnitude."""
     from vibrolib.solvers.result import Segment
     from vibrolib.solvers.tolerances import Tolerances
 
@@ -328,16 +329,42 @@ def test_segment_flat_rows_follow_the_stored_rows():
     n = mode.n
     rng = np.random.default_rng(2)
     seg = Segment(mode, np.zeros(3))
-    seg.add(0.0, rng.standard_normal(n), np.zeros(n))
-    block = rng.standard_normal((5, n))
-    seg.add_many(np.linspace(0.1, 0.5, 5), block, np.zeros((5, n)))
-    seg.add_many([0.6, 0.7], [rng.standard_normal(n), rng.standard_normal(n)],
-                 [np.zeros(n)] * 2)
-    assert _same(seg.flat_y(), np.concatenate(seg.y)) and seg.flat_y().size == 8 * n
-    seg.t.pop(), seg.y.pop(), seg.yp.pop()             # a rewind drops the last row
-    seg.add(0.65, np.full(n, -7.0), np.zeros(n))
-    assert _same(seg.flat_y(), np.concatenate(seg.y)) and seg.flat_y().size == 8 * n
+    rows, times = [], []
+
+    def add(t, y):
+        seg.add(t, y, -y)
+        rows.append(y), times.append(t)
+
+    def add_many(t, Y):
+        seg.add_many(t, Y, -np.asarray(Y))
+        rows.extend(np.asarray(Y)), times.extend(t)
+
+    def check():
+        want = np.array(rows).reshape(-1, n)
+        assert seg.t == times
+        assert _same(seg.rows()[0], want) and _same(seg.rows()[1], -want)
+        assert _same(seg.flat_y(), want.reshape(-1))
+        assert _same(np.array(seg.y).reshape(-1, n), want)
+        t, Y, YP = seg.arrays()
+        assert _same(t, np.array(times)) and _same(Y, want.T) and _same(YP, -want.T)
+
+    add(0.0, rng.standard_normal(n))
+    add_many(list(np.linspace(0.1, 0.5, 5)), rng.standard_normal((5, n)))
+    add_many([0.6, 0.7], [rng.standard_normal(n), rng.standard_normal(n)])
+    check()
+    seg.drop_after(0.65)                    # a rewind inside the last block
+    del rows[-1:], times[-1:]
+    check()
+    add(0.65, np.full(n, -7.0))
+    check()
+    seg.drop_after(0.35)                    # across blocks: into the second one
+    del rows[4:], times[4:]
+    check()
+    add_many([0.4, 0.5], np.full((2, n), 3.0))
+    check()
+    seg.drop_after(1.0)                     # nothing after: unchanged
+    check()
     tol = Tolerances(1e-8, 1e-10, {})
     tol.remember(seg)
-    want = np.abs(np.array(seg.y)).max(axis=0)
-    assert _same(tol.scale_of(mode), want) and 7.0 in tol.scale_of(mode).tolist()
+    want = np.abs(np.array(rows)).max(axis=0)
+    assert _same(tol.scale_of(mode), want) and 3.0 in tol.scale_of(mode).tolist()

@@ -102,72 +102,102 @@ class EventRecord:
 
 
 class Segment:
-    """Output between two events, in the variable layout of one compiled mode."""
+    """Output between two events, in the variable layout of one compiled mode.
+
+    The instants are a list of floats (:attr:`t`); the states are kept in the
+    blocks they came in (a 2-D array of rows per :meth:`add_many`, one row per
+    :meth:`add`), not as a list of rows: a sweep stores millions of instants, and
+    a row view costs a Python object each (about 0.3 us and 100 bytes)."""
 
     def __init__(self, mode, p):
         self.mode = mode
         self.p = p.copy()
         self.t: list = []
-        self.y: list = []
-        self.yp: list = []
+        self._y: list = []      # blocks of rows (2-D), together len(self.t) rows
+        self._yp: list = []
         self._arrays = None     # (t, Y, YP) built by arrays(), until the next change
-        # the same rows as ``y``, a block of rows added at once as one flat view (for
-        # :meth:`flat_y`: one concatenation of a few parts, not of every row)
-        self._parts: list = []
-        self._rows = 0
 
     def add(self, t, y, yp):
         """Store one instant (the arrays are kept, not copied: pass fresh ones)."""
         self._arrays = None
         self.t.append(float(t))
-        self.y.append(y)
-        self.yp.append(yp)
-        self._parts.append(y)
-        self._rows += 1
+        self._y.append(np.asarray(y, dtype=float).reshape(1, -1))
+        self._yp.append(np.asarray(yp, dtype=float).reshape(1, -1))
 
     def add_many(self, times, ys, yps):
-        """Store several instants at once: ``ys``, ``yps`` one row per instant (rows
-        of a fresh 2-D array are kept as views, not copied)."""
+        """Store several instants at once: ``ys``, ``yps`` one row per instant (a fresh
+        2-D array is kept as it is, not copied; a list of rows is stacked)."""
+        times = times.tolist() if isinstance(times, np.ndarray) else [float(t) for t in times]
+        if not times:
+            return
         self._arrays = None
-        self.t.extend(times.tolist() if isinstance(times, np.ndarray) else
-                      [float(t) for t in times])
-        self.y.extend(ys)
-        self.yp.extend(yps)
-        if isinstance(ys, np.ndarray) and ys.ndim == 2:
-            self._parts.append(ys.reshape(-1))
-            self._rows += ys.shape[0]
-        else:
-            self._parts.extend(ys)
-            self._rows += len(ys)
+        self.t.extend(times)
+        n = self.mode.n
+        self._y.append(ys if _is_rows(ys) else np.asarray(ys, dtype=float).reshape(-1, n))
+        self._yp.append(yps if _is_rows(yps) else np.asarray(yps, dtype=float).reshape(-1, n))
+
+    @property
+    def y(self) -> list:
+        """The stored states, one row (a view) per instant (a new list: to read)."""
+        return [row for block in self._y for row in block]
+
+    @property
+    def yp(self) -> list:
+        """The stored derivatives, one row (a view) per instant (a new list: to read)."""
+        return [row for block in self._yp for row in block]
+
+    def rows(self):
+        """``(Y, YP)``: the stored states and derivatives as two 2-D arrays, one row per
+        instant (the block itself if there is one, else a concatenation)."""
+        if not self._y:
+            n = self.mode.n
+            return np.zeros((0, n)), np.zeros((0, n))
+        if len(self._y) == 1:
+            return self._y[0], self._yp[0]
+        return np.concatenate(self._y), np.concatenate(self._yp)
 
     def flat_y(self) -> np.ndarray:
-        """The stored states one row after the other in one 1-D array
-        (``np.concatenate(self.y)``; rows removed from ``y``, as :meth:`drop_after`
-        does when the loop rewinds a step, are respected)."""
-        if self._rows == len(self.y):       # (only ever appended to)
-            return np.concatenate(self._parts)
-        return np.concatenate(self.y)
+        """The stored states one row after the other in one 1-D array."""
+        return self.rows()[0].reshape(-1)
 
     def drop_after(self, t):
         """Remove the instants after ``t`` (a step taken again from ``t``)."""
+        k = len(self.t)
+        while k and self.t[k - 1] > t:
+            k -= 1
+        if k == len(self.t):
+            return
         self._arrays = None
-        while self.t and self.t[-1] > t:
-            self.t.pop(), self.y.pop(), self.yp.pop()
+        del self.t[k:]
+        for blocks in (self._y, self._yp):
+            kept = 0
+            for i, block in enumerate(blocks):
+                if kept + block.shape[0] >= k:
+                    blocks[i] = block[:k - kept]
+                    del blocks[i + 1:]
+                    break
+                kept += block.shape[0]
+            if blocks and blocks[-1].shape[0] == 0:
+                blocks.pop()
 
     def arrays(self):
         """``(t, Y, YP)``: the instants and the states, one column per instant
         (built once and kept until the rows change: every variable read of a result
-        asks again; a copy of the rows, as each read made before)."""
+        asks again)."""
         if self._arrays is not None and self._arrays[0].size == len(self.t):
             return self._arrays
         n = self.mode.n
         t = np.asarray(self.t, dtype=float)
         if not self.t:
             return t, np.zeros((n, 0)), np.zeros((n, 0))
-        out = (t, np.array(self.y, dtype=float).T.reshape(n, t.size),
-               np.array(self.yp, dtype=float).T.reshape(n, t.size))
+        Y, YP = self.rows()
+        out = (t, Y.T, YP.T)
         self._arrays = out
         return out
+
+
+def _is_rows(a) -> bool:
+    return isinstance(a, np.ndarray) and a.ndim == 2 and a.dtype == float
 
 
 @dataclass
@@ -272,9 +302,9 @@ class Result:
                 continue
             n = seg0.mode.n
             T = np.array([x for _, seg in members for x in seg.t], dtype=float)
-            Y = np.array([r for _, seg in members for r in seg.y], dtype=float).reshape(
+            Y = np.concatenate([b for _, seg in members for b in seg._y]).reshape(
                 T.size, n).T
-            YP = np.array([r for _, seg in members for r in seg.yp], dtype=float).reshape(
+            YP = np.concatenate([b for _, seg in members for b in seg._yp]).reshape(
                 T.size, n).T
             a = 0
             for _, seg in members:

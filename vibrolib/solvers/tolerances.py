@@ -73,10 +73,9 @@ class Tolerances:
     def remember(self, seg) -> None:
         """Largest |value| of every unknown of a finished segment."""
         n = seg.mode.n
-        if not seg.y or n == 0:
+        if not seg.t or n == 0:
             return
-        # (one concatenation of the rows: cheaper than np.array's shape discovery)
-        peak = np.abs(seg.flat_y()).reshape(-1, n).max(axis=0)
+        peak = np.abs(seg.rows()[0]).max(axis=0)
         idx = self.slots(seg.mode)
         # (a NaN peak leaves the magnitude as it was: fmax takes the number; the
         # magnitudes are never NaN nor -0, so this is where(peak > old, peak, old))
