@@ -798,6 +798,11 @@ def render_all(out_dir="figures", quick=False, jobs=None, quiet=False, only=None
     study.  Which solver made each figure: :meth:`Figure.accuracy` (also in
     each PNG's ``Description``).
     """
+    # (imported before the pool forks its workers: they draw the figures too)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
+
     settings = QUICK if quick else FULL
     numbers = _select(only)
     tasks, studies = {}, {}
