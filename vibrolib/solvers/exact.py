@@ -370,6 +370,10 @@ class ExactSolver(Integrator):
     _sweep_fast = True
     """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);
     False (private, for benchmarks) restores the ladder path of refinement rounds."""
+    _use_kernel = True
+    """Regular sweep windows through the compiled kernel where there is one
+    (:mod:`vibrolib.solvers.exact_kernel`); False (private: tests, benchmarks) keeps
+    the numpy path."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -929,6 +933,16 @@ class ExactSolver(Integrator):
         powers, ladder = self._propagators(h)
         N = self.N
         self._eps = 1e-4 * h
+        sd = self._sweep_data(h) if self.fsw else None
+        kern = sd.get("kernel", False) if sd is not None and self._use_kernel else None
+        if kern is False:
+            kern = sd["kernel"] = self._window_kernel(sd, powers)
+        if (kern is not None and not (k < span and taus[-1] < tau_stop)
+                and not (self.first_window and self.red.fast.size
+                         and np.any(self.red.fast * h > 1.0))):
+            # a regular window (no extra points, no stop) in one compiled call
+            self.first_window = False
+            return self._kernel_window(kern, taus, w_a, h, sd, ladder, k, span)
         W = np.empty((k + 1, N))
         W[0] = w_a
         flat = powers.reshape(-1, N)
@@ -959,7 +973,6 @@ class ExactSolver(Integrator):
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
-        sd = self._sweep_data(h) if self.fsw else None
         if self.chain and sd is None:
             raise SimulationError(
                 f"solver='exact': {self.mode.model.mode_label(self.mode.key)}: a swept "
@@ -987,6 +1000,12 @@ class ExactSolver(Integrator):
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
                          else self._scan(taus, W, h, ladder))
+        self._advance_front(found, taus, W, XS, k, span)
+        return max(1, -(-k // WINDOW))
+
+    def _advance_front(self, found, taus, W, XS, k, span):
+        """The scan frontier after a window: at its root, or at its end (the next
+        window then twice as long, see :data:`WINDOW_GROWTH`)."""
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
@@ -997,6 +1016,39 @@ class ExactSolver(Integrator):
             self._front, self._wfront = float(taus[-1]), W[-1]
             if XS is not None:
                 self._xfront = XS[-1]
+
+    def _window_kernel(self, sd, powers):
+        """The compiled window of :mod:`vibrolib.solvers.exact_kernel` for this
+        (mode, ``h``), or ``None`` (no compiler, ``_use_kernel`` False, guards not
+        affine, or matrices larger than its buffers)."""
+        if not self.m or self.affine is None or self.chain:
+            return None
+        from . import exact_kernel
+        fn = exact_kernel.kernel()
+        if fn is None or max(self.N, self.nx) > exact_kernel.LIMIT:
+            return None
+        return exact_kernel.WindowKernel(fn, self.N, self.nx, self.m, sd, powers,
+                                         self.gc, self.sweeps, WINDOW)
+
+    def _kernel_window(self, kern, taus, w_a, h, sd, ladder, k, span):
+        """:meth:`_scan_window` of a regular window (``taus[0] + i h``) with the
+        compiled kernel: the same rows ``z`` and guards' polynomials as
+        :meth:`_grid_sweeps` and :meth:`_sweep_coefs` (to rounding), one call."""
+        ta = float(taus[0])
+        phase = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            phase += [al * ta * ta + be * ta + ph, 2 * al * ta + be]
+        if self._xfront is None:
+            self._xfront = self._chain_x(np.array([ta]))[0]
+        Z, coefs = kern(k, h, phase, w_a, self._xfront)
+        N = self.N
+        W = Z[:, :N]
+        XS = Z[:, N:N + self.nx]
+        memo = {"Z": Z}
+        self.history.append((taus, W, h, ladder, XS, memo))
+        found = self._scan_fast(taus, W, h, None, coefs=coefs,
+                                terms=(Z, sd["C"][:, :self.m], self.gc))
+        self._advance_front(found, taus, W, XS, k, span)
         return max(1, -(-k // WINDOW))
 
     # -- sweeps on the Taylor polynomials -----------------------------------------------
