@@ -1028,28 +1028,34 @@ class ExactSolver(Integrator):
         if fn is None or max(self.N, self.nx) > exact_kernel.LIMIT:
             return None
         return exact_kernel.WindowKernel(fn, self.N, self.nx, self.m, sd, powers,
-                                         self.gc, self.sweeps, WINDOW)
+                                         self.gc, self.sweeps, WINDOW, _SAMPLES, _CURV,
+                                         self.dirs, self._degree)
 
     def _kernel_window(self, kern, taus, w_a, h, sd, ladder, k, span):
         """:meth:`_scan_window` of a regular window (``taus[0] + i h``) with the
         compiled kernel: the same rows ``z`` and guards' polynomials as
-        :meth:`_grid_sweeps` and :meth:`_sweep_coefs` (to rounding), one call."""
+        :meth:`_grid_sweeps` and :meth:`_sweep_coefs` (to rounding) and the same
+        screen as :meth:`_scan_fast`, one call; the window ends with the first chunk
+        of rows that holds a candidate (:class:`exact_kernel.WindowKernel`)."""
         ta = float(taus[0])
         phase = []
         for ex, ez, al, be, ph, *_ in self.sweeps:
             phase += [al * ta * ta + be * ta + ph, 2 * al * ta + be]
         if self._xfront is None:
             self._xfront = self._chain_x(np.array([ta]))[0]
-        Z, coefs = kern(k, h, phase, w_a, self._xfront)
+        n_done, Z, coefs, rel_rows, cand = kern(k, h, phase, w_a, self._xfront,
+                                                self.offsets)
+        if n_done < k:
+            taus = taus[:n_done + 1]
         N = self.N
         W = Z[:, :N]
         XS = Z[:, N:N + self.nx]
-        memo = {"Z": Z}
-        self.history.append((taus, W, h, ladder, XS, memo))
-        found = self._scan_fast(taus, W, h, None, coefs=coefs,
-                                terms=(Z, sd["C"][:, :self.m], self.gc))
-        self._advance_front(found, taus, W, XS, k, span)
-        return max(1, -(-k // WINDOW))
+        self.history.append((taus, W, h, ladder, XS, {"Z": Z}))
+        found = self._scan_screened(taus, W, h, coefs, (Z, sd["C"][:, :self.m], self.gc),
+                                    rel_rows, cand)
+        # (a window cut short at a candidate that was no root is not grown after)
+        self._advance_front(found, taus, W, XS, n_done, span)
+        return max(1, -(-n_done // WINDOW))
 
     # -- sweeps on the Taylor polynomials -----------------------------------------------
     def _sweep_data(self, h):
@@ -1441,7 +1447,7 @@ class ExactSolver(Integrator):
         # earlier one
         cflat = cross.ravel()
         cand = np.flatnonzero(cflat | peak.ravel()).tolist()
-        best = None
+        best = C = None
         if cand:
             kinds = cflat[cand].tolist()
             if True in kinds:
@@ -1505,6 +1511,49 @@ class ExactSolver(Integrator):
                                       crossing, ends, floor)
                 if hit is not None and (best is None or hit < best[0]):
                     best = (hit, k, i, tau_i, r)
+        return self._scan_end(best, release, taus, W, h, C, coefs is None)
+
+    def _scan_screened(self, taus, W, h, coefs, terms, rel_rows, cand):
+        """:meth:`_scan_fast` on a window's polynomials ``coefs`` screened by the
+        compiled kernel (``rel_rows``: per guard the row where its offset is
+        released, or -1; ``cand``: the same candidates as there, crossings and
+        maxima that can reach the firing side, in the same order, coded as
+        ``2 (i m + k) + crossing``); the candidates are refined as there."""
+        m = self.m
+        offsets = self.offsets
+        self.nres += taus.size
+        release = {k: float(taus[j]) for k, j in enumerate(rel_rows) if j >= 0}
+        best = None
+        row = -1
+        if cand:
+            dl, offl = self.dirs.tolist(), offsets.tolist()
+            for code in cand:
+                crossing = code & 1
+                i, k = divmod(code >> 1, m)
+                if i != row:
+                    if best is not None:
+                        break       # a root in a later interval cannot come earlier
+                    row = i
+                d, off, j = dl[k], offl[k], rel_rows[k]
+                c = coefs[i, :, k]
+                # the shifted values at the grid instants, as _scan_fast's ``s``
+                v0, v1 = d * float(c[0]), d * float(coefs[i + 1, 0, k])
+                ends = (v0 - d * off if j < 0 or i < j else v0,
+                        v1 - d * off if j < 0 or i + 1 < j else v1)
+                tau_i = float(taus[i])
+                floor = 0.0 if crossing else self._graze_floor(i, k, W, terms)
+                hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h, release,
+                                      bool(crossing), ends, floor)
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, k, i, tau_i, i)
+        return self._scan_end(best, release, taus, W, h, coefs, False)
+
+    def _scan_end(self, best, release, taus, W, h, C, from_state):
+        """The end of a scan: the offsets released before the root (or the window's
+        end) dropped; at the root ``best = (tau, guard, interval, its instant, its
+        row of C)`` its state and the flags of the guards that fire there."""
+        m = self.m
+        offsets = self.offsets
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
             if tau_k <= t_end:
@@ -1513,7 +1562,8 @@ class ExactSolver(Integrator):
             return None
         tau_r, k_first, i, tau_i, r = best
         sr = (tau_r - tau_i) / h
-        if coefs is None:
+        K1 = C.shape[1]
+        if from_state:
             w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
             g_r = self.gw @ w_r + self.gc
         else:

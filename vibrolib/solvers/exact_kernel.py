@@ -42,13 +42,13 @@ SOURCE = r"""
 typedef double v2d __attribute__((vector_size(16), aligned(8)));
 
 static void vecmat(const double *restrict x, const double *restrict B, long rows,
-                   long cols, double *restrict out)
+                   long cols, long stride, double *restrict out)
 {
     long j = 0, r;
     if (cols < 8) {
         for (; j < cols; j++) {
             double a0 = 0.0;
-            for (r = 0; r < rows; r++) a0 += x[r] * B[r * cols + j];
+            for (r = 0; r < rows; r++) a0 += x[r] * B[r * stride + j];
             out[j] = a0;
         }
         return;
@@ -59,7 +59,7 @@ static void vecmat(const double *restrict x, const double *restrict B, long rows
         if (j + 8 > cols) j = cols - 8;
         v2d a0 = {0.0, 0.0}, a1 = a0, a2 = a0, a3 = a0;
         const double *b = B + j;
-        for (r = 0; r < rows; r++, b += cols) {
+        for (r = 0; r < rows; r++, b += stride) {
             const v2d v = {x[r], x[r]};
             a0 += v * *(const v2d *)b;
             a1 += v * *(const v2d *)(b + 2);
@@ -75,120 +75,196 @@ static void vecmat(const double *restrict x, const double *restrict B, long rows
     }
 }
 
-/* dims: N, nx, m, K, nq, nsw, width, block, rows_u
-   pack: the window's constant tables at offsets off[]:
+/* coefs[i] = Z[i] C for all the guards' coefficients (K m), constant parts added */
+static void full_row(const double *z, const double *C, const double *gc, long width,
+                     long Km, long m, double *out)
+{
+    long j;
+    vecmat(z, C, width, Km, Km, out);
+    for (j = 0; j < m; j++) out[j] += gc[j];
+}
+
+/* Can the maximum of guard k's polynomial on an interval (coefficients c[j m],
+   j < K) reach the firing side?  Its largest value on the 17 points of `samples`
+   (K, 17), plus sum |c_j| curv_j / 2048 (what a maximum between two of them adds),
+   above the shift (ExactSolver._scan_fast). */
+static int reaches(const double *c, long m, long K, double d, double shift,
+                   const double *samples, const double *curv)
+{
+    double top = -INFINITY, bend = 0.0;
+    long p, j;
+    for (p = 0; p < 17; p++) {
+        double v = 0.0;
+        for (j = 0; j < K; j++) v += c[j * m] * samples[j * 17 + p];
+        v *= d;
+        if (v > top) top = v;
+    }
+    for (j = 0; j < K; j++) bend += fabs(c[j * m]) * curv[j];
+    return top - shift + bend / 2048.0 > 0.0;
+}
+
+/* A regular window of ExactSolver's Taylor path, computed chunk by chunk of
+   `chunk` rows and screened as it goes; it stops at the end of the first chunk
+   that holds a candidate (or at n intervals).
+
+   dims: N, nx, m, K, nq, nsw, width, block, rows_u, chunk, every
+   pack: the constant tables at offsets off[]:
      off[0] powers (block + 1, N, N)     off[1] PA (block + 1, nx, nx)
      off[2] U1 (rows_u, nq + 1)          off[3] C (width, K m)
-     off[4] gc (m)
-     per sweep q (off[5 + 4 q] ...): U2 (rows_u, nq + 1), D2 (rows_u),
+     off[4] gc (m)                       off[5] samples (K, 17)
+     off[6] curv (K)                     off[7] dirs (m)
+     per sweep q (off[8 + 4 q] ...): U2 (rows_u, nq + 1), D2 (rows_u),
                                      V (nq, nx), Mri (2 K1, K1)
-   phase: per sweep (theta_a, theta'_a); h: the grid step
-   n: intervals (n + 1 rows); w_a (N), x_a (nx)
-   out: Z (n + 1, width), coefs (n + 1, K m), work: (n + 1) (nq + 1 + 2 K1 + nx) */
+   phase: per sweep (theta_a, theta'_a); h: the grid step; n: intervals at most
+   w_a (N), x_a (nx): the first row's augmented state and sweeps' response
+   offsets (m): the restart offsets
+   out: Z (n + 1, width), coefs (n + 1, K m) (whole on the candidates' rows, else
+        the first two coefficients: values and rates), release (m), cand (n m),
+        counts: [intervals computed, candidates]
+   work: (n + 1) (nq + 1 + 2 K1 + 1) + n nx + 1 doubles */
 void vibrolib_sweep_window(const long *dims, const long *off, const double *pack,
                            const double *phase, double h, long n, const double *w_a,
-                           const double *x_a, double *Z, double *coefs, double *work)
+                           const double *x_a, const double *offsets, double *Z,
+                           double *coefs, long *release, long *cand, long *counts,
+                           double *work)
 {
     const long N = dims[0], nx = dims[1], m = dims[2], K = dims[3], nq = dims[4];
     const long nsw = dims[5], width = dims[6], block = dims[7];
-    const long K1 = K + 1, nc = nq + 1, Km = K * m;
+    const long chunk = dims[9], every = dims[10];
+    const long K1 = K + 1, nc = nq + 1, Km = K * m, R = n + 1;
     const double *powers = pack + off[0], *PA = pack + off[1], *U1 = pack + off[2];
-    const double *C = pack + off[3], *gc = pack + off[4];
-    double *SN = work;                          /* (n + 1, nc) */
-    double *U = SN + (n + 1) * nc;              /* (2 K1, n + 1) */
-    double *B = U + 2 * K1 * (n + 1);           /* (n, nx) */
-    long i, j, r, c, q;
+    const double *C = pack + off[3], *gc = pack + off[4], *samples = pack + off[5];
+    const double *curv = pack + off[6], *dirs = pack + off[7];
+    double *SN = work;                          /* (R, nc) */
+    double *U = SN + R * nc;                    /* (2 K1, R) */
+    double *B = U + 2 * K1 * R;                 /* (n, nx) */
+    char *full = (char *)(B + n * nx + 1);      /* (R): whole polynomial computed */
+    long i, j, r, c, q, k, ncand = 0, first = -1, lo = 0, hi;
 
-    /* augmented states: W[i0 + j] = powers[j] W[i0], blocks of `block` intervals */
+    for (k = 0; k < m; k++) release[k] = -1;
     for (c = 0; c < N; c++) Z[c] = w_a[c];
-    for (long i0 = 0; i0 < (n > 1 ? n : 1); i0 += block) {
-        long L = n - i0 < block ? n - i0 : block;
-        const double *w0 = Z + i0 * width;
-        double tmp[64];
-        for (c = 0; c < N; c++) tmp[c] = w0[c];
-        for (j = 1; j <= L; j++) {
-            const double *P = powers + j * N * N;
-            double *row = Z + (i0 + j) * width;
+    for (r = 0; r < nx; r++) Z[N + r] = x_a[r];
+    for (lo = 0; lo < R; lo = hi) {
+        hi = lo + chunk < R ? lo + chunk : R;     /* rows [lo, hi) */
+        /* augmented states: W[i0 + j] = powers[j] W[i0], blocks of `block` rows */
+        for (i = lo > 0 ? lo : 1; i < hi; i++) {
+            const long i0 = ((i - 1) / block) * block, jj = i - i0;
+            const double *P = powers + jj * N * N, *w0 = Z + i0 * width;
+            double *row = Z + i * width;
             for (r = 0; r < N; r++) {
                 double s = 0.0;
-                for (c = 0; c < N; c++) s += P[r * N + c] * tmp[c];
+                for (c = 0; c < N; c++) s += P[r * N + c] * w0[c];
                 row[r] = s;
             }
         }
-    }
-    for (i = 0; i < n * nx; i++) B[i] = 0.0;
-    for (q = 0; q < nsw; q++) {
-        const double *U2 = pack + off[5 + 4 * q], *D2 = pack + off[6 + 4 * q];
-        const double *V = pack + off[7 + 4 * q], *Mri = pack + off[8 + 4 * q];
-        const double th_a = phase[2 * q], dth_a = phase[2 * q + 1];
-        /* TH = dth_a U1 + U2 + th_a, its sines (grid points and nodes) */
-        for (i = 0; i <= n; i++)
-            for (c = 0; c < nc; c++)
-                SN[i * nc + c] = sin((dth_a * U1[i * nc + c] + U2[i * nc + c]) + th_a);
-        /* b_i += sum_c sin(TH[i, 1 + c]) V[c] (row order of numpy's product) */
-        for (i = 0; i < n; i++) {
-            double *b = B + i * nx;
-            double acc[64];
-            for (r = 0; r < nx; r++) acc[r] = 0.0;
-            for (c = 0; c < nq; c++) {
-                const double s = SN[i * nc + 1 + c];
-                for (r = 0; r < nx; r++) acc[r] += s * V[c * nx + r];
+        for (q = 0; q < nsw; q++) {
+            const double *U2 = pack + off[8 + 4 * q], *D2 = pack + off[9 + 4 * q];
+            const double *V = pack + off[10 + 4 * q], *Mri = pack + off[11 + 4 * q];
+            const double th_a = phase[2 * q], dth_a = phase[2 * q + 1];
+            /* TH = dth_a U1 + U2 + th_a (as numpy), its sines at the grid points and
+               the quadrature nodes after them */
+            for (i = lo; i < hi; i++) {
+                for (c = 0; c < nc; c++)
+                    SN[i * nc + c] = sin((dth_a * U1[i * nc + c] + U2[i * nc + c]) + th_a);
+                U[i] = SN[i * nc];
+                U[R + i] = cos((dth_a * U1[i * nc] + U2[i * nc]) + th_a);
             }
-            for (r = 0; r < nx; r++) b[r] = q ? b[r] + acc[r] : acc[r];
-        }
-        /* U[2 j + (0, 1)] = (sin, cos) theta (theta' h)^j, by doubling as numpy */
-        double *bp = SN;    /* reuse: the grid's sines are copied first */
-        for (i = 0; i <= n; i++) {
-            U[i] = SN[i * nc];
-            U[(n + 1) + i] = cos((dth_a * U1[i * nc] + U2[i * nc]) + th_a);
-        }
-        for (i = 0; i <= n; i++) bp[i] = (dth_a + D2[i]) * h;
-        long have = 1;
-        while (have < K1) {
-            long take = have < K1 - have ? have : K1 - have;
-            for (j = 0; j < take; j++)
-                for (i = 0; i <= n; i++) {
-                    U[(2 * (have + j)) * (n + 1) + i] = U[(2 * j) * (n + 1) + i] * bp[i];
-                    U[(2 * (have + j) + 1) * (n + 1) + i] = U[(2 * j + 1) * (n + 1) + i] * bp[i];
+            /* b_i (+)= sum_c sin(TH[i, 1 + c]) V[c], for the intervals from rows lo..hi-1 */
+            for (i = lo; i < hi && i < n; i++) {
+                double *b = B + i * nx;
+                for (r = 0; r < nx; r++) {
+                    double acc = 0.0;
+                    for (c = 0; c < nq; c++) acc += SN[i * nc + 1 + c] * V[c * nx + r];
+                    b[r] = q ? b[r] + acc : acc;
                 }
-            have += take;
-            if (have < K1)
-                for (i = 0; i <= n; i++) bp[i] = bp[i] * bp[i];
+            }
+            /* U[2 j + (0, 1)] = (sin, cos) theta (theta' h)^j, by the doubling of
+               _sigma_coefs (the same products) */
+            for (i = lo; i < hi; i++) {
+                double bp = (dth_a + D2[i]) * h;
+                long have = 1;
+                while (have < K1) {
+                    long take = have < K1 - have ? have : K1 - have;
+                    for (j = 0; j < take; j++) {
+                        U[(2 * (have + j)) * R + i] = U[(2 * j) * R + i] * bp;
+                        U[(2 * (have + j) + 1) * R + i] = U[(2 * j + 1) * R + i] * bp;
+                    }
+                    have += take;
+                    if (have < K1) bp = bp * bp;
+                }
+                /* sigma's coefficients: S = sum_r U[r, i] Mri[r, :] */
+                double u[2 * K1];
+                for (r = 0; r < 2 * K1; r++) u[r] = U[r * R + i];
+                vecmat(u, Mri, 2 * K1, K1, K1, Z + i * width + N + nx + q * K1);
+            }
         }
-        /* sigma's coefficients: S[i, :] = sum_r U[r, i] Mri[r, :] */
-        for (i = 0; i <= n; i++) {
-            double *S = Z + i * width + N + nx + q * K1;
-            double u[2 * K1];
-            for (r = 0; r < 2 * K1; r++) u[r] = U[r * (n + 1) + i];
-            vecmat(u, Mri, 2 * K1, K1, S);
-        }
-    }
-    /* x_sw: X[i + 1] = Phi_A X[i] + b_i (Phi_A = PA[1]) */
-    for (r = 0; r < nx; r++) Z[N + r] = x_a[r];
-    {
-        const double *P = PA + nx * nx;
-        for (i = 0; i < n; i++) {
-            const double *x0 = Z + i * width + N, *b = B + i * nx;
-            double *x = Z + (i + 1) * width + N;
+        /* x_sw: X[i + 1] = Phi_A X[i] + b_i (Phi_A = PA[1]) */
+        for (i = lo > 0 ? lo : 1; i < hi; i++) {
+            const double *P = PA + nx * nx, *x0 = Z + (i - 1) * width + N;
+            const double *b = B + (i - 1) * nx;
+            double *x = Z + i * width + N;
             for (r = 0; r < nx; r++) {
                 double s = 0.0;
                 for (c = 0; c < nx; c++) s += P[r * nx + c] * x0[c];
                 x[r] = s + b[r];
             }
         }
+        /* the guards' values and rates at the grid points (their polynomials'
+           first two coefficients); the whole polynomials of the candidates' rows
+           only, below (nothing else reads the others) */
+        for (i = lo; i < hi; i++) {
+            double *out = coefs + i * Km;
+            vecmat(Z + i * width, C, width, 2 * m, Km, out);
+            for (j = 0; j < m; j++) out[j] += gc[j];
+            full[i] = 0;
+        }
+        /* the screen of the intervals ending in these rows (i + 1 < hi) */
+        for (i = lo; i < hi; i++)       /* releases first: rows in order */
+            for (k = 0; k < m; k++)
+                if (release[k] < 0 && offsets[k] != 0.0
+                        && dirs[k] * coefs[i * Km + k] < -fabs(offsets[k]))
+                    release[k] = i;
+        for (i = lo > 0 ? lo - 1 : 0; i + 1 < hi && first < 0; i++) {
+            for (k = 0; k < m; k++) {
+                const double d = dirs[k];
+                const int sh0 = release[k] < 0 || i < release[k];
+                const int sh1 = release[k] < 0 || i + 1 < release[k];
+                const double v0 = d * coefs[i * Km + k], v1 = d * coefs[(i + 1) * Km + k];
+                const double s0 = sh0 ? v0 - d * offsets[k] : v0;
+                const double s1 = sh1 ? v1 - d * offsets[k] : v1;
+                if (!(s0 <= 0.0)) continue;
+                const int crossing = s1 > 0.0;
+                if (!crossing && !every && !(d * coefs[i * Km + m + k] > 0.0
+                                             && d * coefs[(i + 1) * Km + m + k] < 0.0))
+                    continue;
+                if (!full[i]) {
+                    full_row(Z + i * width, C, gc, width, Km, m, coefs + i * Km);
+                    full[i] = 1;
+                }
+                if (crossing) {
+                    cand[ncand++] = 2 * (i * m + k) + 1;
+                    first = i;
+                    continue;
+                }
+                if (reaches(coefs + i * Km + k, m, K, d, sh0 ? d * offsets[k] : 0.0,
+                            samples, curv))
+                    cand[ncand++] = 2 * (i * m + k);
+            }
+        }
+        if (ncand) break;
     }
-    /* the guards' polynomials: coefs[i] = Z[i] C, constant parts added */
-    for (i = 0; i <= n; i++) {
-        const double *z = Z + i * width;
-        double *out = coefs + i * Km;
-        vecmat(z, C, width, Km, out);
-        for (j = 0; j < m; j++) out[j] += gc[j];
-    }
+    counts[0] = (hi < R ? hi : R) - 1;
+    counts[1] = ncand;
 }
 """
 
 LIMIT = 64
 """Largest ``N`` and ``nx`` the kernel's stack buffers take (scene A: 4 and 3)."""
+
+CHUNK = 16
+"""Rows computed between two screens (a window stops at the end of the first chunk
+that holds a candidate).  Events of scene A's sweeps come some ten grid intervals
+after a restart: a chunk of 16 holds half of them, three the rest."""
 
 _STATE = {"lib": None, "reason": None, "tried": False}
 
@@ -203,7 +279,7 @@ def kernel():
             fn = lib.vibrolib_sweep_window
             fn.restype = None
             fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_double, ctypes.c_long] + \
-                [ctypes.c_void_p] * 5
+                [ctypes.c_void_p] * 9
             _STATE["lib"] = fn
         _STATE["reason"] = reason
     if cbuild.disabled_reason():
@@ -212,45 +288,63 @@ def kernel():
 
 
 class WindowKernel:
-    """The constant tables of one (mode, ``h``) packed for the kernel, and the call."""
+    """The constant tables of one (mode, ``h``) packed for the kernel, and the call.
 
-    def __init__(self, fn, N, nx, m, sd, powers, gc, sweeps, block):
+    The window is computed :data:`CHUNK` rows at a time and stops at the end of the
+    first chunk that holds a candidate: a switch some ten grid intervals after a
+    restart costs some sixteen rows, not the window's 64."""
+
+    def __init__(self, fn, N, nx, m, sd, powers, gc, sweeps, block, samples, curv, dirs,
+                 every):
         K = sd["K"]
         nq = sd["nodes"].size
         nsw = len(sweeps)
         K1 = K + 1
         width = N + nx + nsw * K1
         rows_u = sd["U1"].shape[0]
-        parts = [np.ascontiguousarray(powers[:block + 1], float).ravel(),
-                 np.ascontiguousarray(sd["PA"][:block + 1], float).ravel(),
-                 np.ascontiguousarray(sd["U1"], float).ravel(),
-                 np.ascontiguousarray(sd["C"], float).ravel(),
-                 np.ascontiguousarray(gc, float).ravel()]
+        parts = [powers[:block + 1], sd["PA"][:block + 1], sd["U1"], sd["C"], gc,
+                 samples[:K], curv[:K], dirs]
         for q in range(nsw):
-            parts += [np.ascontiguousarray(sd["U2"][q], float).ravel(),
-                      np.ascontiguousarray(sd["D2"][q], float).ravel(),
-                      np.ascontiguousarray(sd["V"][q], float).ravel(),
-                      np.ascontiguousarray(sd["Mri"][q], float).ravel()]
-        offs = np.cumsum([0] + [p.size for p in parts[:-1]])
+            parts += [sd["U2"][q], sd["D2"][q], sd["V"][q], sd["Mri"][q]]
+        parts = [np.ascontiguousarray(x, dtype=float).ravel() for x in parts]
         self.pack = np.concatenate(parts)
-        self.off = np.array(offs, dtype=np.int64)
-        self.dims = np.array([N, nx, m, K, nq, nsw, width, block, rows_u], dtype=np.int64)
-        self.width, self.K, self.m, self.N, self.nx, self.nq, self.K1 = \
-            width, K, m, N, nx, nq, K1
-        self.nsw = nsw
-        self.fn = fn
-        self._args = (self.dims.ctypes.data, self.off.ctypes.data, self.pack.ctypes.data)
+        self.off = np.cumsum([0] + [x.size for x in parts[:-1]]).astype(np.int64)
+        self.dims = np.array([N, nx, m, K, nq, nsw, width, block, rows_u, CHUNK,
+                              int(bool(every))], dtype=np.int64)
+        self.width, self.K, self.m, self.nx, self.nq, self.K1 = width, K, m, nx, nq, K1
         self.rows_max = rows_u
+        self.fn = fn
+        self._release = np.empty(m, dtype=np.int64)
+        self._counts = np.empty(2, dtype=np.int64)
+        self._args = (self.dims.ctypes.data, self.off.ctypes.data, self.pack.ctypes.data)
 
-    def __call__(self, n, h, phase, w_a, x_a):
-        """``(Z, coefs)`` of a regular window of ``n`` intervals from ``(w_a, x_a)``;
-        ``phase``: per sweep ``(theta, theta')`` at its first instant."""
-        Z = np.empty((n + 1, self.width))
-        coefs = np.empty((n + 1, self.K, self.m))
-        work = np.empty((n + 1) * (self.nq + 1 + 2 * self.K1 + self.nx))
+    def __call__(self, n, h, phase, w_a, x_a, offsets):
+        """``(n_done, Z, coefs, release, candidates)``: the window of at most ``n``
+        intervals from ``(w_a, x_a)`` (``phase``: per sweep ``(theta, theta')`` at
+        its first instant, ``offsets``: the restart offsets), computed up to the end
+        of the first chunk with a candidate: ``n_done`` intervals, the rows ``Z`` and
+        the guards' polynomials ``coefs`` (``n_done + 1`` rows; whole on the rows of
+        candidates, else their first two coefficients, values and rates), per guard the first
+        row where its offset is released (or -1), and the candidates of
+        :meth:`ExactSolver._scan_fast`'s screen (crossings, maxima that can reach the
+        firing side) as ``2 (i m + k) + crossing`` in time order, none after the
+        first crossing."""
+        R = n + 1
+        Z = np.empty((R, self.width))
+        coefs = np.empty((R, self.K, self.m))
+        cand = np.empty(max(n, 1) * self.m, dtype=np.int64)
+        work = np.empty(R * (self.nq + 2 + 2 * self.K1) + n * self.nx + 1)
         ph = np.array(phase, dtype=float)
         w_a = np.ascontiguousarray(w_a, dtype=float)
         x_a = np.ascontiguousarray(x_a, dtype=float)
+        counts = self._counts
+        if self.dims[9] != CHUNK:       # (tests set it)
+            self.dims[9] = CHUNK
         self.fn(*self._args, ph.ctypes.data, h, n, w_a.ctypes.data, x_a.ctypes.data,
-                Z.ctypes.data, coefs.ctypes.data, work.ctypes.data)
-        return Z, coefs
+                offsets.ctypes.data, Z.ctypes.data, coefs.ctypes.data,
+                self._release.ctypes.data, cand.ctypes.data, counts.ctypes.data,
+                work.ctypes.data)
+        n_done, nc = int(counts[0]), int(counts[1])
+        if n_done < n:
+            Z, coefs = Z[:n_done + 1], coefs[:n_done + 1]
+        return n_done, Z, coefs, self._release.tolist(), cand[:nc].tolist()
