@@ -117,6 +117,7 @@ import numpy as np
 from scipy.linalg import matrix_balance
 from scipy.special import wofz
 
+from ..assembly import cbuild
 from ..assembly.codegen import array_function
 from ..assembly.linear import affine_guards, linear_form
 from ..errors import ParameterError, SimulationError
@@ -395,6 +396,9 @@ class ExactSolver(Integrator):
         self._gbuf = np.zeros(self.m)
         self.cache = _cache(mode)
         self._mats = None           # the matrices copied into the attributes last
+        # the compiled sweep window (exact_kernel, built on first use) unless
+        # VIBROLIB_COMPILE=0 now, whatever an earlier run cached
+        self._compiled = cbuild.disabled_reason() is None
 
     @classmethod
     def check_model(cls, model):
@@ -934,7 +938,8 @@ class ExactSolver(Integrator):
         N = self.N
         self._eps = 1e-4 * h
         sd = self._sweep_data(h) if self.fsw else None
-        kern = sd.get("kernel", False) if sd is not None and self._use_kernel else None
+        kern = (sd.get("kernel", False) if sd is not None and self._use_kernel
+                and self._compiled else None)
         if kern is False:
             kern = sd["kernel"] = self._window_kernel(sd, powers)
         if (kern is not None and not (k < span and taus[-1] < tau_stop)
