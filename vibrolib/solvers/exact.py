@@ -624,6 +624,8 @@ class ExactSolver(Integrator):
                 out["gsp"].append(ryp @ ey)
             out["gx_e"] = [out["gx"] @ ex for ex, *_ in swp]
             out["gx_ae"] = [out["gx"] @ (red.A @ ex) for ex, *_ in swp]
+            out["_leave_rows"] = [tuple(x.tolist() for x in rows) for rows in zip(
+                out["gs"], out["gsp"], out["gx_e"], out["gx_ae"])]
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -1718,15 +1720,19 @@ class ExactSolver(Integrator):
         if self.fsw and self.m and self.affine is not None:
             # value, rate and acceleration at tau = 0 (x_sw(0) = 0, x_sw' = e_x sigma,
             # x_sw'' = A e_x sigma + e_x sigma'), with sigma's derivatives there
+            m = self.m
             v = self.gw_three @ self.w0
-            v[:self.m] += self.gc
-            for sig, gs, gsp, gxe, gxae in zip(self._sigma(0.0), self.gs, self.gsp,
-                                               self.gx_e, self.gx_ae):
-                s0, s1, s2, s3 = sig[:4]
-                v += np.concatenate([gs * s0 + gsp * s1,
-                                     gxe * s0 + gs * s1 + gsp * s2,
-                                     gxae * s0 + gxe * s1 + gs * s2 + gsp * s3])
-            return self._leaving_zero_fast(h, v.tolist())
+            v[:m] += self.gc
+            v = v.tolist()
+            # (scalar: a few guards; the same operations, in the same order, as the
+            # arrays of _sigma's derivatives and of the guards' rows would do)
+            for (s0, s1, s2, s3), (gs, gsp, gxe, gxae) in zip(self._sigma0(),
+                                                               self._leave_rows):
+                for k in range(m):
+                    v[k] += gs[k] * s0 + gsp[k] * s1
+                    v[m + k] += gxe[k] * s0 + gs[k] * s1 + gsp[k] * s2
+                    v[2 * m + k] += gxae[k] * s0 + gxe[k] * s1 + gs[k] * s2 + gsp[k] * s3
+            return self._leaving_zero_fast(h, v)
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -1905,6 +1911,17 @@ class ExactSolver(Integrator):
         for ex, ez, al, be, *_ in self.sweeps:
             rho = max(rho, abs(be + 2 * al * tau), math.sqrt(abs(2 * al)))
         return 1e-4 / rho if rho > 0 else math.inf
+
+    def _sigma0(self):
+        """:meth:`_sigma` at ``tau = 0``, its first four terms, in real arithmetic
+        (the imaginary parts of the same complex products)."""
+        out = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            d1, d2 = be, 2 * al
+            c, s = math.cos(ph), math.sin(ph)
+            out.append((s, d1 * c, (-(d1 * d1)) * s + d2 * c,
+                        (-3 * d1 * d2) * s + (-(d1 ** 3)) * c))
+        return out
 
     def _sigma(self, tau):
         """Per sweep: ``sin theta`` and its first four derivatives at ``tau``."""
