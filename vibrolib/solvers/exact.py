@@ -210,6 +210,7 @@ class _Reduction:
         # first window's extra points like a real one
         decay = np.abs(lam.real)
         self.fast = np.unique(decay[decay > 0])
+        self.fast_max = float(self.fast[-1]) if self.fast.size else 0.0
         self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
         self._modal = None
 
@@ -945,8 +946,7 @@ class ExactSolver(Integrator):
         if kern is False:
             kern = sd["kernel"] = self._window_kernel(sd, powers)
         if (kern is not None and not (k < span and taus[-1] < tau_stop)
-                and not (self.first_window and self.red.fast.size
-                         and np.any(self.red.fast * h > 1.0))):
+                and not (self.first_window and self.red.fast_max * h > 1.0)):
             # a regular window (no extra points, no stop) in one compiled call
             self.first_window = False
             return self._kernel_window(kern, taus, w_a, h, sd, ladder, k, span)

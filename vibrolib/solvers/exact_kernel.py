@@ -312,11 +312,26 @@ class WindowKernel:
         self.dims = np.array([N, nx, m, K, nq, nsw, width, block, rows_u, CHUNK,
                               int(bool(every))], dtype=np.int64)
         self.width, self.K, self.m, self.nx, self.nq, self.K1 = width, K, m, nx, nq, K1
-        self.rows_max = rows_u
+        self.N, self.nsw = N, nsw
         self.fn = fn
+        # buffers for the longest window, their addresses taken once (numpy's
+        # ``ctypes.data`` costs microseconds a call)
+        R = rows_u
+        self._z = np.empty((R, width))
+        self._coefs = np.empty((R, K, m))
+        self._cand = np.empty(R * m, dtype=np.int64)
+        self._work = np.empty(R * (nq + 2 + 2 * K1) + R * nx + 1)
+        self._in = np.empty(N + nx + m + 2 * nsw)
         self._release = np.empty(m, dtype=np.int64)
         self._counts = np.empty(2, dtype=np.int64)
-        self._args = (self.dims.ctypes.data, self.off.ctypes.data, self.pack.ctypes.data)
+        base = self._in.ctypes.data
+        step = self._in.itemsize
+        self._pre = (self.dims.ctypes.data, self.off.ctypes.data, self.pack.ctypes.data,
+                     base + (N + nx + m) * step)
+        self._post = (base, base + N * step, base + (N + nx) * step, self._z.ctypes.data,
+                      self._coefs.ctypes.data, self._release.ctypes.data,
+                      self._cand.ctypes.data, self._counts.ctypes.data,
+                      self._work.ctypes.data)
 
     def __call__(self, n, h, phase, w_a, x_a, offsets):
         """``(n_done, Z, coefs, release, candidates)``: the window of at most ``n``
@@ -324,27 +339,25 @@ class WindowKernel:
         its first instant, ``offsets``: the restart offsets), computed up to the end
         of the first chunk with a candidate: ``n_done`` intervals, the rows ``Z`` and
         the guards' polynomials ``coefs`` (``n_done + 1`` rows; whole on the rows of
-        candidates, else their first two coefficients, values and rates), per guard the first
-        row where its offset is released (or -1), and the candidates of
+        candidates, else their first two coefficients, values and rates; a view of
+        a buffer that the next call overwrites), per guard the first row where its
+        offset is released (or -1), and the candidates of
         :meth:`ExactSolver._scan_fast`'s screen (crossings, maxima that can reach the
         firing side) as ``2 (i m + k) + crossing`` in time order, none after the
         first crossing."""
-        R = n + 1
-        Z = np.empty((R, self.width))
-        coefs = np.empty((R, self.K, self.m))
-        cand = np.empty(max(n, 1) * self.m, dtype=np.int64)
-        work = np.empty(R * (self.nq + 2 + 2 * self.K1) + n * self.nx + 1)
-        ph = np.array(phase, dtype=float)
-        w_a = np.ascontiguousarray(w_a, dtype=float)
-        x_a = np.ascontiguousarray(x_a, dtype=float)
-        counts = self._counts
+        if n + 1 > self._z.shape[0]:
+            raise ValueError(f"a window of {n} intervals is longer than the kernel's "
+                             f"tables ({self._z.shape[0] - 1})")
+        N, nx, m = self.N, self.nx, self.m
+        buf = self._in
+        buf[:N] = w_a
+        buf[N:N + nx] = x_a
+        buf[N + nx:N + nx + m] = offsets
+        buf[N + nx + m:] = phase
         if self.dims[9] != CHUNK:       # (tests set it)
             self.dims[9] = CHUNK
-        self.fn(*self._args, ph.ctypes.data, h, n, w_a.ctypes.data, x_a.ctypes.data,
-                offsets.ctypes.data, Z.ctypes.data, coefs.ctypes.data,
-                self._release.ctypes.data, cand.ctypes.data, counts.ctypes.data,
-                work.ctypes.data)
-        n_done, nc = int(counts[0]), int(counts[1])
-        if n_done < n:
-            Z, coefs = Z[:n_done + 1], coefs[:n_done + 1]
-        return n_done, Z, coefs, self._release.tolist(), cand[:nc].tolist()
+        self.fn(*self._pre, h, n, *self._post)
+        n_done, nc = self._counts.tolist()
+        R = n_done + 1
+        return (n_done, self._z[:R].copy(), self._coefs[:R], self._release.tolist(),
+                self._cand[:nc].tolist())
