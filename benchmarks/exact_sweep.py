@@ -95,12 +95,14 @@ from vibrolib.solvers.exact import ExactSolver  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASES = {"short": (5e6, 4.0, 100.0, 130.0), "fig3": (5e6, 1.0, 100.0, 130.0),
-         "full": (5e6, 1.0, 40.0, 200.0)}
+         "full": (5e6, 1.0, 40.0, 200.0), "slow": (5e6, 0.25, 40.0, 200.0)}
 
 
-def one_run(k3, rate, f0, f1, fast):
-    """One sweep as ``figures.job_sweep`` runs it: (CPU s, Result, output instants)."""
+def one_run(k3, rate, f0, f1, fast, kernel=True):
+    """One sweep as ``figures.job_sweep`` runs it: (CPU s, Result, output instants);
+    ``kernel`` False: the Taylor path's numpy window instead of the compiled one."""
     ExactSolver._sweep_fast = fast
+    ExactSolver._use_kernel = kernel
     model = model_for(SweepPenetration)
     params = dict(k3=k3, rate=rate, f0=f0, zeta=figures.SWEEP["zeta"],
                   W=figures.SWEEP["W"], F0=figures.SWEEP["F0"], D=figures.SWEEP["D"])
@@ -114,6 +116,7 @@ def one_run(k3, rate, f0, f1, fast):
         cpu = time.process_time() - t0
     finally:
         ExactSolver._sweep_fast = True
+        ExactSolver._use_kernel = True
     return cpu, res, times
 
 
@@ -206,40 +209,54 @@ def main(argv=None):
     nan = float("nan")
     for name in names:
         case = CASES[name]
-        fast, base = [], []
+        fast, plain, base = [], [], []
         for _ in range(args.repeat):
+            # alternating: the machine's load weighs on both alike
             fast.append(one_run(*case, True))
+            plain.append(one_run(*case, True, kernel=False))
             if args.baseline:
                 base.append(baseline_run(args.baseline, name))
         nl = args.repeat if name == "short" else lrep
         ladder = [one_run(*case, False) for _ in range(nl)]
         tf = float(np.median([c for c, *_ in fast]))
+        tp = float(np.median([c for c, *_ in plain]))
         tl = float(np.median([c for c, *_ in ladder])) if ladder else nan
         tb = float(np.median([c for c, _ in base])) if base else nan
         res_f, times = fast[-1][1], fast[-1][2]
         ne = len(switches(res_f))
         err, dt = compare(res_f, ladder[-1][1], times) if ladder else (nan, nan)
+        perr, pdt = compare(plain[-1][1], ladder[-1][1], times) if ladder else (nan, nan)
+        kerr, kdt = compare(res_f, plain[-1][1], times)
         berr, bdt = compare(res_f, base[-1][1], times) if base else (nan, nan)
         rows.append(dict(case=name, k3=case[0], rate=case[1], f0=case[2], f1=case[3],
                          switches=ne, outputs=len(times), taylor_s=tf, ladder_s=tl,
                          taylor_us_per_switch=1e6 * tf / ne,
                          ladder_us_per_switch=1e6 * tl / ne, speedup=tl / tf,
                          state_dev=err, time_dev_s=dt,
+                         numpy_s=tp, numpy_us_per_switch=1e6 * tp / ne,
+                         numpy_ratio=tp / tf, numpy_state_dev=perr, numpy_time_dev_s=pdt,
+                         kernel_vs_numpy_state_dev=kerr, kernel_vs_numpy_time_dev_s=kdt,
                          baseline_s=tb, baseline_us_per_switch=1e6 * tb / ne,
                          baseline_ratio=tb / tf, baseline_state_dev=berr,
                          baseline_time_dev_s=bdt,
-                         runs=f"{args.repeat}/{len(ladder)}/{len(base)}"))
-    print("| case | sweep | switches | Taylor CPU s | us/switch | ladder CPU s | us/switch "
-          "| ladder / Taylor | x3, x4 deviation | switch-time deviation [s] "
-          "| baseline CPU s | us/switch | baseline / Taylor | x3, x4 dev. | switch-time "
-          "dev. [s] | runs (Taylor/ladder/baseline) |")
-    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+                         runs=f"{args.repeat}/{args.repeat}/{len(ladder)}/{len(base)}"))
+    print("| case | sweep | switches | Taylor CPU s | us/switch | numpy window CPU s "
+          "| numpy / Taylor | Taylor vs numpy: x3, x4 dev. | switch-time dev. [s] "
+          "| ladder CPU s | ladder / Taylor | vs ladder: Taylor x3, x4 dev. | switch "
+          "dev. [s] | numpy x3, x4 dev. | switch dev. [s] | baseline CPU s "
+          "| baseline / Taylor | x3, x4 dev. | switch-time dev. [s] "
+          "| runs (Taylor/numpy/ladder/baseline) |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for r in rows:
         print(f"| {r['case']} | {r['rate']:g} Hz/s, {r['f0']:g}-{r['f1']:g} Hz | "
               f"{r['switches']} | {r['taylor_s']:.2f} | {r['taylor_us_per_switch']:.0f} | "
-              f"{r['ladder_s']:.2f} | {r['ladder_us_per_switch']:.0f} | "
-              f"{r['speedup']:.2f} | {r['state_dev']:.1e} | {r['time_dev_s']:.1e} | "
-              f"{r['baseline_s']:.2f} | {r['baseline_us_per_switch']:.0f} | "
+              f"{r['numpy_s']:.2f} | {r['numpy_ratio']:.2f} | "
+              f"{r['kernel_vs_numpy_state_dev']:.1e} | "
+              f"{r['kernel_vs_numpy_time_dev_s']:.1e} | "
+              f"{r['ladder_s']:.2f} | {r['speedup']:.2f} | {r['state_dev']:.1e} | "
+              f"{r['time_dev_s']:.1e} | {r['numpy_state_dev']:.1e} | "
+              f"{r['numpy_time_dev_s']:.1e} | "
+              f"{r['baseline_s']:.2f} | "
               f"{r['baseline_ratio']:.2f} | {r['baseline_state_dev']:.1e} | "
               f"{r['baseline_time_dev_s']:.1e} | {r['runs']} |")
     with open(os.path.join(HERE, "exact_sweep.csv"), "w", newline="") as fh:
