@@ -196,3 +196,62 @@ def test_without_compilation_the_numpy_path_runs(monkeypatch):
     for name in ("bit.s", "bit.v", "medium.plug.s"):
         assert np.array_equal(off[name], plain[name])
     assert math.isfinite(off.final("bit.s"))
+
+
+class _Guards:
+    """What :meth:`ExactSolver._poly_root` reads of a solver (no ramps)."""
+
+    _degree = 0
+
+    def __init__(self, d, off, t0):
+        self.dirs, self.offsets, self.t0 = np.array([d]), np.array([off]), t0
+
+    def _newton(self, *args):
+        return ExactSolver._newton(self, *args)
+
+
+@needs_compiler
+def test_compiled_poly_root_is_the_python_one_bit_for_bit():
+    """Crossings and maxima of random polynomials (degree 18, a root or a maximum
+    inside [0, 1], offsets released or not, floors above and below the maximum):
+    the compiled refinement returns the Python one's instant exactly, or None with
+    it."""
+    rng = np.random.default_rng(7)
+    K, h = 19, 2.0 ** -11
+    kinds = {"root": 0, "none": 0, "crossing": 0}
+    for trial in range(3000):
+        t0 = float(rng.uniform(0.0, 200.0))
+        tau_i = float(rng.integers(0, 500)) * h
+        tau_j = tau_i + h
+        d = float(rng.choice([-1.0, 1.0]))
+        crossing = bool(rng.integers(0, 2))
+        c = rng.standard_normal(K) * 0.5 ** np.arange(K) * 1e5
+        r = float(rng.uniform(0.05, 0.95))
+        if crossing:
+            # d p(s) from <= 0 to > 0 across r: p(s) = d (s - r) * q(s) + tiny
+            c[0], c[1] = -d * r * 1e5, d * 1e5
+        else:
+            # a maximum at r: d p(s) = -(s - r)^2 * a + top, top of either sign
+            a = float(rng.uniform(1e3, 1e6))
+            top = float(rng.choice([-1.0, 1.0])) * float(rng.uniform(1e-9, 1e3))
+            c[:] = 0.0
+            c[0], c[1], c[2] = d * (top - a * r * r), d * 2 * a * r, -d * a
+            c[3:] += rng.standard_normal(K - 3) * 0.5 ** np.arange(3, K) * 1e-3
+        off = float(rng.choice([0.0, d * 1e-6 * float(rng.uniform(0, 1))]))
+        t_rel = float(rng.choice([math.inf, tau_i + h * float(rng.uniform(0, 1))]))
+        release = {} if math.isinf(t_rel) else {0: t_rel}
+        ends = []
+        for s, tau in ((0.0, tau_i), (1.0, tau_j)):
+            v = d * float(np.polyval(c[::-1], s))
+            ends.append(v - d * off if tau < t_rel else v)
+        if crossing and not (ends[0] <= 0 < ends[1]):
+            continue
+        floor = float(rng.choice([0.0, 1e-6, 10.0]))
+        py = ExactSolver._poly_root(_Guards(d, off, t0), 0, c.tolist(), tau_i, tau_j, h,
+                                    release, crossing, tuple(ends), floor)
+        buf = np.ascontiguousarray(np.repeat(c[:, None], 2, axis=1))    # stride 2
+        cc = exact_kernel.poly_root(buf.ctypes.data, K, 2, d, off, t_rel, tau_i, tau_j,
+                                    h, crossing, tuple(ends), floor, t0)
+        assert cc == py, (trial, cc, py)
+        kinds["crossing" if crossing else ("root" if py is not None else "none")] += 1
+    assert min(kinds.values()) >= 100, kinds

@@ -121,6 +121,7 @@ from ..assembly import cbuild
 from ..assembly.codegen import array_function
 from ..assembly.linear import affine_guards, linear_form
 from ..errors import ParameterError, SimulationError
+from . import exact_kernel
 from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
 
 GRID_PER_PERIOD = 16
@@ -376,6 +377,9 @@ class ExactSolver(Integrator):
     """Regular sweep windows through the compiled kernel where there is one
     (:mod:`vibrolib.solvers.exact_kernel`); False (private: tests, benchmarks) keeps
     the numpy path."""
+    _use_poly_kernel = True
+    """(With the kernel) candidates refined by its compiled :meth:`_poly_root`;
+    False (private: tests) by the Python one."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -1030,7 +1034,6 @@ class ExactSolver(Integrator):
         affine, or matrices larger than its buffers)."""
         if not self.m or self.affine is None or self.chain:
             return None
-        from . import exact_kernel
         fn = exact_kernel.kernel()
         if fn is None or max(self.N, self.nx) > exact_kernel.LIMIT:
             return None
@@ -1059,7 +1062,7 @@ class ExactSolver(Integrator):
         XS = Z[:, N:N + self.nx]
         self.history.append((taus, W, h, ladder, XS, {"Z": Z}))
         found = self._scan_screened(taus, W, h, coefs, (Z, sd["C"][:, :self.m], self.gc),
-                                    rel_rows, cand)
+                                    rel_rows, cand, kern)
         # (a window cut short at a candidate that was no root is not grown after)
         self._advance_front(found, taus, W, XS, n_done, span)
         return max(1, -(-n_done // WINDOW))
@@ -1520,15 +1523,20 @@ class ExactSolver(Integrator):
                     best = (hit, k, i, tau_i, r)
         return self._scan_end(best, release, taus, W, h, C, coefs is None)
 
-    def _scan_screened(self, taus, W, h, coefs, terms, rel_rows, cand):
+    def _scan_screened(self, taus, W, h, coefs, terms, rel_rows, cand, kern):
         """:meth:`_scan_fast` on a window's polynomials ``coefs`` screened by the
         compiled kernel (``rel_rows``: per guard the row where its offset is
         released, or -1; ``cand``: the same candidates as there, crossings and
         maxima that can reach the firing side, in the same order, coded as
-        ``2 (i m + k) + crossing``); the candidates are refined as there."""
+        ``2 (i m + k) + crossing``); the candidates are refined as there, by the
+        kernel's compiled :meth:`_poly_root` (the same operations: the same instants)
+        unless ramps drive the mode.  ``coefs`` is the buffer of ``kern``."""
         m = self.m
         offsets = self.offsets
         self.nres += taus.size
+        compiled = self._use_poly_kernel and not self._degree
+        K, t0 = coefs.shape[1], self.t0
+        Km8 = 8 * K * m
         release = {k: float(taus[j]) for k, j in enumerate(rel_rows) if j >= 0}
         best = None
         row = -1
@@ -1549,8 +1557,14 @@ class ExactSolver(Integrator):
                         v1 - d * off if j < 0 or i + 1 < j else v1)
                 tau_i = float(taus[i])
                 floor = 0.0 if crossing else self._graze_floor(i, k, W, terms)
-                hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h, release,
-                                      bool(crossing), ends, floor)
+                if compiled:
+                    hit = exact_kernel.poly_root(
+                        kern.coefs_addr + Km8 * i + 8 * k, K, m, d, off,
+                        release.get(k, math.inf), tau_i, float(taus[i + 1]), h, crossing,
+                        ends, floor, t0)
+                else:
+                    hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h,
+                                          release, bool(crossing), ends, floor)
                 if hit is not None and (best is None or hit < best[0]):
                     best = (hit, k, i, tau_i, i)
         return self._scan_end(best, release, taus, W, h, coefs, False)

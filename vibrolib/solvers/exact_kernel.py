@@ -256,6 +256,101 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
     counts[0] = (hi < R ? hi : R) - 1;
     counts[1] = ncand;
 }
+
+/* ExactSolver._poly_root and _newton (the same operations in the same order, so
+   the same instants bit for bit), for sweeps without ramps.  The polynomial is
+   coef[j stride], j < K, in s = (tau - tau_i) / h. */
+static double pymin(double a, double b) { return b < a ? b : a; }
+static double pymax(double a, double b) { return b > a ? b : a; }
+
+static void horner(const double *rc, long n, double x, double *v, double *dv)
+{
+    double a = 0.0, da = 0.0;
+    long i;
+    for (i = 0; i < n; i++) {
+        da = da * x + a;
+        a = a * x + rc[i];
+    }
+    *v = a;
+    *dv = da;
+}
+
+static double newton(const double *rc, long n, double a, double fa, double b, double fb,
+                     double tau_i, double h, double shift, double t_rel, double tol,
+                     int has_tol, double t0)
+{
+    const double ulp = 1.0 / 4503599627370496.0;      /* 2^-52 */
+    double x = fb != fa ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+    double fx, dfx, xn, eps;
+    long refused = 0, it;
+    if (!(a < x && x < b)) x = 0.5 * (a + b);
+    for (it = 0; it < 200; it++) {
+        eps = has_tol ? tol : ulp * fabs(t0 + b);
+        if (b - a <= eps) return b;
+        horner(rc, n, (x - tau_i) / h, &fx, &dfx);
+        if (x < t_rel) fx -= shift;
+        if (fx > 0) { b = x; fb = fx; } else { a = x; fa = fx; }
+        if (b - a <= eps) return b;
+        int ok;
+        xn = dfx != 0.0 ? x - fx * h / dfx : NAN;
+        if (fx > 0) {
+            ok = a < xn && xn <= x;
+            xn = pymin(xn, x - 0.5 * eps);
+        } else {
+            ok = x <= xn && xn < b;
+            xn = pymax(xn, x + 0.5 * eps);
+        }
+        if (!(ok && a < xn && xn < b)) {
+            refused += 1;
+            xn = (refused % 2 && fb > fa) ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+            xn = pymin(pymax(xn, a + 0.5 * eps), b - 0.5 * eps);
+            if (!(a < xn && xn < b)) xn = 0.5 * (a + b);
+        }
+        x = xn;
+    }
+    while (b - a > (has_tol ? tol : ulp * fabs(t0 + b))) {
+        x = 0.5 * (a + b);
+        if (!(a < x && x < b)) break;
+        horner(rc, n, (x - tau_i) / h, &fx, &dfx);
+        if (x < t_rel) fx -= shift;
+        if (fx > 0) b = x; else a = x;
+    }
+    return b;
+}
+
+/* Returns 1 and *tau for a root, 0 for none (a maximum that does not reach). */
+long vibrolib_poly_root(const double *coef, long K, long stride, double d, double off,
+                        double t_rel, double tau_i, double tau_j, double h, long crossing,
+                        double end0, double end1, double floor_, double t0, double *tau)
+{
+    double rc[128], rd[128], fa, fb, dummy;
+    long j;
+    if (K > 128) return -1;
+    for (j = 0; j < K; j++) rc[j] = d * coef[(K - 1 - j) * stride];
+    if (!crossing) {
+        /* -p'(s), reversed: rd[i] = -(K - 1 - i) rc'[K - 1 - i] */
+        for (j = 0; j < K - 1; j++) {
+            long e = K - 1 - j;
+            rd[j] = (double)(-e) * (d * coef[e * stride]);
+        }
+        const double span = (tau_j - tau_i) / h;
+        horner(rd, K - 1, 0.0, &fa, &dummy);
+        horner(rd, K - 1, span, &fb, &dummy);
+        const double a = tau_i;
+        if (!(fa <= 0 && 0 < fb)) return 0;
+        double b = newton(rd, K - 1, a, fa, tau_j, fb, tau_i, h, 0.0, INFINITY,
+                          1e-12 * (tau_j - a), 1, t0);
+        horner(rc, K, (b - tau_i) / h, &fb, &dummy);
+        if (b < t_rel) fb -= d * off;
+        if (!(fb > floor_)) return 0;
+        tau_j = b;
+    } else {
+        fb = end1;
+    }
+    fa = end0;
+    *tau = newton(rc, K, tau_i, fa, tau_j, fb, tau_i, h, d * off, t_rel, 0.0, 0, t0);
+    return 1;
+}
 """
 
 LIMIT = 64
@@ -281,6 +376,12 @@ def kernel():
             fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_double, ctypes.c_long] + \
                 [ctypes.c_void_p] * 9
             _STATE["lib"] = fn
+            pr = lib.vibrolib_poly_root
+            pr.restype = ctypes.c_long
+            pr.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_long] + \
+                [ctypes.c_double] * 6 + [ctypes.c_long] + [ctypes.c_double] * 4 + \
+                [ctypes.c_void_p]
+            _STATE["poly_root"] = pr
         _STATE["reason"] = reason
     if cbuild.disabled_reason():
         return None
@@ -324,6 +425,7 @@ class WindowKernel:
         self._in = np.empty(N + nx + m + 2 * nsw)
         self._release = np.empty(m, dtype=np.int64)
         self._counts = np.empty(2, dtype=np.int64)
+        self.coefs_addr = self._coefs.ctypes.data
         base = self._in.ctypes.data
         step = self._in.itemsize
         self._pre = (self.dims.ctypes.data, self.off.ctypes.data, self.pack.ctypes.data,
@@ -361,3 +463,19 @@ class WindowKernel:
         R = n_done + 1
         return (n_done, self._z[:R].copy(), self._coefs[:R], self._release.tolist(),
                 self._cand[:nc].tolist())
+
+
+_TAU = ctypes.c_double()
+_TAU_REF = ctypes.byref(_TAU)
+
+
+def poly_root(address, K, stride, d, off, t_rel, tau_i, tau_j, h, crossing, ends, floor,
+              t0):
+    """:meth:`ExactSolver._poly_root` (no ramps) compiled: the polynomial's ``K``
+    coefficients at ``address`` (doubles ``stride`` apart), guard direction ``d``,
+    offset ``off`` up to ``t_rel``; the root's instant, or ``None``."""
+    got = _STATE["poly_root"](address, K, stride, d, off, t_rel, tau_i, tau_j, h,
+                              int(crossing), ends[0], ends[1], floor, t0, _TAU_REF)
+    if got < 0:
+        raise ValueError(f"a polynomial of {K} coefficients is longer than the kernel's")
+    return _TAU.value if got else None
