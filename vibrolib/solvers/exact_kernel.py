@@ -114,7 +114,8 @@ static int reaches(const double *c, long m, long K, double d, double shift,
      off[4] gc (m)                       off[5] samples (K, 17)
      off[6] curv (K)                     off[7] dirs (m)
      per sweep q (off[8 + 4 q] ...): U2 (rows_u, nq + 1), D2 (rows_u),
-                                     V (nq, nx), Mri (2 K1, K1)
+                                     V (nq, nx), Mri (2 K1, K1) by columns: their
+                                     starts (K1 + 1), rows, values (nonzero)
    phase: per sweep (theta_a, theta'_a); h: the grid step; n: intervals at most
    w_a (N), x_a (nx): the first row's augmented state and sweeps' response
    offsets (m): the restart offsets
@@ -159,7 +160,8 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
         }
         for (q = 0; q < nsw; q++) {
             const double *U2 = pack + off[8 + 4 * q], *D2 = pack + off[9 + 4 * q];
-            const double *V = pack + off[10 + 4 * q], *Mri = pack + off[11 + 4 * q];
+            const double *V = pack + off[10 + 4 * q], *Mp = pack + off[11 + 4 * q];
+            const double *Mr = Mp + K1 + 1, *Mv = Mr + (long)Mp[K1];
             const double th_a = phase[2 * q], dth_a = phase[2 * q + 1];
             /* TH = dth_a U1 + U2 + th_a (as numpy), its sines at the grid points and
                the quadrature nodes after them */
@@ -192,10 +194,18 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
                     have += take;
                     if (have < K1) bp = bp * bp;
                 }
-                /* sigma's coefficients: S = sum_r U[r, i] Mri[r, :] */
-                double u[2 * K1];
-                for (r = 0; r < 2 * K1; r++) u[r] = U[r * R + i];
-                vecmat(u, Mri, 2 * K1, K1, K1, Z + i * width + N + nx + q * K1);
+                /* sigma's coefficients: S = sum_r U[r, i] Mri[r, :], over the
+                   nonzero entries of Mri (a seventh of them: the phase series is
+                   triangular, every other power of theta' h in each), column by
+                   column in the order of r: the dense sum's value, its zeros
+                   skipped */
+                double *S = Z + i * width + N + nx + q * K1;
+                for (j = 0; j < K1; j++) {
+                    double acc = 0.0;
+                    for (long e = (long)Mp[j]; e < (long)Mp[j + 1]; e++)
+                        acc += U[(long)Mr[e] * R + i] * Mv[e];
+                    S[j] = acc;
+                }
             }
         }
         /* x_sw: X[i + 1] = Phi_A X[i] + b_i (Phi_A = PA[1]) */
@@ -406,7 +416,11 @@ class WindowKernel:
         parts = [powers[:block + 1], sd["PA"][:block + 1], sd["U1"], sd["C"], gc,
                  samples[:K], curv[:K], dirs]
         for q in range(nsw):
-            parts += [sd["U2"][q], sd["D2"][q], sd["V"][q], sd["Mri"][q]]
+            Mri = np.asarray(sd["Mri"][q], float)
+            rows, cols = np.nonzero(Mri.T)          # column by column, rows in order
+            starts = np.searchsorted(rows, np.arange(K1 + 1))
+            sparse = np.concatenate([starts, cols, Mri.T[rows, cols]])
+            parts += [sd["U2"][q], sd["D2"][q], sd["V"][q], sparse]
         parts = [np.ascontiguousarray(x, dtype=float).ravel() for x in parts]
         self.pack = np.concatenate(parts)
         self.off = np.cumsum([0] + [x.size for x in parts[:-1]]).astype(np.int64)
