@@ -1,22 +1,48 @@
 """A regular sweep window of :class:`vibrolib.solvers.exact.ExactSolver` in one C call.
 
 A window of the Taylor path (:meth:`ExactSolver._grid_sweeps`,
-:meth:`ExactSolver._sweep_coefs`) is some 160 000 multiply-adds on matrices of a few
-rows (scene A: ``N = 4``, 27 columns of ``z``, 38 of the guards' coefficients), cut
-by numpy into some sixty calls whose overhead costs twice the arithmetic.  This
-kernel does the same arithmetic in one call: the augmented states at the grid
-points (powers of ``expm(Aug h)`` from each block's first point), the sweeps'
-phases and their sines on the grid and the quadrature nodes, the sweeps' response
-``x_sw`` (the same block sums ``X_i = Phi_A^i X_0 + sum Phi_A^(i-1-l) b_l``),
+:meth:`ExactSolver._sweep_coefs`, the screen of :meth:`ExactSolver._scan_fast`)
+is some 160 000 multiply-adds on matrices of a few rows (scene A: ``N = 4``, 27
+columns of ``z``, 38 of the guards' coefficients), cut by numpy into some eighty
+calls whose overhead costs twice the arithmetic.  ``vibrolib_sweep_window`` does
+it in one call: the augmented states at the grid points (powers of ``expm(Aug h)``
+from each block's first point, as numpy's blocks), the sweeps' phases and their
+sines on the grid and the quadrature nodes, the sweeps' response ``x_sw`` (by
+its recurrence ``X_(i+1) = Phi_A X_i + b_i``; numpy sums the same terms in blocks),
 the Taylor coefficients of ``sin theta`` (the same doubling of the powers of
-``theta' h``), the rows ``z`` and the guards' polynomials ``z C``.
+``theta' h``), the rows ``z``, the guards' values and rates on every row, and the
+scan's screen: releases of the restart offsets, sign changes into the firing
+side, maxima (rate from + to -) whose polynomial can reach it (the same 17-point
+and curvature bound), none after the first crossing.  The whole polynomials are
+computed only on the rows of the candidates (nothing else reads them).
 
-Every product is summed in the order of its terms (an ``axpy`` over the output's
-columns, which the compiler vectorises without reordering a sum); BLAS sums in
-blocks, so the two paths differ by rounding (a few ulps of the sum of the terms'
-sizes, ``tests/test_exact_kernel.py``).  The phases and the doubling are the same
-operations as numpy's, so they agree exactly; ``sin`` and ``cos`` are the C
-library's, which numpy uses too on most machines (else within an ulp).
+The window is computed :data:`CHUNK` rows at a time, each chunk screened before
+the next: it stops at the end of the first chunk with a candidate.  A switch some
+ten grid intervals after a restart (scene A under a sweep: half of them at about
+10, half at about 40) then costs 16 or 48 rows, not the 64 of the window; a
+candidate that is no root (a maximum that stays below its floor) ends the window
+there, and the next one starts from its last row.  Nothing of root isolation
+changes: the grid, the extrema check and the graze floor are those of
+``_scan_fast``.
+
+``vibrolib_poly_root`` is :meth:`ExactSolver._poly_root` and
+:meth:`ExactSolver._newton` (Newton's method on a candidate's polynomial, kept in
+its bracket, to adjacent instants) with the same operations in the same order
+(``-ffp-contract=off``: no fused multiply-adds; Python's ``min`` and ``max`` on
+NaN), so it returns the same instants bit for bit (``tests/test_exact_kernel.py``).
+
+Every product is summed in the order of its terms, eight columns at once in
+registers; BLAS sums in blocks, so the window's rows and polynomials differ from
+numpy's by rounding (at most 14 ulps of the sum of the sizes of the terms in the
+test's run, which allows 64).  The phases and the doubling are the same
+operations as numpy's; ``sin`` and ``cos`` are the C library's, as numpy's on
+x86-64 (they agree bit for bit on this machine).  Over the 5194 switches of the
+1 Hz/s sweep of Fig. 3 the switching instants agree with the numpy path's to 14
+ulps (1.8e-13 s at 82 s), and x3, x4 to 3.4e-13 of their size: the run's
+sensitivity to rounding, not the kernel's error (summing ``x_sw`` by the
+recurrence inside the numpy path alone moves them 4.1e-13; against the ladder
+path's closed form both paths are 4.4e-13 and 4.8e-13 off on the benchmark's
+short case, ``benchmarks/exact_sweep.py``).
 
 Compiled once through :mod:`vibrolib.assembly.cbuild` (cached on disk); without a
 compiler, or with ``VIBROLIB_COMPILE=0``, :func:`kernel` gives ``None`` and the
