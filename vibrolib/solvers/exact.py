@@ -96,6 +96,16 @@ band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
 that a guard which leaves its band and comes back within one advance fires
 unshifted.
 
+Where a C compiler is found (:mod:`vibrolib.assembly.cbuild`), a regular window
+of the Taylor path (no extra points for fast decays, not ending at the stop) is
+computed, screened and its candidates refined by
+:mod:`vibrolib.solvers.exact_kernel` in one call: the same rows, polynomials and
+candidates to rounding, the same refinement bit for bit, 16 rows at a time up to
+the first chunk that holds a candidate (a switch some ten intervals after a
+restart costs 16 rows, not the window's 64).  The numpy path above is used
+without a compiler, with ``VIBROLIB_COMPILE=0`` or with the private flag
+``ExactSolver._use_kernel = False`` (tests, benchmarks).
+
 A guard born on its firing side within tolerance at a restart (the loop
 shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
 once fires at the restart instant itself.  Re-initialisation and impulse
