@@ -16,7 +16,16 @@ sweep, rtol 1e-8, ``max_step=0``):
 * ``fig3`` (``--cases``): k3 = 5 MN/m, 1 Hz/s from 100 to 130 Hz (30 s, ~5000
   switches: the resonance stretch of Figs. 3-6's sweeps);
 * ``full`` (``--full``): k3 = 5 MN/m, 1 Hz/s from 40 to 200 Hz (160 s, one of the
-  paper's sweeps at full resolution).
+  paper's sweeps at full resolution);
+* ``slow`` (``--cases``): k3 = 5 MN/m, 0.25 Hz/s from 40 to 200 Hz (640 s, ~20 800
+  switches: the slowest job of ``vibrolib figures``).
+
+Each case runs the Taylor path twice, alternating: with the compiled window
+(``vibrolib.solvers.exact_kernel``, the default where a C compiler is found) and
+with its numpy window (``ExactSolver._use_kernel = False``, bit-identical to the
+code before the kernel); the ``numpy`` columns are the latter's CPU time, its
+ratio to the compiled one, the deviation between the two and the numpy window's
+from the ladder.
 
 ``--baseline DIR`` runs the Taylor path of another checkout (``git archive COMMIT |
 tar -x -C DIR``) in a subprocess, one run alternating with each of this version's
@@ -32,6 +41,31 @@ difference between the two paths: the largest deviation of x3 and x4 on the
 output instants relative to their largest magnitude, and the largest difference
 of the switching instants [s] (the same switches in the same order is checked).
 Prints a markdown table; writes ``exact_sweep.csv`` next to this script.
+
+Result on 2026-12-17, the compiled window (``--cases short,full,slow --repeat 3
+--ladder-repeat 0 --baseline DIR`` with commit c4939fe, the code before it, exported
+apart; two cores shared with other jobs, load average 2.2-2.7: absolute times above
+an idle machine's, ratios from the same run; whole runs, so the hybrid loop's share,
+unchanged, is in all of them):
+
+=====  ====================  ========  =========  =========  ===========  =====  ========
+case   sweep                 switches  compiled   us/switch  numpy win.   ratio  baseline
+=====  ====================  ========  =========  =========  ===========  =====  ========
+short  4 Hz/s, 100-130 Hz        1252     1.16 s        924       1.87 s   1.62    1.77 s
+full   1 Hz/s, 40-200 Hz         5194     6.87 s       1324      11.85 s   1.72   11.74 s
+slow   0.25 Hz/s, 40-200 Hz     20774    25.01 s       1204      37.45 s   1.50   39.36 s
+=====  ====================  ========  =========  =========  ===========  =====  ========
+
+Deviation of the compiled window from the numpy window (and from the baseline,
+the same): x3, x4 4.8e-14 (short), 3.8e-13 (full), 8.9e-13 (slow); switching
+instants 8.0e-15 s, 1.8e-13 s and 5.9e-12 s, the same switches in the same order.
+Both are the runs' sensitivity to rounding: summing ``x_sw`` by its recurrence
+inside the numpy window alone (no kernel) moves x3, x4 4.1e-13 (full) and 5.6e-13
+(slow), its largest switching-time change on ``slow`` is the same 5.9e-12 s, at the
+same near-tangent crossing (330.05 s), and of the 20 774 switches of ``slow``
+20 756 agree with the numpy window's to 4 ulps of their instant with the kernel,
+20 764 without.  Against the ladder path (short): compiled 4.4e-13 and 2.3e-14 s,
+numpy window 4.8e-13 and 1.5e-14 s.
 
 Result on 2026-12-16, after the cheaper Taylor scan (``--cases short,fig3
 --ladder-repeat 0 --baseline`` with commit 2d0d6e7 exported apart; two cores
