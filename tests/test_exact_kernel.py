@@ -142,6 +142,11 @@ def test_kernel_window_matches_the_numpy_window(monkeypatch):
                 assert cand == cand_n
             checked["windows"] += 1
             checked["candidates"] += len(cand)
+            if checked["windows"] == 1:
+                longest = kern._z.shape[0] - 1
+                with pytest.raises(ValueError, match=f"longer than the kernel's tables "
+                                                     f"\\({longest}\\)"):
+                    kern(longest + 1, h, phase, w_a, np.zeros(self.nx), offsets)
         return original(self, kern, taus, w_a, h, sd, ladder, k, span)
 
     monkeypatch.setattr(ExactSolver, "_kernel_window", both)
@@ -255,3 +260,6 @@ def test_compiled_poly_root_is_the_python_one_bit_for_bit():
         assert cc == py, (trial, cc, py)
         kinds["crossing" if crossing else ("root" if py is not None else "none")] += 1
     assert min(kinds.values()) >= 100, kinds
+    with pytest.raises(ValueError, match="a polynomial of 129 coefficients is longer"):
+        exact_kernel.poly_root(buf.ctypes.data, 129, 1, 1.0, 0.0, math.inf, 0.0, h, h,
+                               True, (-1.0, 1.0), 0.0, 0.0)
