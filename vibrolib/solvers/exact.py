@@ -96,6 +96,16 @@ band on the non-firing side (``direction * g < -|offset|``, the loop's rule), so
 that a guard which leaves its band and comes back within one advance fires
 unshifted.
 
+Where a C compiler is found (:mod:`vibrolib.assembly.cbuild`), a regular window
+of the Taylor path (no extra points for fast decays, not ending at the stop) is
+computed, screened and its candidates refined by
+:mod:`vibrolib.solvers.exact_kernel` in one call: the same rows, polynomials and
+candidates to rounding, the same refinement bit for bit, 16 rows at a time up to
+the first chunk that holds a candidate (a switch some ten intervals after a
+restart costs 16 rows, not the window's 64).  The numpy path above is used
+without a compiler, with ``VIBROLIB_COMPILE=0`` or with the private flag
+``ExactSolver._use_kernel = False`` (tests, benchmarks).
+
 A guard born on its firing side within tolerance at a restart (the loop
 shifts it, see :mod:`vibrolib.solvers.hybrid`) whose rate carries it out at
 once fires at the restart instant itself.  Re-initialisation and impulse
@@ -117,9 +127,11 @@ import numpy as np
 from scipy.linalg import matrix_balance
 from scipy.special import wofz
 
+from ..assembly import cbuild
 from ..assembly.codegen import array_function
 from ..assembly.linear import affine_guards, linear_form
 from ..errors import ParameterError, SimulationError
+from . import exact_kernel
 from .integrator import ROOT_RETURN, SUCCESS, TSTOP_RETURN, Integrator, StepResult, register
 
 GRID_PER_PERIOD = 16
@@ -209,6 +221,7 @@ class _Reduction:
         # first window's extra points like a real one
         decay = np.abs(lam.real)
         self.fast = np.unique(decay[decay > 0])
+        self.fast_max = float(self.fast[-1]) if self.fast.size else 0.0
         self.slow = float(real[real > 0].min()) if np.any(real > 0) else 0.0
         self._modal = None
 
@@ -370,6 +383,13 @@ class ExactSolver(Integrator):
     _sweep_fast = True
     """Sweeps on modes with affine guards take the Taylor path (:meth:`_grid_sweeps`);
     False (private, for benchmarks) restores the ladder path of refinement rounds."""
+    _use_kernel = True
+    """Regular sweep windows through the compiled kernel where there is one
+    (:mod:`vibrolib.solvers.exact_kernel`); False (private: tests, benchmarks) keeps
+    the numpy path."""
+    _use_poly_kernel = True
+    """(With the kernel) candidates refined by its compiled :meth:`_poly_root`;
+    False (private: tests) by the Python one."""
 
     def __init__(self, mode, p, rtol, atol, linear_solver="auto", max_step=0.0,
                  first_step=0.0):
@@ -391,6 +411,9 @@ class ExactSolver(Integrator):
         self._gbuf = np.zeros(self.m)
         self.cache = _cache(mode)
         self._mats = None           # the matrices copied into the attributes last
+        # the compiled sweep window (exact_kernel, built on first use) unless
+        # VIBROLIB_COMPILE=0 now, whatever an earlier run cached
+        self._compiled = cbuild.disabled_reason() is None
 
     @classmethod
     def check_model(cls, model):
@@ -616,6 +639,8 @@ class ExactSolver(Integrator):
                 out["gsp"].append(ryp @ ey)
             out["gx_e"] = [out["gx"] @ ex for ex, *_ in swp]
             out["gx_ae"] = [out["gx"] @ (red.A @ ex) for ex, *_ in swp]
+            out["_leave_rows"] = [tuple(x.tolist() for x in rows) for rows in zip(
+                out["gs"], out["gsp"], out["gx_e"], out["gx_ae"])]
         return out
 
     # -- closed form ------------------------------------------------------------------
@@ -929,6 +954,16 @@ class ExactSolver(Integrator):
         powers, ladder = self._propagators(h)
         N = self.N
         self._eps = 1e-4 * h
+        sd = self._sweep_data(h) if self.fsw else None
+        kern = (sd.get("kernel", False) if sd is not None and self._use_kernel
+                and self._compiled else None)
+        if kern is False:
+            kern = sd["kernel"] = self._window_kernel(sd, powers)
+        if (kern is not None and not (k < span and taus[-1] < tau_stop)
+                and not (self.first_window and self.red.fast_max * h > 1.0)):
+            # a regular window (no extra points, no stop) in one compiled call
+            self.first_window = False
+            return self._kernel_window(kern, taus, w_a, h, sd, ladder, k, span)
         W = np.empty((k + 1, N))
         W[0] = w_a
         flat = powers.reshape(-1, N)
@@ -959,7 +994,6 @@ class ExactSolver(Integrator):
             taus = np.append(taus, tau_stop)
             W = np.vstack([W, We])
         self.first_window = False
-        sd = self._sweep_data(h) if self.fsw else None
         if self.chain and sd is None:
             raise SimulationError(
                 f"solver='exact': {self.mode.model.mode_label(self.mode.key)}: a swept "
@@ -987,6 +1021,12 @@ class ExactSolver(Integrator):
                 tay = self._taylor(h) if self.fast else None
                 found = (self._scan_fast(taus, W, h, tay) if tay is not None
                          else self._scan(taus, W, h, ladder))
+        self._advance_front(found, taus, W, XS, k, span)
+        return max(1, -(-k // WINDOW))
+
+    def _advance_front(self, found, taus, W, XS, k, span):
+        """The scan frontier after a window: at its root, or at its end (the next
+        window then twice as long, see :data:`WINDOW_GROWTH`)."""
         if found is not None:
             self._root = found
             self._front, self._wfront = found[0], found[1]
@@ -997,7 +1037,45 @@ class ExactSolver(Integrator):
             self._front, self._wfront = float(taus[-1]), W[-1]
             if XS is not None:
                 self._xfront = XS[-1]
-        return max(1, -(-k // WINDOW))
+
+    def _window_kernel(self, sd, powers):
+        """The compiled window of :mod:`vibrolib.solvers.exact_kernel` for this
+        (mode, ``h``), or ``None`` (no compiler, ``_use_kernel`` False, guards not
+        affine, or matrices larger than its buffers)."""
+        if not self.m or self.affine is None or self.chain:
+            return None
+        fn = exact_kernel.kernel()
+        if fn is None or max(self.N, self.nx) > exact_kernel.LIMIT:
+            return None
+        return exact_kernel.WindowKernel(fn, self.N, self.nx, self.m, sd, powers,
+                                         self.gc, self.sweeps, WINDOW, _SAMPLES, _CURV,
+                                         self.dirs, self._degree)
+
+    def _kernel_window(self, kern, taus, w_a, h, sd, ladder, k, span):
+        """:meth:`_scan_window` of a regular window (``taus[0] + i h``) with the
+        compiled kernel: the same rows ``z`` and guards' polynomials as
+        :meth:`_grid_sweeps` and :meth:`_sweep_coefs` (to rounding) and the same
+        screen as :meth:`_scan_fast`, one call; the window ends with the first chunk
+        of rows that holds a candidate (:class:`exact_kernel.WindowKernel`)."""
+        ta = float(taus[0])
+        phase = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            phase += [al * ta * ta + be * ta + ph, 2 * al * ta + be]
+        if self._xfront is None:
+            self._xfront = self._chain_x(np.array([ta]))[0]
+        n_done, Z, coefs, rel_rows, cand = kern(k, h, phase, w_a, self._xfront,
+                                                self.offsets)
+        if n_done < k:
+            taus = taus[:n_done + 1]
+        N = self.N
+        W = Z[:, :N]
+        XS = Z[:, N:N + self.nx]
+        self.history.append((taus, W, h, ladder, XS, {"Z": Z}))
+        found = self._scan_screened(taus, W, h, coefs, (Z, sd["C"][:, :self.m], self.gc),
+                                    rel_rows, cand, kern)
+        # (a window cut short at a candidate that was no root is not grown after)
+        self._advance_front(found, taus, W, XS, n_done, span)
+        return max(1, -(-n_done // WINDOW))
 
     # -- sweeps on the Taylor polynomials -----------------------------------------------
     def _sweep_data(self, h):
@@ -1389,7 +1467,7 @@ class ExactSolver(Integrator):
         # earlier one
         cflat = cross.ravel()
         cand = np.flatnonzero(cflat | peak.ravel()).tolist()
-        best = None
+        best = C = None
         if cand:
             kinds = cflat[cand].tolist()
             if True in kinds:
@@ -1453,6 +1531,60 @@ class ExactSolver(Integrator):
                                       crossing, ends, floor)
                 if hit is not None and (best is None or hit < best[0]):
                     best = (hit, k, i, tau_i, r)
+        return self._scan_end(best, release, taus, W, h, C, coefs is None)
+
+    def _scan_screened(self, taus, W, h, coefs, terms, rel_rows, cand, kern):
+        """:meth:`_scan_fast` on a window's polynomials ``coefs`` screened by the
+        compiled kernel (``rel_rows``: per guard the row where its offset is
+        released, or -1; ``cand``: the same candidates as there, crossings and
+        maxima that can reach the firing side, in the same order, coded as
+        ``2 (i m + k) + crossing``); the candidates are refined as there, by the
+        kernel's compiled :meth:`_poly_root` (the same operations: the same instants)
+        unless ramps drive the mode.  ``coefs`` is the buffer of ``kern``."""
+        m = self.m
+        offsets = self.offsets
+        self.nres += taus.size
+        compiled = self._use_poly_kernel and not self._degree
+        K, t0 = coefs.shape[1], self.t0
+        Km8 = 8 * K * m
+        release = {k: float(taus[j]) for k, j in enumerate(rel_rows) if j >= 0}
+        best = None
+        row = -1
+        if cand:
+            dl, offl = self.dirs.tolist(), offsets.tolist()
+            for code in cand:
+                crossing = code & 1
+                i, k = divmod(code >> 1, m)
+                if i != row:
+                    if best is not None:
+                        break       # a root in a later interval cannot come earlier
+                    row = i
+                d, off, j = dl[k], offl[k], rel_rows[k]
+                c = coefs[i, :, k]
+                # the shifted values at the grid instants, as _scan_fast's ``s``
+                v0, v1 = d * float(c[0]), d * float(coefs[i + 1, 0, k])
+                ends = (v0 - d * off if j < 0 or i < j else v0,
+                        v1 - d * off if j < 0 or i + 1 < j else v1)
+                tau_i = float(taus[i])
+                floor = 0.0 if crossing else self._graze_floor(i, k, W, terms)
+                if compiled:
+                    hit = exact_kernel.poly_root(
+                        kern.coefs_addr + Km8 * i + 8 * k, K, m, d, off,
+                        release.get(k, math.inf), tau_i, float(taus[i + 1]), h, crossing,
+                        ends, floor, t0)
+                else:
+                    hit = self._poly_root(k, c.tolist(), tau_i, float(taus[i + 1]), h,
+                                          release, bool(crossing), ends, floor)
+                if hit is not None and (best is None or hit < best[0]):
+                    best = (hit, k, i, tau_i, i)
+        return self._scan_end(best, release, taus, W, h, coefs, False)
+
+    def _scan_end(self, best, release, taus, W, h, C, from_state):
+        """The end of a scan: the offsets released before the root (or the window's
+        end) dropped; at the root ``best = (tau, guard, interval, its instant, its
+        row of C)`` its state and the flags of the guards that fire there."""
+        m = self.m
+        offsets = self.offsets
         t_end = best[0] if best is not None else taus[-1]
         for k, tau_k in release.items():
             if tau_k <= t_end:
@@ -1461,7 +1593,8 @@ class ExactSolver(Integrator):
             return None
         tau_r, k_first, i, tau_i, r = best
         sr = (tau_r - tau_i) / h
-        if coefs is None:
+        K1 = C.shape[1]
+        if from_state:
             w_r = self._from_grid(W[i:i + 1], [tau_r - tau_i], h, None)[0]
             g_r = self.gw @ w_r + self.gc
         else:
@@ -1611,15 +1744,19 @@ class ExactSolver(Integrator):
         if self.fsw and self.m and self.affine is not None:
             # value, rate and acceleration at tau = 0 (x_sw(0) = 0, x_sw' = e_x sigma,
             # x_sw'' = A e_x sigma + e_x sigma'), with sigma's derivatives there
+            m = self.m
             v = self.gw_three @ self.w0
-            v[:self.m] += self.gc
-            for sig, gs, gsp, gxe, gxae in zip(self._sigma(0.0), self.gs, self.gsp,
-                                               self.gx_e, self.gx_ae):
-                s0, s1, s2, s3 = sig[:4]
-                v += np.concatenate([gs * s0 + gsp * s1,
-                                     gxe * s0 + gs * s1 + gsp * s2,
-                                     gxae * s0 + gxe * s1 + gs * s2 + gsp * s3])
-            return self._leaving_zero_fast(h, v.tolist())
+            v[:m] += self.gc
+            v = v.tolist()
+            # (scalar: a few guards; the same operations, in the same order, as the
+            # arrays of _sigma's derivatives and of the guards' rows would do)
+            for (s0, s1, s2, s3), (gs, gsp, gxe, gxae) in zip(self._sigma0(),
+                                                               self._leave_rows):
+                for k in range(m):
+                    v[k] += gs[k] * s0 + gsp[k] * s1
+                    v[m + k] += gxe[k] * s0 + gs[k] * s1 + gsp[k] * s2
+                    v[2 * m + k] += gxae[k] * s0 + gxe[k] * s1 + gs[k] * s2 + gsp[k] * s3
+            return self._leaving_zero_fast(h, v)
         g, r = self._point(0.0, self.w0, rate=True)
         side, rate = self.dirs * g, self.dirs * r
         off = np.abs(self.offsets)
@@ -1798,6 +1935,17 @@ class ExactSolver(Integrator):
         for ex, ez, al, be, *_ in self.sweeps:
             rho = max(rho, abs(be + 2 * al * tau), math.sqrt(abs(2 * al)))
         return 1e-4 / rho if rho > 0 else math.inf
+
+    def _sigma0(self):
+        """:meth:`_sigma` at ``tau = 0``, its first four terms, in real arithmetic
+        (the imaginary parts of the same complex products)."""
+        out = []
+        for ex, ez, al, be, ph, *_ in self.sweeps:
+            d1, d2 = be, 2 * al
+            c, s = math.cos(ph), math.sin(ph)
+            out.append((s, d1 * c, (-(d1 * d1)) * s + d2 * c,
+                        (-3 * d1 * d2) * s + (-(d1 ** 3)) * c))
+        return out
 
     def _sigma(self, tau):
         """Per sweep: ``sin theta`` and its first four derivatives at ``tau``."""
