@@ -263,3 +263,30 @@ def test_compiled_poly_root_is_the_python_one_bit_for_bit():
     with pytest.raises(ValueError, match="a polynomial of 129 coefficients is longer"):
         exact_kernel.poly_root(buf.ctypes.data, 129, 1, 1.0, 0.0, math.inf, 0.0, h, h,
                                True, (-1.0, 1.0), 0.0, 0.0)
+
+
+def test_threads_sharing_a_model_get_the_serial_run():
+    # the kernel's buffers belong to one thread: two runs of the same mode and
+    # parameters at once (a sweep on a thread pool) give the serial run's switches,
+    # bit for bit (with one shared kernel, 44-60 of 64 instants moved by up to 1e-4 s)
+    import threading
+    model = penetration("sweep", F0=1e4, W=6.5e4, D=1e5, zeta=0.1, f0=106.0, rate=40.0)
+    opts = dict(solver="exact", rtol=1e-12, atol=1e-14, max_step=0.0)
+
+    def events(res):
+        return [(e.t, e.component, e.guard) for e in res.events if e.kind == "guard"]
+
+    serial = events(run(model, 0.3, **opts))
+    assert len(serial) > 30
+    out = {}
+
+    def go(i):
+        out[i] = events(run(model, 0.3, **opts))
+
+    for _ in range(2):
+        threads = [threading.Thread(target=go, args=(i,)) for i in range(2)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        assert out[0] == serial and out[1] == serial

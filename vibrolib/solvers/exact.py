@@ -122,6 +122,7 @@ are cached on the compiled mode, so repeated runs skip them.
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 from scipy.linalg import matrix_balance
@@ -955,10 +956,14 @@ class ExactSolver(Integrator):
         N = self.N
         self._eps = 1e-4 * h
         sd = self._sweep_data(h) if self.fsw else None
-        kern = (sd.get("kernel", False) if sd is not None and self._use_kernel
-                and self._compiled else None)
-        if kern is False:
-            kern = sd["kernel"] = self._window_kernel(sd, powers)
+        kern = None
+        if sd is not None and self._use_kernel and self._compiled:
+            # one kernel per thread: its buffers are written and read around each
+            # call, and the sweep data are shared by every run of this mode and p
+            kernels = sd.setdefault("kernels", {})
+            kern = kernels.get(threading.get_ident(), False)
+            if kern is False:
+                kern = kernels[threading.get_ident()] = self._window_kernel(sd, powers)
         if (kern is not None and not (k < span and taus[-1] < tau_stop)
                 and not (self.first_window and self.red.fast_max * h > 1.0)):
             # a regular window (no extra points, no stop) in one compiled call

@@ -38,7 +38,7 @@ test's run, which allows 64).  The phases and the doubling are the same
 operations as numpy's; ``sin`` and ``cos`` are the C library's, as numpy's on
 x86-64 (they agree bit for bit on this machine).  Over the 5194 switches of the
 1 Hz/s sweep of Fig. 3 the switching instants agree with the numpy path's to 14
-ulps (1.8e-13 s at 82 s), and x3, x4 to 3.4e-13 of their size: the run's
+ulps (1.8e-13 s at 82 s), and x3, x4 to 3.8e-13 of their size: the run's
 sensitivity to rounding, not the kernel's error (summing ``x_sw`` by the
 recurrence inside the numpy path alone moves them 4.1e-13; against the ladder
 path's closed form both paths are 4.4e-13 and 4.8e-13 off on the benchmark's
@@ -59,6 +59,7 @@ from ..assembly import cbuild
 
 SOURCE = r"""
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 /* out[j] = sum_r x[r] B[r, j] (j < cols; B row-major, rows x cols), each sum in the
@@ -67,10 +68,10 @@ SOURCE = r"""
    additions pipeline, and each element's operations are the scalar ones */
 typedef double v2d __attribute__((vector_size(16), aligned(8)));
 
-static void vecmat(const double *restrict x, const double *restrict B, long rows,
-                   long cols, long stride, double *restrict out)
+static void vecmat(const double *restrict x, const double *restrict B, int64_t rows,
+                   int64_t cols, int64_t stride, double *restrict out)
 {
-    long j = 0, r;
+    int64_t j = 0, r;
     if (cols < 8) {
         for (; j < cols; j++) {
             double a0 = 0.0;
@@ -102,10 +103,10 @@ static void vecmat(const double *restrict x, const double *restrict B, long rows
 }
 
 /* coefs[i] = Z[i] C for all the guards' coefficients (K m), constant parts added */
-static void full_row(const double *z, const double *C, const double *gc, long width,
-                     long Km, long m, double *out)
+static void full_row(const double *z, const double *C, const double *gc, int64_t width,
+                     int64_t Km, int64_t m, double *out)
 {
-    long j;
+    int64_t j;
     vecmat(z, C, width, Km, Km, out);
     for (j = 0; j < m; j++) out[j] += gc[j];
 }
@@ -114,11 +115,11 @@ static void full_row(const double *z, const double *C, const double *gc, long wi
    j < K) reach the firing side?  Its largest value on the 17 points of `samples`
    (K, 17), plus sum |c_j| curv_j / 2048 (what a maximum between two of them adds),
    above the shift (ExactSolver._scan_fast). */
-static int reaches(const double *c, long m, long K, double d, double shift,
+static int reaches(const double *c, int64_t m, int64_t K, double d, double shift,
                    const double *samples, const double *curv)
 {
     double top = -INFINITY, bend = 0.0;
-    long p, j;
+    int64_t p, j;
     for (p = 0; p < 17; p++) {
         double v = 0.0;
         for (j = 0; j < K; j++) v += c[j * m] * samples[j * 17 + p];
@@ -149,16 +150,16 @@ static int reaches(const double *c, long m, long K, double d, double shift,
         the first two coefficients: values and rates), release (m), cand (n m),
         counts: [intervals computed, candidates]
    work: (n + 1) (nq + 1 + 2 K1 + 1) + n nx + 1 doubles */
-void vibrolib_sweep_window(const long *dims, const long *off, const double *pack,
-                           const double *phase, double h, long n, const double *w_a,
+void vibrolib_sweep_window(const int64_t *dims, const int64_t *off, const double *pack,
+                           const double *phase, double h, int64_t n, const double *w_a,
                            const double *x_a, const double *offsets, double *Z,
-                           double *coefs, long *release, long *cand, long *counts,
+                           double *coefs, int64_t *release, int64_t *cand, int64_t *counts,
                            double *work)
 {
-    const long N = dims[0], nx = dims[1], m = dims[2], K = dims[3], nq = dims[4];
-    const long nsw = dims[5], width = dims[6], block = dims[7];
-    const long chunk = dims[9], every = dims[10];
-    const long K1 = K + 1, nc = nq + 1, Km = K * m, R = n + 1;
+    const int64_t N = dims[0], nx = dims[1], m = dims[2], K = dims[3], nq = dims[4];
+    const int64_t nsw = dims[5], width = dims[6], block = dims[7];
+    const int64_t chunk = dims[9], every = dims[10];
+    const int64_t K1 = K + 1, nc = nq + 1, Km = K * m, R = n + 1;
     const double *powers = pack + off[0], *PA = pack + off[1], *U1 = pack + off[2];
     const double *C = pack + off[3], *gc = pack + off[4], *samples = pack + off[5];
     const double *curv = pack + off[6], *dirs = pack + off[7];
@@ -166,7 +167,7 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
     double *U = SN + R * nc;                    /* (2 K1, R) */
     double *B = U + 2 * K1 * R;                 /* (n, nx) */
     char *full = (char *)(B + n * nx + 1);      /* (R): whole polynomial computed */
-    long i, j, r, c, q, k, ncand = 0, first = -1, lo = 0, hi;
+    int64_t i, j, r, c, q, k, ncand = 0, first = -1, lo = 0, hi;
 
     for (k = 0; k < m; k++) release[k] = -1;
     for (c = 0; c < N; c++) Z[c] = w_a[c];
@@ -175,7 +176,7 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
         hi = lo + chunk < R ? lo + chunk : R;     /* rows [lo, hi) */
         /* augmented states: W[i0 + j] = powers[j] W[i0], blocks of `block` rows */
         for (i = lo > 0 ? lo : 1; i < hi; i++) {
-            const long i0 = ((i - 1) / block) * block, jj = i - i0;
+            const int64_t i0 = ((i - 1) / block) * block, jj = i - i0;
             const double *P = powers + jj * N * N, *w0 = Z + i0 * width;
             double *row = Z + i * width;
             for (r = 0; r < N; r++) {
@@ -187,7 +188,7 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
         for (q = 0; q < nsw; q++) {
             const double *U2 = pack + off[8 + 4 * q], *D2 = pack + off[9 + 4 * q];
             const double *V = pack + off[10 + 4 * q], *Mp = pack + off[11 + 4 * q];
-            const double *Mr = Mp + K1 + 1, *Mv = Mr + (long)Mp[K1];
+            const double *Mr = Mp + K1 + 1, *Mv = Mr + (int64_t)Mp[K1];
             const double th_a = phase[2 * q], dth_a = phase[2 * q + 1];
             /* TH = dth_a U1 + U2 + th_a (as numpy), its sines at the grid points and
                the quadrature nodes after them */
@@ -210,9 +211,9 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
                _sigma_coefs (the same products) */
             for (i = lo; i < hi; i++) {
                 double bp = (dth_a + D2[i]) * h;
-                long have = 1;
+                int64_t have = 1;
                 while (have < K1) {
-                    long take = have < K1 - have ? have : K1 - have;
+                    int64_t take = have < K1 - have ? have : K1 - have;
                     for (j = 0; j < take; j++) {
                         U[(2 * (have + j)) * R + i] = U[(2 * j) * R + i] * bp;
                         U[(2 * (have + j) + 1) * R + i] = U[(2 * j + 1) * R + i] * bp;
@@ -228,8 +229,8 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
                 double *S = Z + i * width + N + nx + q * K1;
                 for (j = 0; j < K1; j++) {
                     double acc = 0.0;
-                    for (long e = (long)Mp[j]; e < (long)Mp[j + 1]; e++)
-                        acc += U[(long)Mr[e] * R + i] * Mv[e];
+                    for (int64_t e = (int64_t)Mp[j]; e < (int64_t)Mp[j + 1]; e++)
+                        acc += U[(int64_t)Mr[e] * R + i] * Mv[e];
                     S[j] = acc;
                 }
             }
@@ -299,10 +300,10 @@ void vibrolib_sweep_window(const long *dims, const long *off, const double *pack
 static double pymin(double a, double b) { return b < a ? b : a; }
 static double pymax(double a, double b) { return b > a ? b : a; }
 
-static void horner(const double *rc, long n, double x, double *v, double *dv)
+static void horner(const double *rc, int64_t n, double x, double *v, double *dv)
 {
     double a = 0.0, da = 0.0;
-    long i;
+    int64_t i;
     for (i = 0; i < n; i++) {
         da = da * x + a;
         a = a * x + rc[i];
@@ -311,14 +312,14 @@ static void horner(const double *rc, long n, double x, double *v, double *dv)
     *dv = da;
 }
 
-static double newton(const double *rc, long n, double a, double fa, double b, double fb,
+static double newton(const double *rc, int64_t n, double a, double fa, double b, double fb,
                      double tau_i, double h, double shift, double t_rel, double tol,
                      int has_tol, double t0)
 {
     const double ulp = 1.0 / 4503599627370496.0;      /* 2^-52 */
     double x = fb != fa ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
     double fx, dfx, xn, eps;
-    long refused = 0, it;
+    int64_t refused = 0, it;
     if (!(a < x && x < b)) x = 0.5 * (a + b);
     for (it = 0; it < 200; it++) {
         eps = has_tol ? tol : ulp * fabs(t0 + b);
@@ -355,18 +356,18 @@ static double newton(const double *rc, long n, double a, double fa, double b, do
 }
 
 /* Returns 1 and *tau for a root, 0 for none (a maximum that does not reach). */
-long vibrolib_poly_root(const double *coef, long K, long stride, double d, double off,
-                        double t_rel, double tau_i, double tau_j, double h, long crossing,
+int64_t vibrolib_poly_root(const double *coef, int64_t K, int64_t stride, double d, double off,
+                        double t_rel, double tau_i, double tau_j, double h, int64_t crossing,
                         double end0, double end1, double floor_, double t0, double *tau)
 {
     double rc[128], rd[128], fa, fb, dummy;
-    long j;
+    int64_t j;
     if (K > 128) return -1;
     for (j = 0; j < K; j++) rc[j] = d * coef[(K - 1 - j) * stride];
     if (!crossing) {
         /* -p'(s), reversed: rd[i] = -(K - 1 - i) rc'[K - 1 - i] */
         for (j = 0; j < K - 1; j++) {
-            long e = K - 1 - j;
+            int64_t e = K - 1 - j;
             rd[j] = (double)(-e) * (d * coef[e * stride]);
         }
         const double span = (tau_j - tau_i) / h;
@@ -390,7 +391,9 @@ long vibrolib_poly_root(const double *coef, long K, long stride, double d, doubl
 """
 
 LIMIT = 64
-"""Largest ``N`` and ``nx`` the kernel's stack buffers take (scene A: 4 and 3)."""
+"""Largest ``N`` and ``nx`` the kernel is used for (scene A: 4 and 3): a cap on the
+size of the systems it was written and tested for (its loops are dense), not a
+buffer size; larger modes take the numpy window."""
 
 CHUNK = 16
 """Rows computed between two screens (a window stops at the end of the first chunk
@@ -409,13 +412,13 @@ def kernel():
         if lib is not None:
             fn = lib.vibrolib_sweep_window
             fn.restype = None
-            fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_double, ctypes.c_long] + \
+            fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_double, ctypes.c_int64] + \
                 [ctypes.c_void_p] * 9
             _STATE["lib"] = fn
             pr = lib.vibrolib_poly_root
-            pr.restype = ctypes.c_long
-            pr.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_long] + \
-                [ctypes.c_double] * 6 + [ctypes.c_long] + [ctypes.c_double] * 4 + \
+            pr.restype = ctypes.c_int64
+            pr.argtypes = [ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64] + \
+                [ctypes.c_double] * 6 + [ctypes.c_int64] + [ctypes.c_double] * 4 + \
                 [ctypes.c_void_p]
             _STATE["poly_root"] = pr
         _STATE["reason"] = reason
@@ -505,17 +508,14 @@ class WindowKernel:
                 self._cand[:nc].tolist())
 
 
-_TAU = ctypes.c_double()
-_TAU_REF = ctypes.byref(_TAU)
-
-
 def poly_root(address, K, stride, d, off, t_rel, tau_i, tau_j, h, crossing, ends, floor,
               t0):
     """:meth:`ExactSolver._poly_root` (no ramps) compiled: the polynomial's ``K``
     coefficients at ``address`` (doubles ``stride`` apart), guard direction ``d``,
     offset ``off`` up to ``t_rel``; the root's instant, or ``None``."""
+    tau = ctypes.c_double()         # (per call: runs may share a process's threads)
     got = _STATE["poly_root"](address, K, stride, d, off, t_rel, tau_i, tau_j, h,
-                              int(crossing), ends[0], ends[1], floor, t0, _TAU_REF)
+                              int(crossing), ends[0], ends[1], floor, t0, ctypes.byref(tau))
     if got < 0:
         raise ValueError(f"a polynomial of {K} coefficients is longer than the kernel's")
-    return _TAU.value if got else None
+    return tau.value if got else None
