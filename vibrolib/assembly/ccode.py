@@ -126,7 +126,8 @@ def _body(printer, replacements, used):
 
 
 def mode_source(refs, residual_plan, root_plan=None, directions=(), margin=0.0) -> str:
-    """C source of ``vl_res``, ``vl_jac`` and (with ``root_plan``) ``vl_roots``.
+    """C source of ``vl_res``, ``vl_jac``, ``vl_res_arrays``, ``vl_jac_parts`` (see
+    :func:`_arrays`) and (with ``root_plan``) ``vl_roots``.
 
     Parameters
     ----------
@@ -173,9 +174,60 @@ def mode_source(refs, residual_plan, root_plan=None, directions=(), margin=0.0) 
         lines.append(f"    if (!isfinite(a[f[{i}]])) {{ ud->err = 3; ud->err_t = t; "
                      "return -1; }")
     lines.append("    return 0;\n}\n")
+    lines.append(_arrays(pr, repl, res, jac))
     if root_plan is not None:
         lines.append(_roots(pr, root_plan, directions, margin))
     return "\n".join(lines) + "\n"
+
+
+def jacobian_parts(jac):
+    """``(dF/dy, dF/dy')`` on the pattern from the IDA Jacobian's values ``a + cj b``
+    (the expressions codegen built them from: ``b`` is the coefficient of the
+    symbol ``cj``, which appears once per entry), or ``None`` where an entry is not
+    of that form."""
+    cj = sp.Symbol("cj")
+    jy, jyp = [], []
+    for e in jac:
+        rest, coeff = [], []
+        for term in sp.Add.make_args(e):
+            if term.has(cj):
+                coeff.append(term.xreplace({cj: sp.S.One}))
+            else:
+                rest.append(term)
+        a = sp.Add(*rest) if rest else sp.S.Zero
+        b = coeff[0] if len(coeff) == 1 else (sp.S.Zero if not coeff else None)
+        if b is None or b.has(cj) or a.has(cj) or (a + cj * b if b != 0 else a) != e:
+            return None
+        jy.append(a)
+        jyp.append(b)
+    return jy, jyp
+
+
+def _arrays(pr, repl, res, jac):
+    """``vl_res_arrays`` and (where the Jacobian splits, :func:`jacobian_parts`)
+    ``vl_jac_parts``: the residual and the Jacobian's two parts on plain arrays (the
+    Newton iterations of re-initialisation, :mod:`vibrolib.solvers.initialization`),
+    with the expressions of ``vl_res`` and of the Python ``jacobian_parts``.
+    ``vl_res_arrays`` returns -1 where a residual is not finite (its values are
+    written)."""
+    args = "double t, const double *y, const double *yp, const double *p"
+    lines = [f"int vl_res_arrays({args}, double *out)\n{{",
+             "    (void)t; (void)y; (void)yp; (void)p;"]
+    lines += _body(pr, repl, res)
+    lines += [f"    out[{i}] = {pr.doprint_checked(e)};" for i, e in enumerate(res)]
+    lines.append(f"    for (int i = 0; i < {len(res)}; i++)")
+    lines.append("        if (!isfinite(out[i])) return -1;")
+    lines.append("    return 0;\n}\n")
+    parts = jacobian_parts(jac)
+    if parts is not None:
+        jy, jyp = parts
+        lines.append(f"int vl_jac_parts({args}, double *jy, double *jyp)\n{{")
+        lines.append("    (void)t; (void)y; (void)yp; (void)p;")
+        lines += _body(pr, repl, jy + jyp)
+        lines += [f"    jy[{i}] = {pr.doprint_checked(e)};" for i, e in enumerate(jy)]
+        lines += [f"    jyp[{i}] = {pr.doprint_checked(e)};" for i, e in enumerate(jyp)]
+        lines.append("    return 0;\n}\n")
+    return "\n".join(lines)
 
 
 def _roots(pr, plan, directions, margin):

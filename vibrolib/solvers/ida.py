@@ -107,17 +107,30 @@ def _root_function(mode):
 class CompiledCallbacks:
     """The C callbacks of one mode (:mod:`vibrolib.assembly.ccode`), or the reason
     there are none (``lib`` None): the addresses of ``vl_res``, ``vl_jac`` and
-    ``vl_roots`` (None where the mode has no guards)."""
+    ``vl_roots`` (None where the mode has no guards), and for the Newton iterations
+    of re-initialisation (:func:`vibrolib.solvers.initialization.reinitialize`)
+    ``res_arrays`` and ``jac_parts``, ``vl_res_arrays`` and ``vl_jac_parts`` as
+    ctypes functions of plain array addresses (None where the source has none)."""
 
     def __init__(self, lib=None, reason=None):
         self.lib, self.reason = lib, reason
         self.res = self.jac = self.roots = None
+        self.res_arrays = self.jac_parts = None
         if lib is not None:
             import ctypes
             self.res = ctypes.cast(lib.vl_res, ctypes.c_void_p).value
             self.jac = ctypes.cast(lib.vl_jac, ctypes.c_void_p).value
             if hasattr(lib, "vl_roots"):
                 self.roots = ctypes.cast(lib.vl_roots, ctypes.c_void_p).value
+            vp = ctypes.c_void_p
+            if hasattr(lib, "vl_res_arrays"):
+                self.res_arrays = lib.vl_res_arrays
+                self.res_arrays.argtypes = (ctypes.c_double, vp, vp, vp, vp)
+                self.res_arrays.restype = ctypes.c_int
+            if hasattr(lib, "vl_jac_parts"):
+                self.jac_parts = lib.vl_jac_parts
+                self.jac_parts.argtypes = (ctypes.c_double, vp, vp, vp, vp, vp)
+                self.jac_parts.restype = ctypes.c_int
 
 
 def compiled_callbacks(mode) -> CompiledCallbacks:
@@ -378,7 +391,9 @@ class IDASolver(Integrator):
         Newton's method, two LU factorisations and their condition estimates, about
         1 ms per event); a mode that this form does not cover (derivatives of
         algebraic unknowns, a singular ``M``) goes to Newton's method, which reports
-        what is wrong."""
+        what is wrong.  Newton's method evaluates the mode's compiled functions
+        (:func:`compiled_callbacks`, compiled here on the first event in the mode
+        rather than when IDA first starts in it: the same compilation)."""
         if mode.linear and mode.n:
             from .exact import ExactSolver     # here: "ida" registers first
             try:
@@ -388,6 +403,8 @@ class IDASolver(Integrator):
             else:
                 if np.all(np.isfinite(y1)) and np.all(np.isfinite(yp1)):
                     return y1, yp1
+        if mode.n and "_ida_c" not in mode.__dict__ and sundials.available():
+            compiled_callbacks(mode)
         return Integrator.reinitialize(mode, t, y, yp, p, rtol, atol)
 
     @staticmethod

@@ -9,6 +9,8 @@ algebraic variables and the derivatives are solved, for the new mode.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.sparse as sps
 import scipy.linalg as sla
@@ -71,22 +73,42 @@ def _columns(*blocks):
     return sps.hstack([sps.csc_matrix(b) for b in blocks]).tocsc()
 
 
-def _factor(A):
-    """LU factors of ``A``; returns a solve function.  Raises LinAlgError if singular."""
+FACTOR_CACHE_SIZE = 8
+"""Factorisations kept per re-initialisation plan (:func:`_factor`'s ``cache``)."""
+
+
+def _factor(A, cache=None):
+    """LU factors of ``A``; returns a solve function.  Raises LinAlgError if singular.
+
+    With ``cache`` (a dict), a dense matrix equal to one factored before, bit for bit,
+    takes that factorisation and its verdict (the same matrix passes the same checks:
+    nothing is judged again): the Jacobian of re-initialisation is the same matrix at
+    most Newton steps (constant where the residual is linear in the unknowns, and
+    again at the next step wherever only linearly determined unknowns moved).  The
+    cache keeps the last :data:`FACTOR_CACHE_SIZE` matrices."""
     n = A.shape[0]
     if n == 0:
         return lambda b: np.zeros(0)
     if n <= 300:
         dense = A.toarray() if sps.issparse(A) else np.asarray(A)
-        if not np.all(np.isfinite(dense)):
+        key = None
+        if cache is not None:
+            key = (dense.shape, dense.dtype.str, dense.tobytes())
+            solve = cache.get(key)
+            if solve is not None:
+                return solve
+        if not np.isfinite(dense).all():
             raise np.linalg.LinAlgError("the matrix has non-finite entries")
         # judge singularity after equilibration: a stiff spring (1e8 N/m) beside a
         # unit coefficient is badly scaled, not singular
-        r = np.max(np.abs(dense), axis=1)
-        c = np.max(np.abs(dense / np.where(r > 0, r, 1.0)[:, None]), axis=0)
-        if np.any(r == 0) or np.any(c == 0):
+        r = np.abs(dense).max(axis=1)
+        if not r.min() > 0:
             raise np.linalg.LinAlgError("singular matrix (a zero row or column)")
-        scaled = dense / r[:, None] / c[None, :]
+        rows = dense / r[:, None]
+        c = np.abs(rows).max(axis=0)
+        if not c.min() > 0:
+            raise np.linalg.LinAlgError("singular matrix (a zero row or column)")
+        scaled = rows / c[None, :]
         # the condition number of the equilibrated matrix decides (2-norm, by SVD:
         # some 10x the cost of the LU); an estimate of its 1-norm condition number
         # from an LU (LAPACK gecon, a lower bound, in practice within a factor 10)
@@ -99,7 +121,13 @@ def _factor(A):
         if info < 0:
             raise np.linalg.LinAlgError(f"LAPACK getrf refused argument {-info}")
         # (scipy's lu_factor and lu_solve call the same getrf and getrs)
-        return lambda b: _getrs(lu, piv, b)[0]
+        def solve(b):
+            return _getrs(lu, piv, b)[0]
+        if key is not None:
+            if len(cache) >= FACTOR_CACHE_SIZE:
+                cache.pop(next(iter(cache)))        # the oldest
+            cache[key] = solve
+        return solve
     lu = spla.splu(sps.csc_matrix(A))
     return lu.solve
 
@@ -119,7 +147,8 @@ def _guarded(fn):
     return call
 
 
-def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=None):
+def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
+           factors=None):
     """Damped Newton iteration with an affine-invariant step control.
 
     A step is accepted when the simplified Newton correction at the new point is
@@ -134,73 +163,94 @@ def newton(fun, jac, x0, rtol, atol, what: str, max_iter: int = 30, held_terms=N
     the sizes of the terms in variables held fixed, not among the unknowns
     ``x`` (see :func:`rounding_floor`); they raise the floor only where the
     iteration would otherwise fail (no progress, or no convergence).
+
+    ``what`` names the solve in error messages: a string, or a function returning
+    it (called only for a message).  ``factors``: a dict of factorisations for
+    :func:`_factor` to reuse (bit-identical Jacobians are factored once).
     """
     x = np.array(x0, dtype=float)
     if x.size == 0:
         return x
     fun, jac = _guarded(fun), _guarded(jac)
+    ax0 = np.abs(np.asarray(x0, float))
     f = fun(x)
-    if f is None or not np.all(np.isfinite(f)):
-        raise InitializationError(f"{what}: the residual is not finite at the start values "
-                                  "(check the parameters and initial values)")
+    if f is None or not np.isfinite(f).all():
+        raise InitializationError(f"{_name(what)}: the residual is not finite at the start "
+                                  "values (check the parameters and initial values)")
     f0, floor = np.abs(f), None
     for _ in range(max_iter):
         try:
             J = jac(x)
             if J is None:
                 raise np.linalg.LinAlgError("the Jacobian cannot be evaluated there")
-            solve = _factor(J)
+            solve = _factor(J, factors)
             dx = solve(-f)
         except (np.linalg.LinAlgError, RuntimeError) as exc:
-            raise InitializationError(f"{what}: the Jacobian is singular ({exc}); the fixed "
-                                      "values leave some unknowns undetermined or conflict")
-        floor = rounding_floor(J, x, x0, f0)
+            raise InitializationError(f"{_name(what)}: the Jacobian is singular ({exc}); "
+                                      "the fixed values leave some unknowns undetermined "
+                                      "or conflict")
+        absJ = abs(J) if sps.issparse(J) else np.abs(J)
+        floor = _floor(absJ, x, ax0, f0)
         weights = rtol * np.abs(x) + atol
-        if np.max(np.abs(dx) / weights) < 1e-3:
+        if (np.abs(dx) / weights).max() < 1e-3:
             return x + dx
-        norm_dx = np.linalg.norm(dx / weights)
+        v = dx / weights
+        norm_dx = math.sqrt(v.dot(v))      # (np.linalg.norm's sum, a tenth of its cost)
         lam = 1.0
         for _ in range(30):
             xn = x + lam * dx
             fn = fun(xn)
-            if fn is not None and np.all(np.isfinite(fn)):
-                bar = np.linalg.norm(solve(-fn) / weights)
+            if fn is not None and np.isfinite(fn).all():
+                v = solve(-fn) / weights
+                bar = math.sqrt(v.dot(v))
                 if bar <= (1 - lam / 4) * norm_dx or norm_dx == 0:
                     break
             lam *= 0.5
         else:
             # no decrease: at round-off level the correction is within tolerance
-            if np.max(np.abs(dx) / weights) < 1.0 or np.all(np.abs(f) <= floor):
+            if (np.abs(dx) / weights).max() < 1.0 or (np.abs(f) <= floor).all():
                 return x
             # a residual with a jump (sign(v) at v = 0) defeats the monotonicity test;
             # undamped Newton steps settle on the side where the equations hold
-            plain = _plain_newton(fun, jac, x, rtol, atol)
+            plain = _plain_newton(fun, jac, x, rtol, atol, factors)
             if plain is not None:
                 return plain
             # the floor with the terms of the held variables: the last resort only,
             # so that every solve that converged without it is unchanged
-            floor = rounding_floor(J, x, x0, f0, held_terms)
-            if np.all(np.abs(f) <= floor):
+            floor = _floor(absJ, x, ax0, f0, _value(held_terms))
+            if (np.abs(f) <= floor).all():
                 return x
             worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
             raise InitializationError(
-                f"{what}: Newton's method made no progress (largest residual "
+                f"{_name(what)}: Newton's method made no progress (largest residual "
                 f"{np.max(np.abs(f)):.3g}, {np.abs(f[worst]) / max(floor[worst], 1e-300):.3g} "
                 "times its rounding floor); the equations may be inconsistent here, or "
                 "too badly scaled for double precision: loosen atol for the smallest "
                 "variables, or rescale the parameters")
         x, f = xn, fn
         weights = rtol * np.abs(x) + atol
-        if np.max(np.abs(lam * dx) / weights) < 1e-3 or not np.any(f) or \
-                np.all(np.abs(f) <= floor):
+        if (np.abs(lam * dx) / weights).max() < 1e-3 or not f.any() or \
+                (np.abs(f) <= floor).all():
             return x
-    if floor is not None and np.all(np.abs(f) <= rounding_floor(J, x, x0, f0, held_terms)):
+    if floor is not None and \
+            (np.abs(f) <= _floor(absJ, x, ax0, f0, _value(held_terms))).all():
         return x
-    raise InitializationError(f"{what}: Newton's method did not converge in {max_iter} "
-                              f"iterations (largest residual {np.max(np.abs(f)):.3g})")
+    raise InitializationError(f"{_name(what)}: Newton's method did not converge in "
+                              f"{max_iter} iterations (largest residual "
+                              f"{np.max(np.abs(f)):.3g})")
 
 
-def _plain_newton(fun, jac, x, rtol, atol, iterations=10):
+def _value(held_terms):
+    """``held_terms`` as an array (or None): a :class:`_Lazy` is evaluated here."""
+    return held_terms.value() if isinstance(held_terms, _Lazy) else held_terms
+
+
+def _name(what) -> str:
+    """The name of a solve for a message: ``what`` or, if callable, ``what()``."""
+    return what() if callable(what) else what
+
+
+def _plain_newton(fun, jac, x, rtol, atol, factors=None, iterations=10):
     """Undamped Newton iterations; the solution if they converge, else ``None``."""
     for _ in range(iterations):
         f = fun(x)
@@ -208,13 +258,25 @@ def _plain_newton(fun, jac, x, rtol, atol, iterations=10):
         if f is None or J is None or not np.all(np.isfinite(f)):
             return None
         try:
-            dx = _factor(J)(-f)
+            dx = _factor(J, factors)(-f)
         except (np.linalg.LinAlgError, RuntimeError):
             return None
         x = x + dx
         if np.max(np.abs(dx) / (rtol * np.abs(x) + atol)) < 1e-3:
             return x
     return None
+
+
+_FLOOR_ULPS = 1e3 * np.finfo(float).eps
+
+
+def _floor(absJ, x, ax0, f0, held_terms=None):
+    """:func:`rounding_floor` from ``|J|`` and ``|x0|`` (computed once per Jacobian
+    and per solve): the same sums in the same order."""
+    size = np.asarray(absJ @ (np.abs(x) + ax0)).ravel() + f0
+    if held_terms is not None:
+        size = size + held_terms
+    return _FLOOR_ULPS * size
 
 
 def rounding_floor(J, x, x0, f0, held_terms=None):
@@ -263,8 +325,190 @@ def algebraic_rates(mode, t, y, yp, p):
     return out
 
 
+PLANNED = True
+"""Whether :func:`reinitialize` solves systems of up to :data:`DENSE_MAX` unknowns
+with a per-mode :class:`_ReinitPlan` (False: the general path for every size, as
+before the plans; ``benchmarks/scene_b_events.py`` compares the two)."""
+
+
 def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
-    """Hold the differential ``y`` (or ``hold``), solve the algebraic ``y`` and ``y'``."""
+    """Hold the differential ``y`` (or ``hold``), solve the algebraic ``y`` and ``y'``.
+
+    Newton's method (:func:`newton`) on the residual of ``mode`` at ``t``, the
+    unknowns the algebraic ``y`` and the differential ``y'``; the algebraic ``y'``
+    then from :func:`algebraic_rates`.  Up to :data:`DENSE_MAX` unknowns the
+    residual and the Jacobian come from the mode's compiled C functions where its
+    IDA callbacks were compiled (:class:`_ReinitPlan`; the same values as the Python
+    ones, bit for bit), and a Jacobian equal to one factored before is not factored
+    again."""
+    n = mode.n
+    if n == 0:
+        return np.zeros(0), np.zeros(0)
+    if not PLANNED or n > DENSE_MAX:
+        return _reinitialize_general(mode, t, y, yp, p, rtol, atol, hold)
+    plans = mode.__dict__.get("_reinit_plans")
+    if plans is None:
+        plans = mode._reinit_plans = {}
+    key = None if hold is None else np.asarray(hold, bool).tobytes()
+    plan = plans.get(key)
+    if plan is None:
+        plan = plans[key] = _ReinitPlan(mode, mode.differential if hold is None
+                                        else np.asarray(hold, bool))
+    return plan.solve(t, y, yp, p, rtol, atol)
+
+
+class _ReinitPlan:
+    """Re-initialisation of one mode (the differential ``y``, or ``hold``, held), set
+    up once and reused at every event in that mode.
+
+    It keeps the unknowns' indices, the state buffers the residual is evaluated
+    on, where each entry of the Jacobian's pattern goes in Newton's dense matrix
+    ``[dF/dy[:, alg], dF/dy'[:, dif]]`` and in the held states' ``dF/dy[:, held]``
+    (the rounding floor's held terms, computed only if the floor needs them), and
+    the factorisations of the matrices seen (:func:`_factor`'s cache).  The
+    residual and the Jacobian's parts are the mode's compiled ``vl_res_arrays``
+    and ``vl_jac_parts`` (:mod:`vibrolib.assembly.ccode`) where its IDA callbacks
+    are compiled (looked up at each solve: they may be compiled after the plan),
+    else the generated Python functions; the sums and products that follow are
+    those of :func:`_reinitialize_general`, so both give the same iterates.
+    """
+
+    def __init__(self, mode, hold):
+        n = mode.n
+        self.mode, self.n = mode, n
+        self.alg = np.flatnonzero(~hold)
+        self.dif = np.flatnonzero(mode.differential)
+        self.held = np.flatnonzero(hold)
+        self.na = self.alg.size
+        self.nx = self.na + self.dif.size
+        self.rest = np.flatnonzero(~mode.differential)      # y' zeroed before the solve
+        rows = np.asarray(mode.jac_rows, np.int64)
+        cols = np.asarray(mode.jac_cols, np.int64)
+
+        def place(columns, first, width):
+            # pattern entries in ``columns`` -> flat indices of a (n, width) matrix
+            pos = np.full(n, -1, np.int64)
+            pos[columns] = first + np.arange(columns.size)
+            sel = np.flatnonzero(pos[cols] >= 0)
+            flat = rows[sel] * width + pos[cols[sel]]
+            return sel, flat
+
+        self.y_sel, self.y_flat = place(self.alg, 0, self.nx)
+        self.yp_sel, self.yp_flat = place(self.dif, self.na, self.nx)
+        self.h_sel, self.h_flat = place(self.held, 0, self.held.size)
+        # a pattern listing an entry twice sums it (np.add.at), as JacobianParts does
+        self.unique = all(np.unique(f).size == f.size
+                          for f in (self.y_flat, self.yp_flat, self.h_flat))
+        self.ybuf, self.ypbuf, self.res = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.jy, self.jyp = np.zeros(mode.nnz), np.zeros(mode.nnz)
+        self.factors = {}
+        self._cc = None                 # the compiled callbacks bound below
+        self._res_c = self._parts_c = None
+        self.t, self.p = 0.0, None
+
+    # -- the functions Newton's method calls ------------------------------------------
+    def _bind(self, t, y, yp, p):
+        """Evaluate at ``t`` and ``p``, the held values from ``y`` and ``yp``."""
+        cc = self.mode.__dict__.get("_ida_c")
+        if cc is not self._cc:
+            self._cc = cc
+            self._res_c = getattr(cc, "res_arrays", None)
+            self._parts_c = getattr(cc, "jac_parts", None)
+        if self._res_c is not None or self._parts_c is not None:
+            if not (p.dtype == np.float64 and p.flags.c_contiguous):
+                p = np.ascontiguousarray(p, dtype=np.float64)
+            self._addr = (self.ybuf.ctypes.data, self.ypbuf.ctypes.data, p.ctypes.data,
+                          self.res.ctypes.data, self.jy.ctypes.data, self.jyp.ctypes.data)
+        self.t, self.p = t, p
+        self.ybuf[:] = y
+        self.ypbuf[:] = yp
+        if self.rest.size:
+            self.ypbuf[self.rest] = 0.0
+
+    def _set(self, x):
+        if self.na:
+            self.ybuf[self.alg] = x[:self.na]
+        self.ypbuf[self.dif] = x[self.na:]
+
+    def fun(self, x):
+        """The residual at the unknowns ``x`` (a new array)."""
+        self._set(x)
+        if self._res_c is not None:
+            a = self._addr
+            self._res_c(self.t, a[0], a[1], a[2], a[3])   # (-1: not finite, seen by newton)
+        else:
+            self.mode.residual(self.t, self.ybuf, self.ypbuf, self.p, self.res)
+        return self.res.copy()
+
+    def _parts(self):
+        if self._parts_c is not None:
+            a = self._addr
+            self._parts_c(self.t, a[0], a[1], a[2], a[4], a[5])
+        else:
+            self.mode.jacobian_parts(self.t, self.ybuf, self.ypbuf, self.p, self.jy, self.jyp)
+
+    def jac(self, x):
+        """Newton's matrix ``[dF/dy[:, alg], dF/dy'[:, dif]]`` at ``x`` (a new array)."""
+        self._set(x)
+        self._parts()
+        A = np.zeros((self.n, self.nx))
+        if self.unique:
+            A.flat[self.y_flat] = self.jy[self.y_sel]
+            A.flat[self.yp_flat] = self.jyp[self.yp_sel]
+        else:
+            np.add.at(A.reshape(-1), self.y_flat, self.jy[self.y_sel])
+            np.add.at(A.reshape(-1), self.yp_flat, self.jyp[self.yp_sel])
+        return A
+
+    def held_terms(self, y0, yp0):
+        """``|dF/dy[:, held]| |y[held]|`` at the start values (see :func:`rounding_floor`)."""
+        self.ybuf[:] = y0
+        self.ypbuf[:] = yp0
+        self._parts()
+        Jh = np.zeros((self.n, self.held.size))
+        if self.unique:
+            Jh.flat[self.h_flat] = self.jy[self.h_sel]
+        else:
+            np.add.at(Jh.reshape(-1), self.h_flat, self.jy[self.h_sel])
+        return np.asarray(np.abs(Jh) @ np.abs(y0[self.held])).ravel()
+
+    # -- one re-initialisation ----------------------------------------------------------
+    def solve(self, t, y, yp, p, rtol, atol):
+        mode = self.mode
+        y = np.array(y, dtype=float)
+        yp = np.array(yp, dtype=float)
+        if self.rest.size:
+            yp[self.rest] = 0.0
+        self._bind(t, y, yp, p)
+        x0 = np.concatenate([y[self.alg], yp[self.dif]])
+        # the terms of the held states in each residual, which the rounding floor
+        # needs only where the iteration would otherwise fail
+        held = _Lazy(lambda: self.held_terms(y, yp))
+        x = newton(self.fun, self.jac, x0, rtol, atol,
+                   lambda: f"re-initialisation at t = {t:.17g} s in "
+                           f"{mode.model.mode_label(mode.key)}",
+                   held_terms=held, factors=self.factors)
+        y_new, yp_new = y, yp          # (fresh copies of the inputs)
+        y_new[self.alg] = x[:self.na]
+        yp_new[self.dif] = x[self.na:]
+        return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
+
+
+class _Lazy:
+    """A value computed on first use (``value()``)."""
+
+    def __init__(self, make):
+        self.make, self.done, self.v = make, False, None
+
+    def value(self):
+        if not self.done:
+            self.v, self.done = self.make(), True
+        return self.v
+
+
+def _reinitialize_general(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
+    """:func:`reinitialize` with the generated Python functions and new matrices at
+    every step (dense or sparse, any size)."""
     n = mode.n
     if n == 0:
         return np.zeros(0), np.zeros(0)
