@@ -177,7 +177,7 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
     if f is None or not np.isfinite(f).all():
         raise InitializationError(f"{_name(what)}: the residual is not finite at the start "
                                   "values (check the parameters and initial values)")
-    f0, floor = np.abs(f), None
+    f0, absJ = np.abs(f), None
     for _ in range(max_iter):
         try:
             J = jac(x)
@@ -189,8 +189,7 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
             raise InitializationError(f"{_name(what)}: the Jacobian is singular ({exc}); "
                                       "the fixed values leave some unknowns undetermined "
                                       "or conflict")
-        absJ = abs(J) if sps.issparse(J) else np.abs(J)
-        floor = _floor(absJ, x, ax0, f0)
+        absJ = abs(J) if sps.issparse(J) else np.abs(J)   # (for the rounding floor)
         weights = rtol * np.abs(x) + atol
         if (np.abs(dx) / weights).max() < 1e-3:
             return x + dx
@@ -208,6 +207,7 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
             lam *= 0.5
         else:
             # no decrease: at round-off level the correction is within tolerance
+            floor = _floor(absJ, x, ax0, f0)
             if (np.abs(dx) / weights).max() < 1.0 or (np.abs(f) <= floor).all():
                 return x
             # a residual with a jump (sign(v) at v = 0) defeats the monotonicity test;
@@ -227,12 +227,13 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
                 "times its rounding floor); the equations may be inconsistent here, or "
                 "too badly scaled for double precision: loosen atol for the smallest "
                 "variables, or rescale the parameters")
-        x, f = xn, fn
+        start, x, f = x, xn, fn
         weights = rtol * np.abs(x) + atol
+        # (the floor at the step's start, as :func:`rounding_floor` of that Jacobian)
         if (np.abs(lam * dx) / weights).max() < 1e-3 or not f.any() or \
-                (np.abs(f) <= floor).all():
+                (np.abs(f) <= _floor(absJ, start, ax0, f0)).all():
             return x
-    if floor is not None and \
+    if absJ is not None and \
             (np.abs(f) <= _floor(absJ, x, ax0, f0, _value(held_terms))).all():
         return x
     raise InitializationError(f"{_name(what)}: Newton's method did not converge in "
@@ -299,6 +300,15 @@ def rounding_floor(J, x, x0, f0, held_terms=None):
     return 1e3 * np.finfo(float).eps * size
 
 
+def _split(mode):
+    """``(differential, algebraic)`` indices of ``mode`` (computed once per mode)."""
+    split = mode.__dict__.get("_dif_alg")
+    if split is None:
+        split = mode._dif_alg = (np.flatnonzero(mode.differential),
+                                 np.flatnonzero(~mode.differential))
+    return split
+
+
 def algebraic_rates(mode, t, y, yp, p):
     """``y'`` of the algebraic variables, from the time derivative of ``F = 0``.
 
@@ -307,8 +317,7 @@ def algebraic_rates(mode, t, y, yp, p):
     IDA's error test includes algebraic variables, so a wrong ``y'`` there would
     force tiny first steps after every restart.
     """
-    dif = np.flatnonzero(mode.differential)
-    alg = np.flatnonzero(~mode.differential)
+    dif, alg = _split(mode)
     if alg.size == 0:
         return yp
     Jy, Jyp = JacobianParts(mode)(t, y, yp, p)
@@ -329,6 +338,11 @@ PLANNED = True
 """Whether :func:`reinitialize` solves systems of up to :data:`DENSE_MAX` unknowns
 with a per-mode :class:`_ReinitPlan` (False: the general path for every size, as
 before the plans; ``benchmarks/scene_b_events.py`` compares the two)."""
+
+
+COMPILED = True
+"""Whether a :class:`_ReinitPlan` evaluates the mode's compiled functions where they
+exist (False: the generated Python ones; for benchmarks and tests)."""
 
 
 def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
@@ -409,12 +423,15 @@ class _ReinitPlan:
     # -- the functions Newton's method calls ------------------------------------------
     def _bind(self, t, y, yp, p):
         """Evaluate at ``t`` and ``p``, the held values from ``y`` and ``yp``."""
-        cc = self.mode.__dict__.get("_ida_c")
+        cc = self.mode.__dict__.get("_ida_c") if COMPILED else None
         if cc is not self._cc:
             self._cc = cc
             self._res_c = getattr(cc, "res_arrays", None)
             self._parts_c = getattr(cc, "jac_parts", None)
-        if self._res_c is not None or self._parts_c is not None:
+            self.p = None           # (the addresses are taken again below)
+        if (self._res_c is not None or self._parts_c is not None) and p is not self.p:
+            # (the C functions read p where it is: the loop's own array, whose values
+            # a time event changes in place; the address is looked up once per array)
             if not (p.dtype == np.float64 and p.flags.c_contiguous):
                 p = np.ascontiguousarray(p, dtype=np.float64)
             self._addr = (self.ybuf.ctypes.data, self.ypbuf.ctypes.data, p.ctypes.data,

@@ -1,0 +1,235 @@
+"""The cost of scene B's events: re-initialisation by Newton's method, planned or not.
+
+    python benchmarks/scene_b_events.py                   # 5 of Fig. 13's cases, 3 repeats
+    python benchmarks/scene_b_events.py --cases all --repeat 3
+    python benchmarks/scene_b_events.py --before /tmp/vibrolib-before   # and an older tree
+
+Fig. 13's runs (scene B coupled, 15 Hz, 2 s, about 200 events each, every one a
+re-initialisation in a non-linear slip mode: Newton's method), through
+``vibrolib.sweep.sweep`` as the figure runs them, at rtol 1e-8, atol 1e-10, with
+IDA's compiled callbacks.  CPU time (``time.process_time``) per run, the median of
+``--repeat`` runs after a warm-up, alternating the paths of
+:mod:`vibrolib.solvers.initialization` (:data:`PATHS`):
+
+* ``general``: ``PLANNED = False``, re-initialisation as before its plans (the
+  generated Python residual and Jacobian, every Newton matrix equilibrated,
+  checked and factored);
+* ``plan, Python``: the per-mode plan with the Python functions (``COMPILED =
+  False``: what a machine without a C compiler gets, beside its Python IDA
+  callbacks);
+* ``plan, C``: the plan with the mode's compiled ``vl_res_arrays`` and
+  ``vl_jac_parts`` (the default).
+
+``--before DIR`` runs the same cases with the vibrolib tree in ``DIR`` (e.g.
+``git archive <commit> | tar -x -C DIR``) in a child process, alternating with the
+paths above, so that the ratio to the code before is measured in the same run.
+
+Errors, per path, against the same case at rtol 1e-11, atol 1e-13 (``plan, C``):
+``x4`` (the plug's final position) relative, and the largest difference of the
+event instants (``-`` where the event sequences differ).  Then the agreement of
+the re-initialised states of ``plan, C`` with ``general`` at every event of one
+run (the same inputs given to both): the largest difference in units of Newton's
+error weights ``rtol |x| + atol``.  BLAS threads are pinned to one; SUNDIALS'
+C-level warnings go to stderr.  Writes ``scene_b_events.csv`` next to this file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-13
+PATHS = ("general", "plan, Python", "plan, C")
+
+
+def _cases(which: str):
+    from vibrolib import figures
+    cases = figures._se13_runs(figures.FULL)[0]
+    if which == "all":
+        return list(range(len(cases))), cases
+    picks = [int(i) for i in which.split(",")] if which else \
+        list(range(0, len(cases), max(1, len(cases) // 5)))[:5]
+    return picks, cases
+
+
+def _timed(case) -> float:
+    """CPU seconds of one case as Fig. 13 runs it (a sweep of one case)."""
+    from vibrolib.sweep import sweep
+    t0 = time.process_time()
+    rows = sweep("self-excited", [case], rtol=RTOL, atol=ATOL, solver="ida", workers=1)
+    cpu = time.process_time() - t0
+    if rows.iloc[0]["status"] != "ok":
+        raise SystemExit(f"the run failed: {rows.iloc[0]['error']}")
+    return cpu
+
+
+def _outcome(case, rtol=RTOL, atol=ATOL):
+    """``(x4, event instants)`` of one case (a run of the scene, not timed)."""
+    from vibrolib.scenes import run, self_excited
+    params = {k: v for k, v in case.items() if k not in ("variant", "f", "t_end")}
+    model = self_excited(case["variant"], f=case["f"])
+    res = run(model, case["t_end"], params=params, rtol=rtol, atol=atol, solver="ida")
+    if not res.success:
+        raise SystemExit(f"the run failed: {res.message}")
+    return float(res.final("medium.plug.s")), [(e.t, e.component, e.guard)
+                                                for e in res.events]
+
+
+def _set_path(path: str) -> None:
+    from vibrolib.solvers import initialization as ini
+    ini.PLANNED = path != "general"
+    ini.COMPILED = path == "plan, C"
+
+
+def _child(args) -> None:
+    """``--child``: time the cases with the vibrolib on ``sys.path`` (an older tree),
+    write ``{"cpu": {index: [s, ...]}, "x4": {...}, "events": {...}}`` to a file."""
+    picks, cases = _cases(args.cases)
+    from vibrolib.ui import c_stdout_to
+    out = {"cpu": {}, "x4": {}, "events": {}}
+    with c_stdout_to("stderr"):
+        for i in picks:
+            _timed(cases[i])                                   # warm-up
+        for i in picks:
+            x4, events = _outcome(cases[i])
+            out["x4"][i], out["events"][i] = x4, events
+        for _ in range(args.repeat):
+            for i in picks:
+                out["cpu"].setdefault(i, []).append(_timed(cases[i]))
+    with open(args.child, "w") as f:
+        json.dump(out, f)
+
+
+def _errors(outcome, ref):
+    x4, events = outcome
+    x4_ref, events_ref = ref
+    err_x4 = abs(x4 - x4_ref) / abs(x4_ref)
+    same = len(events) == len(events_ref) and all(
+        (a[1], a[2]) == (b[1], b[2]) for a, b in zip(events, events_ref))
+    err_t = max(abs(a[0] - b[0]) for a, b in zip(events, events_ref)) if same else None
+    return err_x4, err_t
+
+
+def _agreement(case):
+    """Largest difference of ``plan, C`` from ``general`` over every re-initialisation
+    of one run, in Newton's error weights, and the number of events compared."""
+    import numpy as np
+    from vibrolib.solvers import initialization as ini
+    real = ini.reinitialize
+    worst, count = [0.0], [0]
+
+    def both(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
+        ini.PLANNED, ini.COMPILED = True, True
+        a = real(mode, t, y, yp, p, rtol, atol, hold)
+        ini.PLANNED = False
+        b = real(mode, t, y, yp, p, rtol, atol, hold)
+        ini.PLANNED = True
+        for u, v in zip(a, b):
+            worst[0] = max(worst[0], float(np.max(np.abs(u - v) / (rtol * np.abs(v) + atol),
+                                                  initial=0.0)))
+        count[0] += 1
+        return a
+
+    ini.reinitialize = both
+    try:
+        _outcome(case)
+    finally:
+        ini.reinitialize = real
+    return worst[0], count[0]
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--cases", default="", help="indices into Fig. 13's runs, or 'all' "
+                    "(default: 5 spread over them)")
+    ap.add_argument("--before", default=None, help="a vibrolib tree to time as well")
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        _child(args)
+        return
+    from vibrolib.ui import c_stdout_to
+    picks, cases = _cases(args.cases)
+    cpu = {path: {i: [] for i in picks} for path in PATHS}
+    errors = {}
+    child = None
+    with c_stdout_to("stderr"):
+        refs = {i: _outcome(cases[i], RTOL_REF, ATOL_REF) for i in picks}
+        for path in PATHS:
+            _set_path(path)
+            for i in picks:
+                errors[path, i] = _errors(_outcome(cases[i]), refs[i])
+        if args.before:
+            # the older tree runs alongside, in a child process, while this one times
+            fd, child_out = tempfile.mkstemp(suffix=".json")
+            os.close(fd)
+            env = dict(os.environ, PYTHONPATH=os.path.abspath(args.before))
+            child = subprocess.Popen(
+                [sys.executable, os.path.abspath(__file__), "--child", child_out,
+                 "--cases", ",".join(map(str, picks)), "--repeat", str(args.repeat)],
+                env=env, cwd=args.before, stdout=sys.stderr)
+            child.wait()          # (one at a time: the machine's other core is not ours)
+        for path in PATHS:                                      # warm-up
+            _set_path(path)
+            for i in picks:
+                _timed(cases[i])
+        for _ in range(args.repeat):
+            for path in PATHS:
+                _set_path(path)
+                for i in picks:
+                    cpu[path][i].append(_timed(cases[i]))
+        _set_path("plan, C")
+        agree, n_agree = _agreement(cases[picks[0]])
+    before = None
+    if child is not None:
+        with open(child_out) as f:
+            before = json.load(f)
+        os.unlink(child_out)
+        cpu["before"] = {i: before["cpu"][str(i)] for i in picks}
+        for i in picks:
+            errors["before", i] = _errors((before["x4"][str(i)],
+                                           [tuple(e) for e in before["events"][str(i)]]),
+                                          refs[i])
+    paths = list(cpu)
+    base = "before" if before is not None else "general"
+    med = {p: {i: statistics.median(cpu[p][i]) for i in picks} for p in paths}
+    total = {p: sum(med[p].values()) / len(picks) for p in paths}
+    rows = []
+    print(f"scene B, Fig. 13's cases {picks} (of {len(cases)}), rtol {RTOL:g}, atol {ATOL:g}; "
+          f"CPU per run, median of {args.repeat}; errors against rtol {RTOL_REF:g}")
+    head = f"{'path':<14} {'case':>4} {'CPU [s]':>9} {'ratio':>6} {'err x4':>9} {'err t_ev [s]':>12}"
+    print(head)
+    for p in paths:
+        for i in picks:
+            ex4, et = errors[p, i]
+            ratio = med[p][i] / med[base][i]
+            print(f"{p:<14} {i:>4} {med[p][i]:>9.3f} {ratio:>6.2f} {ex4:>9.2e} "
+                  f"{'-' if et is None else f'{et:.2e}':>12}")
+            rows.append(dict(path=p, case=i, cpu_s=round(med[p][i], 4),
+                             ratio_to_baseline=round(ratio, 3), err_x4=f"{ex4:.3e}",
+                             err_event_t=("" if et is None else f"{et:.3e}"),
+                             runs=len(cpu[p][i])))
+    print("mean CPU per run: " + ", ".join(
+        f"{p} {total[p]:.3f} s ({total[p] / total[base]:.2f} x {base})" for p in paths))
+    print(f"re-initialised states, plan with C against general, {n_agree} events of case "
+          f"{picks[0]}: largest difference {agree:.3g} of Newton's error weights")
+    with open(os.path.join(HERE, "scene_b_events.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
