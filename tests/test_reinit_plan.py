@@ -241,9 +241,9 @@ def test_factor_cache_keeps_the_last_few():
 
 
 def test_a_run_refactors_only_changed_matrices(scene_b, path, monkeypatch):
-    """Over the run's re-initialisations, the plan asks LAPACK for fewer LU
-    factorisations than the general path (the friction law's entry moves only at
-    the first Newton step) and never factors one matrix twice within a plan."""
+    """Over the run's re-initialisations, the plan (Python iteration) asks LAPACK for
+    fewer LU factorisations than the general path (the friction law's entry moves
+    only at the first Newton step)."""
     _, p, calls = scene_b
     counts = {}
     real = ini._getrf
@@ -253,7 +253,7 @@ def test_a_run_refactors_only_changed_matrices(scene_b, path, monkeypatch):
         return real(a, *args, **kw)
 
     monkeypatch.setattr(ini, "_getrf", counting)
-    for name in ("general", "plan, C"):
+    for name in ("general", "plan, Python"):
         path(name)
         for mode, t, y, yp, rtol, atol in calls:
             mode.__dict__.pop("_reinit_plans", None)
@@ -314,3 +314,68 @@ def test_the_plans_newton_matrix_is_the_general_paths(scene_b, path, name):
             r = np.zeros(mode.n)
             mode.residual(t, yy, ypp, p, r)
             np.testing.assert_array_equal(plan.fun(x), r)
+
+
+# ------------------------------------------------------------------ the C iteration
+@compiled
+def test_the_c_iteration_solves_every_event_itself(scene_b, path):
+    """On the run's events the C iteration hands nothing back to the Python one,
+    agrees with it bit for bit (same steps, same LAPACK), and factors fewer
+    matrices than it evaluates (the matrix of the last step is reused)."""
+    from vibrolib.solvers import cnewton
+    _, p, calls = scene_b
+    assert cnewton._function() is not None, "the C iteration did not compile"
+    for mode, *_ in calls:
+        mode.__dict__.pop("_reinit_plans", None)
+    path("plan, C")
+    got = [ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+           for mode, t, y, yp, rtol, atol in calls]
+    plans = {id(m): m._reinit_plans[None] for m, *_ in calls}.values()
+    assert all(pl._c for pl in plans)
+    assert sum(pl.handed_back for pl in plans) == 0
+    factored = sum(pl._c.factorizations for pl in plans)
+    reused = sum(pl._c.reused for pl in plans)
+    assert reused > 0.3 * len(calls) and factored < 2 * len(calls)
+    ini.C_NEWTON = False             # (restored by the fixture's monkeypatch below)
+    try:
+        for (mode, t, y, yp, rtol, atol), a in zip(calls, got):
+            b = ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+            np.testing.assert_array_equal(a[0], b[0])
+            np.testing.assert_array_equal(a[1], b[1])
+    finally:
+        ini.C_NEWTON = True
+
+
+@compiled
+def test_the_c_iterations_factor_is_refused_for_a_changed_matrix(scene_b, path):
+    """The same re-initialisation twice: the second reuses the factor of the last
+    matrix (no new factorisation); at another state the friction law's entry
+    differs and the matrix is judged and factored again."""
+    _, p, calls = scene_b
+    path("plan, C")
+    mode, t, y, yp, rtol, atol = next(c for c in calls if "slip_pos" in c[0].key)
+    mode.__dict__.pop("_reinit_plans", None)
+    ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+    c = mode._reinit_plans[None]._c
+    before = (c.factorizations, c.reused)
+    ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+    assert c.factorizations == before[0] and c.reused > before[1]
+    moved = yp * 1.5 + 0.01              # der(bit_x.s) moves the friction entry
+    ini.reinitialize(mode, t, y * 1.001, moved, p, rtol, atol)
+    assert c.factorizations > before[0]
+
+
+@compiled
+def test_the_c_iteration_hands_a_singular_matrix_back(scene_b, path):
+    """A zero mass: the C iteration stops at the zero column, and the Python
+    iteration reports it, naming the time and the mode."""
+    model, p, calls = scene_b
+    mode, t, y, yp, rtol, atol = calls[5]
+    path("plan, C")
+    mode.__dict__.pop("_reinit_plans", None)
+    q = p.copy()
+    q[model.p_index[next(s for s in model.p_index if str(s) == "m1")]] = 0.0
+    with pytest.raises(InitializationError, match="zero row or column") as info:
+        ini.reinitialize(mode, t, y, yp, q, rtol, atol)
+    assert model.mode_label(mode.key) in str(info.value)
+    assert mode._reinit_plans[None].handed_back == 1

@@ -351,3 +351,202 @@ int vl_record(vl_data *ud, void *mem, vl_solve_fn solve, double tstop, int maxk,
    plain arrays in place of N_Vectors and SUNMatrices. */
 double *vl_identity(void *v) { return (double *)v; }
 """
+
+
+NEWTON_SOURCE = r"""
+#include <math.h>
+#include <string.h>
+
+typedef int (*vl_res_fn)(double, const double *, const double *, const double *, double *);
+typedef int (*vl_parts_fn)(double, const double *, const double *, const double *, double *,
+                           double *);
+typedef void (*vl_getrf_fn)(int *, int *, double *, int *, int *, int *);
+typedef void (*vl_getrs_fn)(char *, int *, int *, double *, int *, int *, double *, int *,
+                            int *);
+typedef void (*vl_gecon_fn)(char *, int *, double *, int *, double *, double *, double *,
+                            int *, int *);
+
+/* One re-initialisation plan (vibrolib.solvers.initialization._ReinitPlan) for the
+   Newton iteration in C (vibrolib.solvers.cnewton mirrors this struct): n residuals
+   and n unknowns x = [y[alg], y'[dif]]; the pattern's entries y_sel (of dF/dy) and
+   yp_sel (of dF/dy') go to the flat places y_flat, yp_flat of the row-major matrix A;
+   LAPACK's getrf, getrs, gecon are scipy's (cython_lapack); the buffers are the
+   plan's numpy arrays. */
+typedef struct {
+    int n, na, ny, nyp;
+    const long *alg, *dif, *y_sel, *y_flat, *yp_sel, *yp_flat;
+    vl_res_fn res;
+    vl_parts_fn parts;
+    vl_getrf_fn getrf;
+    vl_getrs_fn getrs;
+    vl_gecon_fn gecon;
+    double *y, *yp, *jy, *jyp;
+    double *f, *fn, *f0, *ax0, *dx, *v, *w, *xn, *start;
+    double *A, *absA, *last, *lu, *scaled, *r, *c, *work;
+    int *ipiv, *iwork;
+    int have_last;
+    long factorizations, reused;
+    double cond_limit;
+} vl_newton;
+
+enum { VL_OK = 0, VL_START = 1, VL_NONFINITE = 2, VL_ZERO = 3, VL_COND = 4, VL_LAPACK = 5,
+       VL_NO_PROGRESS = 6, VL_MAX_ITER = 7 };
+
+static void vl_set(vl_newton *d, const double *x)
+{
+    for (int k = 0; k < d->na; k++) d->y[d->alg[k]] = x[k];
+    for (int k = d->na; k < d->n; k++) d->yp[d->dif[k - d->na]] = x[k];
+}
+
+/* The factor of A, judged as initialization._factor judges it (finite, no zero row
+   or column, the equilibrated matrix's condition estimate far below the limit); A
+   equal bit for bit to the matrix factored last keeps its factor.  Anything that
+   _factor would send to the SVD or refuse is left to it (the return value). */
+static int vl_factor(vl_newton *d)
+{
+    int n = d->n, info = 0, i, j;
+    size_t bytes = (size_t)n * n * sizeof(double);
+    if (d->have_last && memcmp(d->A, d->last, bytes) == 0) {
+        d->reused++;
+        return VL_OK;
+    }
+    d->have_last = 0;
+    for (i = 0; i < n * n; i++)
+        if (!isfinite(d->A[i])) return VL_NONFINITE;
+    for (i = 0; i < n; i++) {
+        double m = 0.0;
+        for (j = 0; j < n; j++) { double a = fabs(d->A[i * n + j]); if (a > m) m = a; }
+        if (!(m > 0.0)) return VL_ZERO;
+        d->r[i] = m;
+    }
+    for (j = 0; j < n; j++) {
+        double m = 0.0;
+        for (i = 0; i < n; i++) {
+            double a = fabs(d->A[i * n + j] / d->r[i]);
+            if (a > m) m = a;
+        }
+        if (!(m > 0.0)) return VL_ZERO;
+        d->c[j] = m;
+    }
+    double anorm = 0.0;
+    for (j = 0; j < n; j++) {                 /* column-major, as LAPACK reads it */
+        double s = 0.0;
+        for (i = 0; i < n; i++) {
+            double e = d->A[i * n + j] / d->r[i] / d->c[j];
+            d->scaled[i + j * n] = e;
+            s += fabs(e);
+        }
+        if (s > anorm || j == 0) anorm = s;
+    }
+    d->getrf(&n, &n, d->scaled, &n, d->ipiv, &info);
+    double rcond = 0.0;
+    if (info == 0) {
+        char norm = '1';
+        d->gecon(&norm, &n, d->scaled, &n, &anorm, &rcond, d->work, d->iwork, &info);
+        if (info != 0) rcond = 0.0;
+    }
+    if (!(rcond * d->cond_limit > n)) return VL_COND;
+    for (j = 0; j < n; j++)
+        for (i = 0; i < n; i++) d->lu[i + j * n] = d->A[i * n + j];
+    d->getrf(&n, &n, d->lu, &n, d->ipiv, &info);
+    if (info != 0) return VL_LAPACK;
+    memcpy(d->last, d->A, bytes);
+    d->have_last = 1;
+    d->factorizations++;
+    return VL_OK;
+}
+
+static int vl_lu_solve(vl_newton *d, double *b)
+{
+    int n = d->n, one = 1, info = 0;
+    char trans = 'N';
+    d->getrs(&trans, &n, &one, d->lu, &n, d->ipiv, b, &n, &info);
+    return info == 0 ? VL_OK : VL_LAPACK;
+}
+
+static double vl_wnorm(const double *v, const double *w, double *tmp, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; i++) tmp[i] = v[i] / w[i];
+    for (int i = 0; i < n; i++) s += tmp[i] * tmp[i];
+    return sqrt(s);
+}
+
+/* initialization.newton's iteration where it converges on its ordinary path (the
+   same steps, tests and arithmetic); VL_OK with the solution in x, else the reason
+   it stopped (x undefined): the caller then runs initialization.newton, which
+   handles every other case (no progress, plain Newton steps, the held terms'
+   floor, the SVD) and reports what is wrong. */
+int vl_newton_solve(vl_newton *d, double t, const double *p, double rtol,
+                    const double *atol, double *x, int max_iter)
+{
+    int n = d->n, i, it, k;
+    const double ulps = 1e3 * 2.220446049250313e-16;
+    vl_set(d, x);
+    if (d->res(t, d->y, d->yp, p, d->f) != 0) return VL_START;
+    for (i = 0; i < n; i++) { d->f0[i] = fabs(d->f[i]); d->ax0[i] = fabs(x[i]); }
+    for (it = 0; it < max_iter; it++) {
+        vl_set(d, x);
+        d->parts(t, d->y, d->yp, p, d->jy, d->jyp);
+        memset(d->A, 0, (size_t)n * n * sizeof(double));
+        for (k = 0; k < d->ny; k++) d->A[d->y_flat[k]] = d->jy[d->y_sel[k]];
+        for (k = 0; k < d->nyp; k++) d->A[d->yp_flat[k]] = d->jyp[d->yp_sel[k]];
+        if ((k = vl_factor(d)) != VL_OK) return k;
+        for (i = 0; i < n; i++) d->dx[i] = -d->f[i];
+        if ((k = vl_lu_solve(d, d->dx)) != VL_OK) return k;
+        for (i = 0; i < n * n; i++) d->absA[i] = fabs(d->A[i]);
+        double big = 0.0;
+        for (i = 0; i < n; i++) {
+            d->w[i] = rtol * fabs(x[i]) + atol[i];
+            double e = fabs(d->dx[i]) / d->w[i];
+            if (e > big || i == 0) big = e;
+        }
+        if (!isfinite(big)) return VL_LAPACK;
+        if (big < 1e-3) {
+            for (i = 0; i < n; i++) x[i] = x[i] + d->dx[i];
+            return VL_OK;
+        }
+        double norm_dx = vl_wnorm(d->dx, d->w, d->v, n), lam = 1.0;
+        int accepted = 0;
+        for (int ls = 0; ls < 30; ls++) {
+            for (i = 0; i < n; i++) d->xn[i] = x[i] + lam * d->dx[i];
+            vl_set(d, d->xn);
+            if (d->res(t, d->y, d->yp, p, d->fn) == 0) {
+                for (i = 0; i < n; i++) d->v[i] = -d->fn[i];
+                if ((k = vl_lu_solve(d, d->v)) != VL_OK) return k;
+                double bar = vl_wnorm(d->v, d->w, d->v, n);
+                if (bar <= (1 - lam / 4) * norm_dx || norm_dx == 0) { accepted = 1; break; }
+            }
+            lam *= 0.5;
+        }
+        if (!accepted) return VL_NO_PROGRESS;
+        memcpy(d->start, x, (size_t)n * sizeof(double));
+        memcpy(x, d->xn, (size_t)n * sizeof(double));
+        memcpy(d->f, d->fn, (size_t)n * sizeof(double));
+        int small = 1, zero = 1, floor_ok = 1;
+        big = 0.0;
+        for (i = 0; i < n; i++) {
+            d->w[i] = rtol * fabs(x[i]) + atol[i];
+            double e = fabs(lam * d->dx[i]) / d->w[i];
+            if (e > big || i == 0) big = e;
+            if (d->f[i] != 0.0) zero = 0;
+        }
+        small = big < 1e-3;
+        if (!small && !zero) {
+            /* the rounding floor at the step's start (initialization._floor) */
+            for (i = 0; i < n; i++) d->v[i] = fabs(d->start[i]) + d->ax0[i];
+            for (i = 0; i < n && floor_ok; i++) {
+                double s = 0.0;
+                for (int j = 0; j < n; j++) s += d->absA[i * n + j] * d->v[j];
+                if (!(fabs(d->f[i]) <= ulps * (s + d->f0[i]))) floor_ok = 0;
+            }
+        }
+        if (small || zero || floor_ok) return VL_OK;
+    }
+    return VL_MAX_ITER;
+}
+"""
+"""Newton's method of re-initialisation in C (:mod:`vibrolib.solvers.cnewton`): the
+ordinary path of :func:`vibrolib.solvers.initialization.newton` for the dense square
+systems of a :class:`~vibrolib.solvers.initialization._ReinitPlan`, calling the mode's
+``vl_res_arrays`` and ``vl_jac_parts`` and scipy's LAPACK."""

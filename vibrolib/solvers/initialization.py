@@ -344,6 +344,11 @@ COMPILED = True
 """Whether a :class:`_ReinitPlan` evaluates the mode's compiled functions where they
 exist (False: the generated Python ones; for benchmarks and tests)."""
 
+C_NEWTON = True
+"""Whether a :class:`_ReinitPlan` with compiled functions runs Newton's iteration in
+C (:mod:`vibrolib.solvers.cnewton`: the ordinary path of :func:`newton`, anything
+else handed back to it); False: :func:`newton` with the compiled functions."""
+
 
 def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
     """Hold the differential ``y`` (or ``hold``), solve the algebraic ``y`` and ``y'``.
@@ -418,6 +423,8 @@ class _ReinitPlan:
         self.factors = {}
         self._cc = None                 # the compiled callbacks bound below
         self._res_c = self._parts_c = None
+        self._c = None                  # cnewton.Solver, False where it does not apply
+        self.handed_back = 0            # solves the C iteration left to newton()
         self.t, self.p = 0.0, None
 
     # -- the functions Newton's method calls ------------------------------------------
@@ -429,6 +436,7 @@ class _ReinitPlan:
             self._res_c = getattr(cc, "res_arrays", None)
             self._parts_c = getattr(cc, "jac_parts", None)
             self.p = None           # (the addresses are taken again below)
+            self._c = None          # (the C iteration is bound again when first used)
         if (self._res_c is not None or self._parts_c is not None) and p is not self.p:
             # (the C functions read p where it is: the loop's own array, whose values
             # a time event changes in place; the address is looked up once per array)
@@ -500,11 +508,22 @@ class _ReinitPlan:
         x0 = np.concatenate([y[self.alg], yp[self.dif]])
         # the terms of the held states in each residual, which the rounding floor
         # needs only where the iteration would otherwise fail
-        held = _Lazy(lambda: self.held_terms(y, yp))
-        x = newton(self.fun, self.jac, x0, rtol, atol,
-                   lambda: f"re-initialisation at t = {t:.17g} s in "
-                           f"{mode.model.mode_label(mode.key)}",
-                   held_terms=held, factors=self.factors)
+        x = None
+        if C_NEWTON and self._res_c is not None and self._parts_c is not None:
+            if self._c is None:
+                from . import cnewton
+                self._c = cnewton.solver(self, self._res_c, self._parts_c,
+                                         COND_ESTIMATE_LIMIT) or False
+            if self._c:
+                status, x = self._c.solve(t, self._addr[2], rtol, atol, x0)
+                self.handed_back += x is None
+        if x is None:
+            # (also where the C iteration stopped short: from the start values again)
+            held = _Lazy(lambda: self.held_terms(y, yp))
+            x = newton(self.fun, self.jac, x0, rtol, atol,
+                       lambda: f"re-initialisation at t = {t:.17g} s in "
+                               f"{mode.model.mode_label(mode.key)}",
+                       held_terms=held, factors=self.factors)
         y_new, yp_new = y, yp          # (fresh copies of the inputs)
         y_new[self.alg] = x[:self.na]
         yp_new[self.dif] = x[self.na:]
