@@ -17,8 +17,10 @@ IDA's compiled callbacks.  CPU time (``time.process_time``) per run, the median 
 * ``plan, Python``: the per-mode plan with the Python functions (``COMPILED =
   False``: what a machine without a C compiler gets, beside its Python IDA
   callbacks);
-* ``plan, C``: the plan with the mode's compiled ``vl_res_arrays`` and
-  ``vl_jac_parts`` (the default).
+* ``plan, C fns``: the plan with the mode's compiled ``vl_res_arrays`` and
+  ``vl_jac_parts`` in the Python iteration (``C_NEWTON = False``);
+* ``plan, C``: the same functions in the C iteration (:mod:`vibrolib.solvers.cnewton`,
+  the default).
 
 ``--before DIR`` runs the same cases with the vibrolib tree in ``DIR`` (e.g.
 ``git archive <commit> | tar -x -C DIR``) in a child process, alternating with the
@@ -50,7 +52,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-13
-PATHS = ("general", "plan, Python", "plan, C")
+PATHS = ("general", "plan, Python", "plan, C fns", "plan, C")
 
 
 def _cases(which: str):
@@ -74,11 +76,23 @@ def _timed(case) -> float:
     return cpu
 
 
+_MODELS: dict = {}
+
+
+def _model(case):
+    """The scene's model for a case's structure (assembled once)."""
+    from vibrolib.scenes import self_excited
+    key = (case["variant"], case["f"])
+    if key not in _MODELS:
+        _MODELS[key] = self_excited(case["variant"], f=case["f"])
+    return _MODELS[key]
+
+
 def _outcome(case, rtol=RTOL, atol=ATOL):
     """``(x4, event instants)`` of one case (a run of the scene, not timed)."""
-    from vibrolib.scenes import run, self_excited
+    from vibrolib.scenes import run
     params = {k: v for k, v in case.items() if k not in ("variant", "f", "t_end")}
-    model = self_excited(case["variant"], f=case["f"])
+    model = _model(case)
     res = run(model, case["t_end"], params=params, rtol=rtol, atol=atol, solver="ida")
     if not res.success:
         raise SystemExit(f"the run failed: {res.message}")
@@ -89,7 +103,8 @@ def _outcome(case, rtol=RTOL, atol=ATOL):
 def _set_path(path: str) -> None:
     from vibrolib.solvers import initialization as ini
     ini.PLANNED = path != "general"
-    ini.COMPILED = path == "plan, C"
+    ini.COMPILED = path in ("plan, C fns", "plan, C")
+    ini.C_NEWTON = path == "plan, C"
 
 
 def _child(args) -> None:
@@ -123,14 +138,15 @@ def _errors(outcome, ref):
 
 def _agreement(case):
     """Largest difference of ``plan, C`` from ``general`` over every re-initialisation
-    of one run, in Newton's error weights, and the number of events compared."""
+    of one run, in Newton's error weights, the number of events compared, and how
+    many of them the C iteration handed back to the Python one."""
     import numpy as np
     from vibrolib.solvers import initialization as ini
     real = ini.reinitialize
     worst, count = [0.0], [0]
 
     def both(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
-        ini.PLANNED, ini.COMPILED = True, True
+        _set_path("plan, C")
         a = real(mode, t, y, yp, p, rtol, atol, hold)
         ini.PLANNED = False
         b = real(mode, t, y, yp, p, rtol, atol, hold)
@@ -146,7 +162,9 @@ def _agreement(case):
         _outcome(case)
     finally:
         ini.reinitialize = real
-    return worst[0], count[0]
+    back = sum(plan.handed_back for mode in _model(case)._modes.values()
+               for plan in mode.__dict__.get("_reinit_plans", {}).values())
+    return worst[0], count[0], back
 
 
 def main(argv=None) -> None:
@@ -167,10 +185,14 @@ def main(argv=None) -> None:
     child = None
     with c_stdout_to("stderr"):
         refs = {i: _outcome(cases[i], RTOL_REF, ATOL_REF) for i in picks}
+        x4_of, events_of = {}, {}
         for path in PATHS:
             _set_path(path)
             for i in picks:
-                errors[path, i] = _errors(_outcome(cases[i]), refs[i])
+                out = _outcome(cases[i])
+                errors[path, i] = _errors(out, refs[i])
+                if path == "plan, C":
+                    x4_of[i], events_of[i] = out
         if args.before:
             # the older tree runs alongside, in a child process, while this one times
             fd, child_out = tempfile.mkstemp(suffix=".json")
@@ -191,7 +213,7 @@ def main(argv=None) -> None:
                 for i in picks:
                     cpu[path][i].append(_timed(cases[i]))
         _set_path("plan, C")
-        agree, n_agree = _agreement(cases[picks[0]])
+        agree, n_agree, n_back = _agreement(cases[picks[0]])
     before = None
     if child is not None:
         with open(child_out) as f:
@@ -224,7 +246,15 @@ def main(argv=None) -> None:
     print("mean CPU per run: " + ", ".join(
         f"{p} {total[p]:.3f} s ({total[p] / total[base]:.2f} x {base})" for p in paths))
     print(f"re-initialised states, plan with C against general, {n_agree} events of case "
-          f"{picks[0]}: largest difference {agree:.3g} of Newton's error weights")
+          f"{picks[0]}: largest difference {agree:.3g} of Newton's error weights "
+          f"(handed back to the Python iteration, in the whole benchmark: {n_back})")
+    if before is not None:
+        dx4 = max(abs(x4_of[i] - before["x4"][str(i)]) for i in picks)
+        dt = [max((abs(a[0] - b[0]) for a, b in zip(events_of[i], before["events"][str(i)])),
+                  default=0.0) if len(events_of[i]) == len(before["events"][str(i)])
+              else None for i in picks]
+        print(f"plan, C against before: largest |x4 difference| {dx4:.3g} m, event instants "
+              + ("differ in number" if None in dt else f"largest difference {max(dt):.3g} s"))
     with open(os.path.join(HERE, "scene_b_events.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()

@@ -47,6 +47,7 @@ from .integrator import (ADVANCE_LIMIT, ROOT_RETURN, SUCCESS, TSTOP_RETURN, Inte
 IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = SUCCESS, TSTOP_RETURN, ROOT_RETURN
 
 _EPS = float(np.finfo(float).eps)
+_ExactSolver = None      # vibrolib.solvers.exact.ExactSolver, imported on first use
 
 ROUNDING_FLOOR = 100.0
 """No absolute tolerance below ``ROUNDING_FLOOR * eps * |y|max``: IDA's error test
@@ -55,6 +56,8 @@ ulps of the largest value the variable had; below that the test can never pass
 (zeta = 0.01, rtol 1e-11, atol 1e-13: a velocity of 58 m/s falling to 0 during a
 slip failed with IDA_ERR_FAIL; the floor 1.3e-12 lets it pass).  Where the floor
 raises a user's atol, the run says so in ``result.warnings``."""
+
+_FLOOR_ULPS = ROUNDING_FLOOR * _EPS     # (the same double as ROUNDING_FLOOR * np eps)
 
 RELEASE_MARGIN = 1e-9
 """A band-exit root fires where ``d g`` is this much (relative) beyond the band, so
@@ -91,6 +94,17 @@ def _flag_messages() -> dict:
 
 IDA_FLAGS = _flag_messages()
 """IDA's negative return flags -> message (scikit-sundae's text, SUNDIALS' name)."""
+
+
+def _exact():
+    """:class:`~vibrolib.solvers.exact.ExactSolver` (imported here, not at the top:
+    "ida" registers first; an import statement per event costs more than the rest
+    of a linear mode's re-initialisation)."""
+    global _ExactSolver
+    if _ExactSolver is None:
+        from .exact import ExactSolver
+        _ExactSolver = ExactSolver
+    return _ExactSolver
 
 
 def _root_function(mode):
@@ -395,13 +409,12 @@ class IDASolver(Integrator):
         (:func:`compiled_callbacks`, compiled here on the first event in the mode
         rather than when IDA first starts in it: the same compilation)."""
         if mode.linear and mode.n:
-            from .exact import ExactSolver     # here: "ida" registers first
             try:
-                y1, yp1 = ExactSolver.reinitialize(mode, t, y, yp, p, rtol, atol)
+                y1, yp1 = _exact().reinitialize(mode, t, y, yp, p, rtol, atol)
             except Exception:   # noqa: BLE001 - Newton's method below names the cause
                 pass
             else:
-                if np.all(np.isfinite(y1)) and np.all(np.isfinite(yp1)):
+                if np.isfinite(y1).all() and np.isfinite(yp1).all():
                     return y1, yp1
         if mode.n and "_ida_c" not in mode.__dict__ and sundials.available():
             compiled_callbacks(mode)
@@ -412,9 +425,8 @@ class IDASolver(Integrator):
         """Jump of the differential variables under impulses (as :meth:`reinitialize`:
         the cached ``M^-1`` of a linear mode, else a linear solve)."""
         if mode.linear and mode.n:
-            from .exact import ExactSolver
             try:
-                dy = ExactSolver.impulse_jump(mode, t, y, yp, p, impulses)
+                dy = _exact().impulse_jump(mode, t, y, yp, p, impulses)
             except Exception:   # noqa: BLE001 - the linear solve below names the cause
                 pass
             else:
@@ -458,9 +470,10 @@ class IDASolver(Integrator):
             size = np.abs(np.asarray(y0, float))
             if scale is not None:
                 size = np.maximum(size, scale)
-            floor = ROUNDING_FLOOR * np.finfo(float).eps * size
+            floor = _FLOOR_ULPS * size
             atol = np.maximum(self.atol, floor)
-            if np.any(atol != self.atol_now):
+            # (positive numbers: equal bytes are equal values; np.any costs 10x more)
+            if atol.tobytes() != self.atol_now.tobytes():
                 self.native.set_tolerances(self.rtol * self.wscale, atol * self.wscale)
                 self.atol_now = atol
                 for i in np.flatnonzero(floor > self.atol):
@@ -545,7 +558,9 @@ class IDASolver(Integrator):
         if buf is None or buf[0].size < max_steps:
             buf = self._record_buf = (np.empty(max_steps), np.empty((max_steps, n)),
                                       np.empty((max_steps, n)))
-        T, Y, YP = (b[:max_steps] for b in buf)
+        # (the buffers themselves where they have the size: the same arrays at every
+        # call, whose addresses NativeIDA.record keeps)
+        T, Y, YP = buf if buf[0].size == max_steps else (b[:max_steps] for b in buf)
         nat = self.native
         nat.set_max_steps(100000)
         try:

@@ -362,6 +362,11 @@ class NativeIDA:
         self.max_steps = max_num_steps
         self._d = ctypes.c_double()
         self._l = ctypes.c_long()
+        self._d_ref, self._l_ref = ctypes.byref(self._d), ctypes.byref(self._l)
+        # (numpy's .ctypes.data builds an object per call: the C record loop's
+        # addresses are taken once, of IDA's vectors here and of the rows below)
+        self._y_addr, self._yp_addr = self.y.ctypes.data, self.yp.ctypes.data
+        self._rows = None             # (T, Y, YP, their addresses) of the last record()
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
         self._flag = _int()
@@ -672,11 +677,17 @@ class NativeIDA:
             self.stop = tstop
         fn = _record_fn()
         m = len(T)
-        if fn is not None and _rows_ok(T, m, 1) and _rows_ok(Y, m, self.n) \
-                and _rows_ok(YP, m, self.n):
+        rows = self._rows
+        if rows is None or rows[0] is not T or rows[1] is not Y or rows[2] is not YP:
+            # the same arrays as last time (IDASolver's buffers) keep their check
+            ok = _rows_ok(T, m, 1) and _rows_ok(Y, m, self.n) and _rows_ok(YP, m, self.n)
+            rows = self._rows = (T, Y, YP, (T.ctypes.data, Y.ctypes.data, YP.ctypes.data)
+                                 if ok else None)
+        if fn is not None and rows[3] is not None:
+            t_addr, y_addr, yp_addr = rows[3]
             k = fn(self._data_ref, self.mem, self._solve_addr, tstop, m, self.n,
-                   T.ctypes.data, Y.ctypes.data, YP.ctypes.data, self._yret, self._ypret,
-                   self.y.ctypes.data, self.yp.ctypes.data, self._flag_ref, self._tret_ref,
+                   t_addr, y_addr, yp_addr, self._yret, self._ypret,
+                   self._y_addr, self._yp_addr, self._flag_ref, self._tret_ref,
                    ctypes.addressof(skip) if skip is not None else None)
             flag, t = self._flag.value, self._tret.value
             if self._exc is not None or self.data.err:
@@ -716,14 +727,17 @@ class NativeIDA:
         """IDAGetRootInfo after a root return: per root function, +1/-1 where it
         crossed (the direction of the crossing), 0 elsewhere."""
         _LIB.IDAGetRootInfo(self.mem, self._roots)
-        return np.array(self._roots[:m], dtype=int)
+        view = self.__dict__.get("_roots_view")
+        if view is None:
+            view = self._roots_view = np.frombuffer(self._roots, dtype=np.intc)
+        return view[:m].astype(int)
 
     def _get_double(self, fn) -> float:
-        fn(self.mem, ctypes.byref(self._d))
+        fn(self.mem, self._d_ref)
         return self._d.value
 
     def _get_long(self, fn) -> int:
-        fn(self.mem, ctypes.byref(self._l))
+        fn(self.mem, self._l_ref)
         return int(self._l.value)
 
     def current_time(self) -> float:
