@@ -23,11 +23,17 @@ IDA's compiled callbacks.  CPU time (``time.process_time``) per run, the median 
   the default).
 
 ``--before DIR`` runs the same cases with the vibrolib tree in ``DIR`` (e.g.
-``git archive <commit> | tar -x -C DIR``) in a child process, alternating with the
-paths above, so that the ratio to the code before is measured in the same run.
+``git archive <commit> | tar -x -C DIR``) in a child process, in turn with the
+paths above (each repeat times every path here, then the child), so that the
+ratio to the code before is measured in the same run; ``general`` differs from
+it in the per-restart changes of ``ida.py`` and ``sundials.py`` and the leaner
+bookkeeping of ``newton`` and ``_factor`` (the same arithmetic).
 
-Errors, per path, against the same case at rtol 1e-11, atol 1e-13 (``plan, C``):
-``x4`` (the plug's final position) relative, and the largest difference of the
+Errors, per path, against the same case at rtol 1e-11, atol 1e-12 (``plan, C``; with
+atol 1e-13 cases 22 and 33 stop in a re-initialisation at t = 1.979 s and 1.574 s,
+"Newton's method made no progress", with the code before the plans as well):
+``x4`` (the plug's final position, absolute: some cases barely move it), and the
+largest difference of the
 event instants (``-`` where the event sequences differ).  Then the agreement of
 the re-initialised states of ``plan, C`` with ``general`` at every event of one
 run (the same inputs given to both): the largest difference in units of Newton's
@@ -44,14 +50,13 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-13
+RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-12
 PATHS = ("general", "plan, Python", "plan, C fns", "plan, C")
 
 
@@ -108,28 +113,54 @@ def _set_path(path: str) -> None:
 
 
 def _child(args) -> None:
-    """``--child``: time the cases with the vibrolib on ``sys.path`` (an older tree),
-    write ``{"cpu": {index: [s, ...]}, "x4": {...}, "events": {...}}`` to a file."""
+    """``--child``: serve the parent with the vibrolib on ``sys.path`` (an older tree):
+    first ``{"x4": {index: x4}, "events": {index: [...]}}`` of the cases, then per
+    line read (a case index) that case's CPU seconds, one JSON line each, on the
+    file descriptor ``args.child`` (stdout carries SUNDIALS' C-level warnings)."""
     picks, cases = _cases(args.cases)
     from vibrolib.ui import c_stdout_to
-    out = {"cpu": {}, "x4": {}, "events": {}}
+    out = os.fdopen(int(args.child), "w")
     with c_stdout_to("stderr"):
+        res = {"x4": {}, "events": {}}
         for i in picks:
+            res["x4"][i], res["events"][i] = _outcome(cases[i])
             _timed(cases[i])                                   # warm-up
-        for i in picks:
-            x4, events = _outcome(cases[i])
-            out["x4"][i], out["events"][i] = x4, events
-        for _ in range(args.repeat):
-            for i in picks:
-                out["cpu"].setdefault(i, []).append(_timed(cases[i]))
-    with open(args.child, "w") as f:
-        json.dump(out, f)
+        out.write(json.dumps(res) + "\n")
+        out.flush()
+        for line in sys.stdin:
+            out.write(json.dumps(_timed(cases[int(line)])) + "\n")
+            out.flush()
+
+
+class _Before:
+    """The older tree's child process (:func:`_child`), timing a case on request."""
+
+    def __init__(self, tree, picks, repeat):
+        read, write = os.pipe()
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(tree))
+        self.proc = subprocess.Popen(
+            [sys.executable, os.path.abspath(__file__), "--child", str(write),
+             "--cases", ",".join(map(str, picks)), "--repeat", str(repeat)],
+            env=env, cwd=tree, stdin=subprocess.PIPE, stdout=sys.stderr, text=True,
+            pass_fds=(write,))
+        os.close(write)
+        self.out = os.fdopen(read)
+        self.outcomes = json.loads(self.out.readline())
+
+    def timed(self, i) -> float:
+        self.proc.stdin.write(f"{i}\n")
+        self.proc.stdin.flush()
+        return json.loads(self.out.readline())
+
+    def close(self):
+        self.proc.stdin.close()
+        self.proc.wait()
 
 
 def _errors(outcome, ref):
     x4, events = outcome
     x4_ref, events_ref = ref
-    err_x4 = abs(x4 - x4_ref) / abs(x4_ref)
+    err_x4 = abs(x4 - x4_ref)
     same = len(events) == len(events_ref) and all(
         (a[1], a[2]) == (b[1], b[2]) for a, b in zip(events, events_ref))
     err_t = max(abs(a[0] - b[0]) for a, b in zip(events, events_ref)) if same else None
@@ -194,15 +225,9 @@ def main(argv=None) -> None:
                 if path == "plan, C":
                     x4_of[i], events_of[i] = out
         if args.before:
-            # the older tree runs alongside, in a child process, while this one times
-            fd, child_out = tempfile.mkstemp(suffix=".json")
-            os.close(fd)
-            env = dict(os.environ, PYTHONPATH=os.path.abspath(args.before))
-            child = subprocess.Popen(
-                [sys.executable, os.path.abspath(__file__), "--child", child_out,
-                 "--cases", ",".join(map(str, picks)), "--repeat", str(args.repeat)],
-                env=env, cwd=args.before, stdout=sys.stderr)
-            child.wait()          # (one at a time: the machine's other core is not ours)
+            # the older tree in a child process, timed in turn with the paths here
+            child = _Before(args.before, picks, args.repeat)
+            cpu["before"] = {i: [] for i in picks}
         for path in PATHS:                                      # warm-up
             _set_path(path)
             for i in picks:
@@ -212,14 +237,15 @@ def main(argv=None) -> None:
                 _set_path(path)
                 for i in picks:
                     cpu[path][i].append(_timed(cases[i]))
+            if child is not None:
+                for i in picks:
+                    cpu["before"][i].append(child.timed(i))
         _set_path("plan, C")
         agree, n_agree, n_back = _agreement(cases[picks[0]])
     before = None
     if child is not None:
-        with open(child_out) as f:
-            before = json.load(f)
-        os.unlink(child_out)
-        cpu["before"] = {i: before["cpu"][str(i)] for i in picks}
+        child.close()
+        before = child.outcomes
         for i in picks:
             errors["before", i] = _errors((before["x4"][str(i)],
                                            [tuple(e) for e in before["events"][str(i)]]),
@@ -231,13 +257,13 @@ def main(argv=None) -> None:
     rows = []
     print(f"scene B, Fig. 13's cases {picks} (of {len(cases)}), rtol {RTOL:g}, atol {ATOL:g}; "
           f"CPU per run, median of {args.repeat}; errors against rtol {RTOL_REF:g}")
-    head = f"{'path':<14} {'case':>4} {'CPU [s]':>9} {'ratio':>6} {'err x4':>9} {'err t_ev [s]':>12}"
+    head = f"{'path':<14} {'case':>4} {'CPU [s]':>9} {'ratio':>6} {'err x4 [m]':>10} {'err t_ev [s]':>12}"
     print(head)
     for p in paths:
         for i in picks:
             ex4, et = errors[p, i]
             ratio = med[p][i] / med[base][i]
-            print(f"{p:<14} {i:>4} {med[p][i]:>9.3f} {ratio:>6.2f} {ex4:>9.2e} "
+            print(f"{p:<14} {i:>4} {med[p][i]:>9.3f} {ratio:>6.2f} {ex4:>10.2e} "
                   f"{'-' if et is None else f'{et:.2e}':>12}")
             rows.append(dict(path=p, case=i, cpu_s=round(med[p][i], 4),
                              ratio_to_baseline=round(ratio, 3), err_x4=f"{ex4:.3e}",
