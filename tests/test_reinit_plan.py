@@ -52,10 +52,12 @@ def scene_b():
 
 @pytest.fixture
 def path(monkeypatch):
-    """``path(name)`` selects "general", "plan, Python" or "plan, C"."""
+    """``path(name)`` selects "general", "plan, Python", "plan, C fns" (compiled
+    functions, Python iteration) or "plan, C" (compiled functions, C iteration)."""
     def select(name):
         monkeypatch.setattr(ini, "PLANNED", name != "general")
-        monkeypatch.setattr(ini, "COMPILED", name == "plan, C")
+        monkeypatch.setattr(ini, "COMPILED", name in ("plan, C fns", "plan, C"))
+        monkeypatch.setattr(ini, "C_NEWTON", name == "plan, C")
     yield select
 
 
@@ -117,12 +119,12 @@ def test_jacobian_parts_split_refuses_an_entry_not_of_the_form_a_plus_cj_b():
 
 
 # ------------------------------------------------------------------ re-initialised states
-@pytest.mark.parametrize("name", ["plan, C", "plan, Python"])
+@pytest.mark.parametrize("name", ["plan, C", "plan, C fns", "plan, Python"])
 def test_every_event_of_a_run_reinitialises_as_the_general_path(scene_b, path, name):
     """The inputs of every re-initialisation of 0.5 s of scene B, solved by the plan
     and by the general path: equal within 1e-3 of Newton's error weights (Newton's
     own tolerance; measured: bit-identical, 0)."""
-    if name == "plan, C" and (cbuild.compiler() is None or cbuild.disabled_reason()):
+    if name != "plan, Python" and (cbuild.compiler() is None or cbuild.disabled_reason()):
         pytest.skip("no C compiler")
     _, p, calls = scene_b
     worst = 0.0
@@ -262,7 +264,7 @@ def test_a_run_refactors_only_changed_matrices(scene_b, path, monkeypatch):
 
 
 # ------------------------------------------------------------------ error messages
-@pytest.mark.parametrize("name", ["general", "plan, Python", "plan, C"])
+@pytest.mark.parametrize("name", ["general", "plan, Python", "plan, C fns", "plan, C"])
 def test_errors_name_the_time_and_the_mode(scene_b, path, name):
     model, p, calls = scene_b
     mode, t, y, yp, rtol, atol = calls[3]
@@ -336,14 +338,11 @@ def test_the_c_iteration_solves_every_event_itself(scene_b, path):
     factored = sum(pl._c.factorizations for pl in plans)
     reused = sum(pl._c.reused for pl in plans)
     assert reused > 0.3 * len(calls) and factored < 2 * len(calls)
-    ini.C_NEWTON = False             # (restored by the fixture's monkeypatch below)
-    try:
-        for (mode, t, y, yp, rtol, atol), a in zip(calls, got):
-            b = ini.reinitialize(mode, t, y, yp, p, rtol, atol)
-            np.testing.assert_array_equal(a[0], b[0])
-            np.testing.assert_array_equal(a[1], b[1])
-    finally:
-        ini.C_NEWTON = True
+    path("plan, C fns")
+    for (mode, t, y, yp, rtol, atol), a in zip(calls, got):
+        b = ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[1], b[1])
 
 
 @compiled
@@ -379,3 +378,31 @@ def test_the_c_iteration_hands_a_singular_matrix_back(scene_b, path):
         ini.reinitialize(mode, t, y, yp, q, rtol, atol)
     assert model.mode_label(mode.key) in str(info.value)
     assert mode._reinit_plans[None].handed_back == 1
+
+
+@compiled
+def test_stiff_cancelling_contacts_reinitialise_as_the_general_path(path):
+    """Modelica's PreLoad at its hardest event (tests/test_reinit_rounding.py: terms of
+    3e5 N cancelling to 0.1 N, the rounding floor decides convergence) and 100
+    states near it: the C iteration (or the Python one it hands back to) gives the
+    general path's result within 1e-3 of Newton's weights."""
+    from test_reinit_rounding import KEY, RATES, STATE, T_EVENT
+    from test_msl_examples import example
+    model = example("preload").build()
+    mode = model.mode(KEY)
+    assert ida_mod.compiled_callbacks(mode).jac_parts is not None
+    y0 = np.array([STATE[n] for n in mode.names])
+    yp0 = np.array([RATES[n] for n in mode.names])
+    p = np.array(model.defaults, dtype=float)
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for k in range(101):
+        y = y0 if k == 0 else y0 * (1 + 1e-6 * rng.normal(size=y0.size))
+        yp = yp0 if k == 0 else yp0 * (1 + 1e-2 * rng.normal(size=y0.size))
+        path("general")
+        ref = ini.reinitialize(mode, T_EVENT, y, yp, p, rtol=1e-10, atol=1e-10)
+        path("plan, C")
+        got = ini.reinitialize(mode, T_EVENT, y, yp, p, rtol=1e-10, atol=1e-10)
+        worst = max(worst, _weights_diff(got, ref, 1e-10, 1e-10))
+    assert mode._reinit_plans[None]._c        # the C iteration was there to try
+    assert worst <= 1e-3

@@ -5,6 +5,15 @@ At the start of a run the user fixes some values; the other unknowns (all of
 states the user left free held at their start values so that the system is
 square.  After an event the differential variables are held and only the
 algebraic variables and the derivatives are solved, for the new mode.
+
+Re-initialisation runs at every event, so for small dense systems it is set up
+once per mode (:class:`_ReinitPlan`): the mode's compiled residual and Jacobian
+parts where its IDA callbacks were compiled, Newton's iteration in C for the
+ordinary path (:mod:`vibrolib.solvers.cnewton`, handing anything else back to
+:func:`newton`), and no second equilibration, condition estimate and LU of a
+matrix equal bit for bit to one factored before.  The iterates are those of the
+general path (:func:`_reinitialize_general`, the generated Python functions):
+scene B's re-initialisations agree bit for bit (``tests/test_reinit_plan.py``).
 """
 
 from __future__ import annotations
