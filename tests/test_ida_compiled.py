@@ -24,7 +24,7 @@ from vibrolib.solvers import ida as ida_mod
 from vibrolib.solvers import sundials
 
 pytestmark = pytest.mark.skipif(
-    not sundials.available() or cbuild.compiler() is None or cbuild.disabled_reason(),
+    not sundials.available() or cbuild.compiler() is None or bool(cbuild.disabled_reason()),
     reason="no native IDA, no C compiler, or compilation switched off")
 
 EPS = np.finfo(float).eps

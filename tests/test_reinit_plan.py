@@ -22,7 +22,7 @@ from vibrolib.solvers import initialization as ini
 from vibrolib.solvers import sundials
 
 compiled = pytest.mark.skipif(
-    not sundials.available() or cbuild.compiler() is None or cbuild.disabled_reason(),
+    not sundials.available() or cbuild.compiler() is None or bool(cbuild.disabled_reason()),
     reason="no native IDA, no C compiler, or compilation switched off")
 
 
