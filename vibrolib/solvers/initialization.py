@@ -514,7 +514,7 @@ class _ReinitPlan:
         if self.rest.size:
             yp[self.rest] = 0.0
         self._bind(t, y, yp, p)
-        x0 = np.concatenate([y[self.alg], yp[self.dif]])
+        x0 = np.concatenate([y[self.alg], yp[self.dif]]) if self.na else yp[self.dif]
         # the terms of the held states in each residual, which the rounding floor
         # needs only where the iteration would otherwise fail
         x = None
@@ -534,9 +534,12 @@ class _ReinitPlan:
                                f"{mode.model.mode_label(mode.key)}",
                        held_terms=held, factors=self.factors)
         y_new, yp_new = y, yp          # (fresh copies of the inputs)
-        y_new[self.alg] = x[:self.na]
+        if self.na:
+            y_new[self.alg] = x[:self.na]
         yp_new[self.dif] = x[self.na:]
-        return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
+        if self.rest.size:
+            return y_new, algebraic_rates(mode, t, y_new, yp_new, p)
+        return y_new, yp_new           # (no algebraic variables: no algebraic rates)
 
 
 class _Lazy:
