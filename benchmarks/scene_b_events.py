@@ -204,6 +204,9 @@ def main(argv=None) -> None:
     ap.add_argument("--cases", default="", help="indices into Fig. 13's runs, or 'all' "
                     "(default: 5 spread over them)")
     ap.add_argument("--before", default=None, help="a vibrolib tree to time as well")
+    ap.add_argument("--paths", default=",".join(PATHS).replace(", ", "_"),
+                    help="the paths to time, comma-separated, '_' for ', ' "
+                    "(default: all; 'plan_C' with --before: the change in one number)")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -211,13 +214,18 @@ def main(argv=None) -> None:
         return
     from vibrolib.ui import c_stdout_to
     picks, cases = _cases(args.cases)
-    cpu = {path: {i: [] for i in picks} for path in PATHS}
+    paths_here = [p.replace("_", ", ") for p in args.paths.split(",")]
+    if any(p not in PATHS for p in paths_here):
+        raise SystemExit(f"--paths: choose among {', '.join(PATHS)} (with '_' for ', ')")
+    if "plan, C" not in paths_here:
+        paths_here.append("plan, C")         # (the agreement below needs it)
+    cpu = {path: {i: [] for i in picks} for path in paths_here}
     errors = {}
     child = None
     with c_stdout_to("stderr"):
         refs = {i: _outcome(cases[i], RTOL_REF, ATOL_REF) for i in picks}
         x4_of, events_of = {}, {}
-        for path in PATHS:
+        for path in paths_here:
             _set_path(path)
             for i in picks:
                 out = _outcome(cases[i])
@@ -228,12 +236,12 @@ def main(argv=None) -> None:
             # the older tree in a child process, timed in turn with the paths here
             child = _Before(args.before, picks, args.repeat)
             cpu["before"] = {i: [] for i in picks}
-        for path in PATHS:                                      # warm-up
+        for path in paths_here:                                 # warm-up
             _set_path(path)
             for i in picks:
                 _timed(cases[i])
         for _ in range(args.repeat):
-            for path in PATHS:
+            for path in paths_here:
                 _set_path(path)
                 for i in picks:
                     cpu[path][i].append(_timed(cases[i]))
