@@ -406,3 +406,21 @@ def test_stiff_cancelling_contacts_reinitialise_as_the_general_path(path):
         worst = max(worst, _weights_diff(got, ref, 1e-10, 1e-10))
     assert mode._reinit_plans[None]._c        # the C iteration was there to try
     assert worst <= 1e-3
+
+
+@compiled
+def test_the_c_iteration_hands_non_finite_weights_back(scene_b, path):
+    """A tolerance that makes the error weights NaN: the C iteration does not report
+    convergence on a comparison that NaN makes false (numpy's max would carry the
+    NaN into other branches of newton()): it hands the solve back."""
+    from vibrolib.solvers import cnewton
+    _, p, calls = scene_b
+    mode, t, y, yp, rtol, atol = calls[7]
+    path("plan, C")
+    ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+    plan = mode._reinit_plans[None]
+    plan._bind(t, y, yp, p)
+    status, x = plan._c.solve(t, plan._addr[2], rtol, np.nan, yp[plan.dif])
+    assert status != cnewton.OK and x is None
+    status, x = plan._c.solve(t, plan._addr[2], rtol, atol, yp[plan.dif])
+    assert status == cnewton.OK and np.all(np.isfinite(x))

@@ -495,13 +495,15 @@ int vl_newton_solve(vl_newton *d, double t, const double *p, double rtol,
         for (i = 0; i < n; i++) d->dx[i] = -d->f[i];
         if ((k = vl_lu_solve(d, d->dx)) != VL_OK) return k;
         for (i = 0; i < n * n; i++) d->absA[i] = fabs(d->A[i]);
+        /* (a NaN or an infinity makes numpy's max and the tests below take other
+           branches than a C loop would: such a solve is newton()'s) */
         double big = 0.0;
         for (i = 0; i < n; i++) {
             d->w[i] = rtol * fabs(x[i]) + atol[i];
             double e = fabs(d->dx[i]) / d->w[i];
+            if (!isfinite(e)) return VL_LAPACK;
             if (e > big || i == 0) big = e;
         }
-        if (!isfinite(big)) return VL_LAPACK;
         if (big < 1e-3) {
             for (i = 0; i < n; i++) x[i] = x[i] + d->dx[i];
             return VL_OK;
@@ -528,6 +530,7 @@ int vl_newton_solve(vl_newton *d, double t, const double *p, double rtol,
         for (i = 0; i < n; i++) {
             d->w[i] = rtol * fabs(x[i]) + atol[i];
             double e = fabs(lam * d->dx[i]) / d->w[i];
+            if (!isfinite(e)) return VL_LAPACK;
             if (e > big || i == 0) big = e;
             if (d->f[i] != 0.0) zero = 0;
         }
