@@ -424,3 +424,32 @@ def test_the_c_iteration_hands_non_finite_weights_back(scene_b, path):
     assert status != cnewton.OK and x is None
     status, x = plan._c.solve(t, plan._addr[2], rtol, atol, yp[plan.dif])
     assert status == cnewton.OK and np.all(np.isfinite(x))
+
+
+# ------------------------------------------------------------------ the last-resort floor
+def test_lu_bound_covers_what_pivoting_brings_into_a_row():
+    """``der(s) = v`` beside ``m der(v) + ... + 178 der(s)``: partial pivoting takes
+    the second row for the first column, and the LU's ``|P L| |U|`` gives the first
+    row a term where ``J`` has none; elsewhere it is at least ``|J|``."""
+    J = np.array([[-1.0, 0.0], [-178.0, 1.0]])
+    bound = ini._lu_bound(J, np.abs(J))
+    assert np.all(bound >= np.abs(J)) and bound[0, 1] > 0 == J[0, 1]
+    np.testing.assert_allclose(bound[0, 1], 2 / 178, rtol=1e-15)   # l u12 + u22
+
+
+def test_tight_tolerances_pass_the_rounding_of_the_lu_solve():
+    """Scene B at rtol 1e-12, atol 1e-14 stopped at t = 0.1612 s ("Newton's method
+    made no progress"): at the start of a slip the bit is at rest, der(bit_x.s) =
+    bit_x.v = 0 has no terms of its own to set a rounding floor, while the LU solve
+    brings in the rounding of the bit's momentum balance (forces of 1e3 N).  It runs
+    now, and agrees with the run at atol 1e-12 (which never needed the floor)."""
+    model = self_excited("coupled", f=15.0)
+    tight = run(model, 0.25, rtol=1e-12, atol=1e-14)
+    loose = run(model, 0.25, rtol=1e-12, atol=1e-12)
+    assert tight.success and loose.success
+    assert [(e.t, e.guard) for e in tight.events][0][1] == \
+        [(e.t, e.guard) for e in loose.events][0][1]
+    assert len(tight.events) == len(loose.events)
+    for name in ("bit_x.s", "striker.s", "medium.plug.s"):
+        scale = np.max(np.abs(loose[name]))
+        assert abs(tight.final(name) - loose.final(name)) <= 1e-8 * scale, name

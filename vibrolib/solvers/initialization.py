@@ -229,6 +229,11 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
             floor = _floor(absJ, x, ax0, f0, _value(held_terms))
             if (np.abs(f) <= floor).all():
                 return x
+            # and the rounding of the LU solves themselves: a row whose own terms are
+            # tiny (der(s) = v at v = 0) picks up the rounding of its pivot rows
+            floor = _floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))
+            if (np.abs(f) <= floor).all():
+                return x
             worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
             raise InitializationError(
                 f"{_name(what)}: Newton's method made no progress (largest residual "
@@ -243,11 +248,29 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
                 (np.abs(f) <= _floor(absJ, start, ax0, f0)).all():
             return x
     if absJ is not None and \
-            (np.abs(f) <= _floor(absJ, x, ax0, f0, _value(held_terms))).all():
+            ((np.abs(f) <= _floor(absJ, x, ax0, f0, _value(held_terms))).all() or
+             (np.abs(f) <= _floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))).all()):
         return x
     raise InitializationError(f"{_name(what)}: Newton's method did not converge in "
                               f"{max_iter} iterations (largest residual "
                               f"{np.max(np.abs(f)):.3g})")
+
+
+def _lu_bound(J, absJ):
+    """``|J|`` raised entrywise to ``|P L| |U|`` of its LU factors (dense ``J``; else
+    ``|J|``): the solution of an LU solve satisfies ``(J + dJ) x = b`` with ``|dJ|``
+    a small multiple of ``eps |P L| |U|`` (Higham, *Accuracy and Stability of
+    Numerical Algorithms*, 2nd ed., Thm. 9.4), so a residual row is only as exact as
+    that bound allows, which exceeds its own terms ``|J_i| |x|`` where pivoting
+    brought larger rows into it.  (Newton's last resort only: computed where the
+    iteration would otherwise fail.)"""
+    if sps.issparse(J):
+        return absJ
+    try:
+        P, L, U = sla.lu(np.asarray(J, float))
+    except (ValueError, np.linalg.LinAlgError):
+        return absJ
+    return np.maximum(absJ, np.abs(P @ L) @ np.abs(U))
 
 
 def _value(held_terms):
