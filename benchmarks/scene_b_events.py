@@ -29,9 +29,9 @@ ratio to the code before is measured in the same run; ``general`` differs from
 it in the per-restart changes of ``ida.py`` and ``sundials.py`` and the leaner
 bookkeeping of ``newton`` and ``_factor`` (the same arithmetic).
 
-Errors, per path, against the same case at rtol 1e-11, atol 1e-12 (``plan, C``; with
-atol 1e-13 cases 22 and 33 stop in a re-initialisation at t = 1.979 s and 1.574 s,
-"Newton's method made no progress", with the code before the plans as well):
+Errors, per path, against the same case at rtol 1e-11, atol 1e-13 (``plan, C``; the
+code before the LU floor of :func:`~vibrolib.solvers.initialization.newton` stopped
+cases 22 and 33 there in a re-initialisation, "Newton's method made no progress"):
 ``x4`` (the plug's final position, absolute: some cases barely move it), and the
 largest difference of the
 event instants (``-`` where the event sequences differ).  Then the agreement of
@@ -56,7 +56,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-12
+RTOL, ATOL, RTOL_REF, ATOL_REF = 1e-8, 1e-10, 1e-11, 1e-13
 PATHS = ("general", "plan, Python", "plan, C fns", "plan, C")
 
 
