@@ -29,6 +29,8 @@ ratio to the code before is measured in the same run; ``general`` differs from
 it in the per-restart changes of ``ida.py`` and ``sundials.py`` and the leaner
 bookkeeping of ``newton`` and ``_factor`` (the same arithmetic).
 
+First the cost per re-initialisation alone: every re-initialisation of one run
+recorded, then solved again by each path in turn (``--replay-only`` stops there).
 Errors, per path, against the same case at rtol 1e-11, atol 1e-13 (``plan, C``; the
 code before the LU floor of :func:`~vibrolib.solvers.initialization.newton` stopped
 cases 22 and 33 there in a re-initialisation, "Newton's method made no progress"):
@@ -38,7 +40,8 @@ event instants (``-`` where the event sequences differ).  Then the agreement of
 the re-initialised states of ``plan, C`` with ``general`` at every event of one
 run (the same inputs given to both): the largest difference in units of Newton's
 error weights ``rtol |x| + atol``.  BLAS threads are pinned to one; SUNDIALS'
-C-level warnings go to stderr.  Writes ``scene_b_events.csv`` next to this file.
+C-level warnings go to stderr.  Writes ``scene_b_events.csv`` (or ``--csv``) next to
+this file.
 """
 
 from __future__ import annotations
@@ -198,6 +201,35 @@ def _agreement(case):
     return worst[0], count[0], back
 
 
+def _replay(case, repeat):
+    """``{path: (median, min)}`` CPU microseconds per re-initialisation: every
+    re-initialisation of one run of ``case``, recorded, then solved again by each
+    path in turn, ``repeat`` rounds (the event cost alone, without the run's noise)."""
+    import numpy as np
+    from vibrolib.solvers import initialization as ini
+    real, calls = ini.reinitialize, []
+
+    def record(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
+        calls.append((mode, t, np.array(y), np.array(yp), np.array(p), rtol, atol))
+        return real(mode, t, y, yp, p, rtol, atol, hold)
+
+    ini.reinitialize = record
+    try:
+        _outcome(case)
+    finally:
+        ini.reinitialize = real
+    times = {path: [] for path in PATHS}
+    for _ in range(repeat):
+        for path in PATHS:
+            _set_path(path)
+            t0 = time.process_time()
+            for c in calls:
+                real(*c)
+            times[path].append((time.process_time() - t0) / len(calls) * 1e6)
+    _set_path("plan, C")
+    return {p: (statistics.median(v), min(v)) for p, v in times.items()}, len(calls)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -207,6 +239,10 @@ def main(argv=None) -> None:
     ap.add_argument("--paths", default=",".join(PATHS).replace(", ", "_"),
                     help="the paths to time, comma-separated, '_' for ', ' "
                     "(default: all; 'plan_C' with --before: the change in one number)")
+    ap.add_argument("--csv", default="scene_b_events.csv",
+                    help="the table's file name, next to this script")
+    ap.add_argument("--replay-only", action="store_true",
+                    help="only the cost per re-initialisation (replayed events)")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -214,6 +250,15 @@ def main(argv=None) -> None:
         return
     from vibrolib.ui import c_stdout_to
     picks, cases = _cases(args.cases)
+    with c_stdout_to("stderr"):
+        replay, n_calls = _replay(cases[picks[0]], max(7, args.repeat))
+    print(f"CPU per re-initialisation, the {n_calls} of case {picks[0]} replayed "
+          f"({max(7, args.repeat)} rounds):")
+    print(f"{'path':<14} {'median [us]':>11} {'min [us]':>9} {'ratio':>6}")
+    for p, (med_us, min_us) in replay.items():
+        print(f"{p:<14} {med_us:>11.1f} {min_us:>9.1f} {med_us / replay['general'][0]:>6.2f}")
+    if args.replay_only:
+        return
     paths_here = [p.replace("_", ", ") for p in args.paths.split(",")]
     if any(p not in PATHS for p in paths_here):
         raise SystemExit(f"--paths: choose among {', '.join(PATHS)} (with '_' for ', ')")
@@ -289,7 +334,7 @@ def main(argv=None) -> None:
               else None for i in picks]
         print(f"plan, C against before: largest |x4 difference| {dx4:.3g} m, event instants "
               + ("differ in number" if None in dt else f"largest difference {max(dt):.3g} s"))
-    with open(os.path.join(HERE, "scene_b_events.csv"), "w", newline="") as f:
+    with open(os.path.join(HERE, args.csv), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
