@@ -170,8 +170,10 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
     ill-conditioned system can stay above the weights although nothing better
     can be computed in double precision.  ``held_terms`` (per residual row) are
     the sizes of the terms in variables held fixed, not among the unknowns
-    ``x`` (see :func:`rounding_floor`); they raise the floor only where the
-    iteration would otherwise fail (no progress, or no convergence).
+    ``x`` (see :func:`rounding_floor`; an array, or a :class:`_Lazy` computed
+    when first needed); they raise the floor only where the iteration would
+    otherwise fail (no progress, or no convergence), and after them the rounding
+    of the LU solve itself (:func:`_lu_bound`).
 
     ``what`` names the solve in error messages: a string, or a function returning
     it (called only for a message).  ``factors``: a dict of factorisations for
