@@ -61,6 +61,12 @@ def path(monkeypatch):
     yield select
 
 
+def _plan(mode):
+    """The re-initialisation plan of ``mode`` (default hold) in this thread."""
+    import threading
+    return mode._reinit_plans[(None, threading.get_ident())]
+
+
 def _weights_diff(a, b, rtol, atol):
     return max(float(np.max(np.abs(u - v) / (rtol * np.abs(v) + atol), initial=0.0))
                for u, v in zip(a, b))
@@ -182,7 +188,7 @@ def test_the_plan_takes_the_compiled_functions_once_they_exist(scene_b, path):
     mode.__dict__.pop("_reinit_plans", None)
     try:
         a = ini.reinitialize(mode, t, y, yp, p, rtol, atol)
-        plan = mode._reinit_plans[None]
+        plan = _plan(mode)
         assert plan._res_c is None and plan._parts_c is None
     finally:
         mode._ida_c = saved
@@ -332,7 +338,7 @@ def test_the_c_iteration_solves_every_event_itself(scene_b, path):
     path("plan, C")
     got = [ini.reinitialize(mode, t, y, yp, p, rtol, atol)
            for mode, t, y, yp, rtol, atol in calls]
-    plans = {id(m): m._reinit_plans[None] for m, *_ in calls}.values()
+    plans = {id(m): _plan(m) for m, *_ in calls}.values()
     assert all(pl._c for pl in plans)
     assert sum(pl.handed_back for pl in plans) == 0
     factored = sum(pl._c.factorizations for pl in plans)
@@ -355,7 +361,7 @@ def test_the_c_iterations_factor_is_refused_for_a_changed_matrix(scene_b, path):
     mode, t, y, yp, rtol, atol = next(c for c in calls if "slip_pos" in c[0].key)
     mode.__dict__.pop("_reinit_plans", None)
     ini.reinitialize(mode, t, y, yp, p, rtol, atol)
-    c = mode._reinit_plans[None]._c
+    c = _plan(mode)._c
     before = (c.factorizations, c.reused)
     ini.reinitialize(mode, t, y, yp, p, rtol, atol)
     assert c.factorizations == before[0] and c.reused > before[1]
@@ -377,7 +383,7 @@ def test_the_c_iteration_hands_a_singular_matrix_back(scene_b, path):
     with pytest.raises(InitializationError, match="zero row or column") as info:
         ini.reinitialize(mode, t, y, yp, q, rtol, atol)
     assert model.mode_label(mode.key) in str(info.value)
-    assert mode._reinit_plans[None].handed_back == 1
+    assert _plan(mode).handed_back == 1
 
 
 @compiled
@@ -404,7 +410,7 @@ def test_stiff_cancelling_contacts_reinitialise_as_the_general_path(path):
         path("plan, C")
         got = ini.reinitialize(mode, T_EVENT, y, yp, p, rtol=1e-10, atol=1e-10)
         worst = max(worst, _weights_diff(got, ref, 1e-10, 1e-10))
-    assert mode._reinit_plans[None]._c        # the C iteration was there to try
+    assert _plan(mode)._c        # the C iteration was there to try
     assert worst <= 1e-3
 
 
@@ -418,7 +424,7 @@ def test_the_c_iteration_hands_non_finite_weights_back(scene_b, path):
     mode, t, y, yp, rtol, atol = calls[7]
     path("plan, C")
     ini.reinitialize(mode, t, y, yp, p, rtol, atol)
-    plan = mode._reinit_plans[None]
+    plan = _plan(mode)
     plan._bind(t, y, yp, p)
     status, x = plan._c.solve(t, plan._addr[2], rtol, np.nan, yp[plan.dif])
     assert status != cnewton.OK and x is None
@@ -453,3 +459,22 @@ def test_tight_tolerances_pass_the_rounding_of_the_lu_solve():
     for name in ("bit_x.s", "striker.s", "medium.plug.s"):
         scale = np.max(np.abs(loose[name]))
         assert abs(tight.final(name) - loose.final(name)) <= 1e-8 * scale, name
+
+
+def test_each_thread_has_its_own_plan(scene_b, path):
+    """A plan's buffers are written between the calls it makes: threads (a sweep on
+    a thread pool) re-initialising the same mode use a plan each, and agree."""
+    import threading
+    _, p, calls = scene_b
+    mode, t, y, yp, rtol, atol = calls[2]
+    path("plan, C")
+    mode.__dict__.pop("_reinit_plans", None)
+    here = ini.reinitialize(mode, t, y, yp, p, rtol, atol)
+    there = []
+    th = threading.Thread(target=lambda: there.append(
+        ini.reinitialize(mode, t, y, yp, p, rtol, atol)))
+    th.start()
+    th.join()
+    assert len(mode._reinit_plans) == 2
+    for u, v in zip(here, there[0]):
+        np.testing.assert_array_equal(u, v)

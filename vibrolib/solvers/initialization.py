@@ -19,6 +19,7 @@ scene B's re-initialisations agree bit for bit (``tests/test_reinit_plan.py``).
 from __future__ import annotations
 
 import math
+from threading import get_ident as _thread_id
 
 import numpy as np
 import scipy.sparse as sps
@@ -402,7 +403,8 @@ def reinitialize(mode, t, y, yp, p, rtol=1e-10, atol=1e-12, hold=None):
     plans = mode.__dict__.get("_reinit_plans")
     if plans is None:
         plans = mode._reinit_plans = {}
-    key = None if hold is None else np.asarray(hold, bool).tobytes()
+    # (one plan per thread: its buffers are written between the calls it makes)
+    key = (None if hold is None else np.asarray(hold, bool).tobytes(), _thread_id())
     plan = plans.get(key)
     if plan is None:
         plan = plans[key] = _ReinitPlan(mode, mode.differential if hold is None
