@@ -131,7 +131,7 @@ def test_every_event_of_a_run_reinitialises_as_the_general_path(scene_b, path, n
     and by the general path: equal within 1e-3 of Newton's error weights (Newton's
     own tolerance; measured: bit-identical, 0)."""
     if name != "plan, Python" and (cbuild.compiler() is None or cbuild.disabled_reason()):
-        pytest.skip("no C compiler")
+        pytest.skip(cbuild.disabled_reason() or "no C compiler")
     _, p, calls = scene_b
     worst = 0.0
     for mode, t, y, yp, rtol, atol in calls:
@@ -300,7 +300,7 @@ def test_the_plans_newton_matrix_is_the_general_paths(scene_b, path, name):
     for bit, in every mode the run entered, also with a ``hold`` that frees a
     differential state (its y becomes an unknown beside its y')."""
     if name == "plan, C" and (cbuild.compiler() is None or cbuild.disabled_reason()):
-        pytest.skip("no C compiler")
+        pytest.skip(cbuild.disabled_reason() or "no C compiler")
     _, p, calls = scene_b
     path(name)
     seen = {}

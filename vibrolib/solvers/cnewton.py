@@ -6,8 +6,11 @@ the modes' callbacks, :mod:`vibrolib.assembly.cbuild`) and takes, per
 ``vl_res_arrays`` and ``vl_jac_parts`` and scipy's LAPACK (``getrf``, ``getrs``,
 ``gecon`` of :mod:`scipy.linalg.cython_lapack`, the library behind
 :mod:`scipy.linalg.lapack`).  It runs the ordinary path of
-:func:`~vibrolib.solvers.initialization.newton` (the same steps, tests and
-arithmetic) and returns anything else (a residual that is not finite, a matrix
+:func:`~vibrolib.solvers.initialization.newton` (the same steps and tests; its
+sums run in index order where numpy's ``dot`` and ``@`` may block them, so a
+value can differ by rounding, and a test right at its threshold could then
+decide otherwise, within Newton's tolerance: on 200 perturbed scene-B solves
+and 525 events every iterate was bit-identical) and returns anything else (a residual that is not finite, a matrix
 that is not finite, has a zero row or column or needs the SVD to be judged, a
 line search without progress, no convergence) to the Python iteration, which
 starts again from the same values and reports what is wrong: the C path changes
@@ -15,6 +18,9 @@ the cost of a re-initialisation, not its outcome.
 
 :func:`solver` returns ``None`` where this is not available (no compiler,
 ``VIBROLIB_COMPILE=0``, no LAPACK capsules); the Python iteration is then used.
+As for IDA's callbacks, the first use in a process decides: a mode whose
+callbacks are compiled keeps them, and the library once loaded (or refused)
+stays so, whatever ``VIBROLIB_COMPILE`` says later in the same process.
 """
 
 from __future__ import annotations
