@@ -355,6 +355,7 @@ double *vl_identity(void *v) { return (double *)v; }
 
 NEWTON_SOURCE = r"""
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 typedef int (*vl_res_fn)(double, const double *, const double *, const double *, double *);
@@ -374,7 +375,7 @@ typedef void (*vl_gecon_fn)(char *, int *, double *, int *, double *, double *, 
    plan's numpy arrays. */
 typedef struct {
     int n, na, ny, nyp;
-    const long *alg, *dif, *y_sel, *y_flat, *yp_sel, *yp_flat;
+    const int64_t *alg, *dif, *y_sel, *y_flat, *yp_sel, *yp_flat;   /* numpy int64 */
     vl_res_fn res;
     vl_parts_fn parts;
     vl_getrf_fn getrf;
