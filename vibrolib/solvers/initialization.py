@@ -219,7 +219,7 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
             lam *= 0.5
         else:
             # no decrease: at round-off level the correction is within tolerance
-            floor = _floor(absJ, x, ax0, f0)
+            floor = rounding_floor(absJ, x, ax0, f0)
             if (np.abs(dx) / weights).max() < 1.0 or (np.abs(f) <= floor).all():
                 return x
             # a residual with a jump (sign(v) at v = 0) defeats the monotonicity test;
@@ -229,12 +229,12 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
                 return plain
             # the floor with the terms of the held variables: the last resort only,
             # so that every solve that converged without it is unchanged
-            floor = _floor(absJ, x, ax0, f0, _value(held_terms))
+            floor = rounding_floor(absJ, x, ax0, f0, _value(held_terms))
             if (np.abs(f) <= floor).all():
                 return x
             # and the rounding of the LU solves themselves: a row whose own terms are
             # tiny (der(s) = v at v = 0) picks up the rounding of its pivot rows
-            floor = _floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))
+            floor = rounding_floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))
             if (np.abs(f) <= floor).all():
                 return x
             worst = int(np.argmax(np.abs(f) / np.maximum(floor, 1e-300)))
@@ -248,11 +248,11 @@ def newton(fun, jac, x0, rtol, atol, what, max_iter: int = 30, held_terms=None,
         weights = rtol * np.abs(x) + atol
         # (the floor at the step's start, as :func:`rounding_floor` of that Jacobian)
         if (np.abs(lam * dx) / weights).max() < 1e-3 or not f.any() or \
-                (np.abs(f) <= _floor(absJ, start, ax0, f0)).all():
+                (np.abs(f) <= rounding_floor(absJ, start, ax0, f0)).all():
             return x
     if absJ is not None and \
-            ((np.abs(f) <= _floor(absJ, x, ax0, f0, _value(held_terms))).all() or
-             (np.abs(f) <= _floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))).all()):
+            ((np.abs(f) <= rounding_floor(absJ, x, ax0, f0, _value(held_terms))).all() or
+             (np.abs(f) <= rounding_floor(_lu_bound(J, absJ), x, ax0, f0, _value(held_terms))).all()):
         return x
     raise InitializationError(f"{_name(what)}: Newton's method did not converge in "
                               f"{max_iter} iterations (largest residual "
@@ -306,17 +306,10 @@ def _plain_newton(fun, jac, x, rtol, atol, factors=None, iterations=10):
 _FLOOR_ULPS = 1e3 * np.finfo(float).eps
 
 
-def _floor(absJ, x, ax0, f0, held_terms=None):
-    """:func:`rounding_floor` from ``|J|`` and ``|x0|`` (computed once per Jacobian
-    and per solve): the same sums in the same order."""
-    size = np.asarray(absJ @ (np.abs(x) + ax0)).ravel() + f0
-    if held_terms is not None:
-        size = size + held_terms
-    return _FLOOR_ULPS * size
-
-
-def rounding_floor(J, x, x0, f0, held_terms=None):
-    """What each residual is off by when evaluated in double precision near ``x``.
+def rounding_floor(absJ, x, ax0, f0, held_terms=None):
+    """What each residual is off by when evaluated in double precision near ``x``
+    (``absJ``: ``|J|``, dense or sparse; ``ax0``: ``|x0|``, both taken once per
+    Jacobian and per solve by the caller).
 
     A residual row is a sum of terms of the size ``|J_ij| |x_j|`` in the
     unknowns, ``held_terms`` in the variables held fixed, and a constant of
@@ -328,11 +321,10 @@ def rounding_floor(J, x, x0, f0, held_terms=None):
     cancel to a net force of 0.1 N, so its residual cannot get below ~1e-11 N,
     while the unknowns' terms ``m der(v)`` alone put the floor at 6e-13 N.
     """
-    absJ = abs(J) if sps.issparse(J) else np.abs(J)
-    size = np.asarray(absJ @ (np.abs(x) + np.abs(np.asarray(x0, float)))).ravel() + f0
+    size = np.asarray(absJ @ (np.abs(x) + ax0)).ravel() + f0
     if held_terms is not None:
         size = size + held_terms
-    return 1e3 * np.finfo(float).eps * size
+    return _FLOOR_ULPS * size
 
 
 def _split(mode):
