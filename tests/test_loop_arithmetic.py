@@ -65,8 +65,8 @@ def _states(mode, rng, count=200):
 def _near_surfaces(r, mode, rng, count=200):
     """States of the run at its events (on a switching surface), perturbed by 1e-9
     relative and 1e-15 absolute: where the projection really moves the state."""
-    ends = [(s.t[k], s.y[k], s.yp[k]) for s in r.result.segments if s.mode is mode and s.t
-            for k in (0, -1)]
+    ends = [(s.t[k], s.rows()[0][k], s.rows()[1][k]) for s in r.result.segments
+            if s.mode is mode and s.t for k in (0, -1)]
     assert ends
     out = []
     for i in range(count):
@@ -299,12 +299,12 @@ def test_event_records_hold_the_states_at_the_event():
             assert before.t[-1] == e.t
             for i, name in enumerate(before.mode.names):
                 if before.mode.differential[i]:
-                    assert e.state_before[name] == float(before.y[-1][i]), (e, name)
+                    assert e.state_before[name] == float(before.rows()[0][-1][i]), (e, name)
         last = [r for r in res.events if r.t == e.t][-1]
         if e is last:
             for i, name in enumerate(after.mode.names):
                 if after.mode.differential[i]:
-                    assert e.state_after[name] == float(after.y[0][i]), (e, name)
+                    assert e.state_after[name] == float(after.rows()[0][0][i]), (e, name)
         checked += 1
     assert checked >= len(res.events) // 2
     e = res.events[1]
@@ -318,7 +318,7 @@ def test_event_records_hold_the_states_at_the_event():
 
 def test_segment_rows_follow_the_stored_rows():
     """A segment keeps its rows in the blocks they were added in; ``rows``,
-    ``flat_y``, ``arrays`` and ``y`` give them in order, also after the loop removes
+    ``flat_y`` and ``arrays`` give them in order, also after the loop removes
     instants when it rewinds a step (``drop_after``, inside a block and across
     blocks); ``Tolerances.remember`` takes each unknown's largest magnitude."""
     from vibrolib.solvers.result import Segment
@@ -344,7 +344,6 @@ def test_segment_rows_follow_the_stored_rows():
         assert seg.t == times
         assert _same(seg.rows()[0], want) and _same(seg.rows()[1], -want)
         assert _same(seg.flat_y(), want.reshape(-1))
-        assert _same(np.array(seg.y).reshape(-1, n), want)
         t, Y, YP = seg.arrays()
         assert _same(t, np.array(times)) and _same(Y, want.T) and _same(YP, -want.T)
 

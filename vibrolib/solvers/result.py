@@ -136,16 +136,6 @@ class Segment:
         self._y.append(ys if _is_rows(ys) else np.asarray(ys, dtype=float).reshape(-1, n))
         self._yp.append(yps if _is_rows(yps) else np.asarray(yps, dtype=float).reshape(-1, n))
 
-    @property
-    def y(self) -> list:
-        """The stored states, one row (a view) per instant (a new list: to read)."""
-        return [row for block in self._y for row in block]
-
-    @property
-    def yp(self) -> list:
-        """The stored derivatives, one row (a view) per instant (a new list: to read)."""
-        return [row for block in self._yp for row in block]
-
     def rows(self):
         """``(Y, YP)``: the stored states and derivatives as two 2-D arrays, one row per
         instant (the block itself if there is one, else a concatenation)."""
